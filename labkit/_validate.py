@@ -1,0 +1,61 @@
+"""Validation helpers used at labkit's public boundary (private)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from labkit.errors import ParameterError
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}"
+
+
+def checked(
+    name: str,
+    value,
+    *,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    meaning: str = "",
+    fix: str = "",
+) -> np.ndarray:
+    """Return ``value`` as a float array after checking it lies in the range.
+
+    Raises :class:`ParameterError` naming the parameter, the allowed range, the
+    first offending value and the fix. NaN is always rejected; infinity is
+    allowed only where the range includes it (``hi=inf`` and not ``hi_open``).
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{name} must be a number or an array of numbers, got {value!r}."
+        ) from None
+    left = "(" if lo_open else "["
+    right = ")" if hi_open else "]"
+    rng = f"{left}{_fmt(lo)}, {_fmt(hi)}{right}"
+    bad = np.isnan(arr)
+    bad |= (arr <= lo) if lo_open else (arr < lo)
+    bad |= (arr >= hi) if hi_open else (arr > hi)
+    if np.any(bad):
+        first = arr[bad].flat[0] if arr.ndim else float(arr)
+        msg = f"{name} must lie in {rng}, got {_fmt(float(first))}"
+        if arr.ndim and arr.size > 1:
+            msg += f" (in an array of {arr.size} values, {int(bad.sum())} out of range)"
+        msg += "."
+        if meaning:
+            msg += f" {meaning}"
+        if fix:
+            msg += f" {fix}"
+        raise ParameterError(msg)
+    return arr
+
+
+def scalar_or_array(x: np.ndarray):
+    """Return a Python float for 0-d arrays, the array otherwise."""
+    return float(x) if np.ndim(x) == 0 else x

@@ -1,0 +1,167 @@
+"""Command line: parse, load, call the public API, write. Nothing else lives here."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import click
+
+from labkit import __version__
+from labkit.errors import LabkitError, ParameterError
+
+_INF_NOTE = "Infinite borders (no such border at this point) are null in --json output."
+
+
+def _finite_or_none(x):
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
+
+
+class _Group(click.Group):
+    """Turn every LabkitError into one line on stderr and exit status 2."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except LabkitError as exc:
+            click.echo(f"labkit: error: {exc}", err=True)
+            sys.exit(2)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="labkit")
+def main():
+    """labkit: cracking of drying packings of shrinkable grains (Cho et al. 2019)."""
+
+
+def _fmt_ratio(value, border):
+    if not math.isfinite(border):
+        return "   -   "
+    return f"x{value / border:.3g}"
+
+
+def _describe(pred, source: str) -> str:
+    lines = [
+        f"Predicted regime: {pred.regime}  ({pred.controlling})",
+        "",
+        f"  S = {pred.S:.4g}   Bi = {pred.Bi:.4g}   delta_wet = {pred.delta_wet:.4g}   f = {pred.f:.4g}",
+    ]
+    if source:
+        lines.append(f"  from {source}")
+    lines += ["", "  border   value      point / border   meaning"]
+    rows = [
+        ("S_NC", pred.S_NC, pred.S, "S above it: beads can separate past their precompression"),
+        ("S_IC", pred.S_IC, pred.S, "S above it: friction breaks the packing into clusters"),
+        ("Bi_RC", pred.Bi_RC, pred.Bi, "Bi above it: cracks open (RC)"),
+        ("Bi_IC", pred.Bi_IC, pred.Bi, "Bi above it: cracks do not self-close (IC)"),
+    ]
+    for name, border, value, meaning in rows:
+        shown = f"{border:.4g}" if math.isfinite(border) else "inf"
+        lines.append(f"  {name:<7}  {shown:<9}  {_fmt_ratio(value, border):<15}  {meaning}")
+    return "\n".join(lines)
+
+
+@main.command()
+@click.option("--S", "S", type=float, help="Shrink ratio R_wet / R_dry (> 1).")
+@click.option("--Bi", "Bi", type=float, help="Biot number (paper's convention, >= 0).")
+@click.option("--delta-wet", type=float, help="Wet precompression over bead radius, in (0, 2).")
+@click.option("--f", "f", type=float, help="Friction parameter sqrt(M) F_fr_hat / H (>= 0).")
+@click.option("--protocol", type=click.Path(dir_okay=False), help="Protocol YAML (see protocols/).")
+@click.option("--material", help="Material preset, e.g. sephadex-g50f.")
+@click.option("--packing-radius-um", type=float, help="Packing radius at the wet state, um.")
+@click.option("--h-um-s", type=float, help="Mass-transfer coefficient of the periphery, um/s.")
+@click.option("--F-fr", "F_fr", type=float, help="Bead friction threshold F_fr_hat (default: the material's).")
+@click.option("--monolayers", type=float, default=None, help="Number of monolayers H (default 1).")
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON object. " + _INF_NOTE)
+@click.option("--plot", type=click.Path(dir_okay=False), help="Write the state diagram with the point (PNG/PDF/SVG).")
+@click.option("--plot-3d", type=click.Path(dir_okay=False), help="Write the 3-D diagram of Fig. 5a with the point.")
+def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, F_fr, monolayers,
+            as_json, plot, plot_3d):
+    """Predict the crack regime (NC, RC or IC) before an experiment.
+
+    Give the four state variables (--S --Bi --delta-wet --f), or a --protocol
+    file, or a --material preset with --packing-radius-um, --h-um-s (or --Bi),
+    and optionally --F-fr and --monolayers. State variables given beside a
+    protocol or material override the derived ones.
+    """
+    from labkit.models import criteria
+    from labkit.params import get_material, state_variables
+
+    source = ""
+    derived = None
+    if protocol is not None and material is not None:
+        raise ParameterError("give either --protocol or --material, not both.")
+    if protocol is not None:
+        from labkit.protocol import load_protocol
+
+        proto = load_protocol(protocol)
+        derived = proto.state()
+        source = f"protocol {protocol}"
+    elif material is not None:
+        if packing_radius_um is None:
+            raise ParameterError("--material needs --packing-radius-um (the wet packing radius in um).")
+        derived = state_variables(
+            get_material(material), packing_radius_um=packing_radius_um,
+            h_um_s=h_um_s, Bi=None if h_um_s is not None else Bi,
+            F_fr_hat=F_fr, monolayers=1.0 if monolayers is None else monolayers,
+        )
+        source = f"material {material}"
+    elif any(v is not None for v in (packing_radius_um, h_um_s, F_fr, monolayers)):
+        raise ParameterError("--packing-radius-um, --h-um-s, --F-fr and --monolayers need --material or --protocol.")
+    if derived is not None:
+        source += (f" (R_pack = {derived.packing_radius_um:g} um, M = {derived.M:.1f} beads, "
+                   f"H = {derived.H:g}, F_fr_hat = {derived.F_fr_hat:g}"
+                   + (f", h = {derived.h_um_s:g} um/s" if derived.h_um_s is not None else "") + ")")
+        S = derived.S if S is None else S
+        Bi = derived.Bi if Bi is None else Bi
+        delta_wet = derived.delta_wet if delta_wet is None else delta_wet
+        f = derived.f if f is None else f
+    missing = [n for n, v in (("--S", S), ("--Bi", Bi), ("--delta-wet", delta_wet), ("--f", f)) if v is None]
+    if missing:
+        raise ParameterError(
+            f"missing {', '.join(missing)}: give all four state variables, a --protocol, or a --material "
+            "with --packing-radius-um and --h-um-s."
+        )
+    pred = criteria.predict(S, Bi, delta_wet, f)
+
+    if plot or plot_3d:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from labkit.report import diagrams
+
+        inputs = (protocol,) if protocol else ()
+        if plot:
+            fig = diagrams.state_diagram(
+                pred.delta_wet, pred.f,
+                S_range=(1.0, max(2.0, 1.1 * pred.S)),
+                Bi_range=(min(1e-2, pred.Bi / 3) if pred.Bi > 0 else 1e-2, max(1e3, 3 * pred.Bi)),
+                point={"S": pred.S, "Bi": max(pred.Bi, 1e-12), "label": f"this packing: {pred.regime}"},
+            )
+            diagrams.save_figure(fig, plot, inputs=inputs)
+        if plot_3d:
+            fig = diagrams.state_diagram_3d(
+                pred.delta_wet, S_range=(1.0, max(2.0, 1.1 * pred.S)),
+                f_range=(0.0, max(2.0, 1.2 * pred.f)),
+                point={"S": pred.S, "Bi": max(pred.Bi, 1e-12), "f": pred.f},
+            )
+            diagrams.save_figure(fig, plot_3d, inputs=inputs)
+
+    if as_json:
+        out = {k: _finite_or_none(v) for k, v in pred.to_dict().items()}
+        out["labkit_version"] = __version__
+        if derived is not None:
+            out["inputs"] = {k: _finite_or_none(v) for k, v in derived.to_dict().items()}
+            out["source"] = source
+        click.echo(json.dumps(out, indent=2, allow_nan=False))
+    else:
+        click.echo(_describe(pred, source))
+        if plot:
+            click.echo(f"\n  state diagram written to {plot}")
+        if plot_3d:
+            click.echo(f"  3-D diagram written to {plot_3d}")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

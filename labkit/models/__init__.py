@@ -1,0 +1,1 @@
+"""Models of a drying packing: continuum (series and numerical) and criteria."""

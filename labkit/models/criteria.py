@@ -1,0 +1,188 @@
+"""Cracking criteria and regime prediction (``sec:criteria``).
+
+Four borders in the space of the state variables ``(S, Bi, delta_wet, f)``:
+
+* ``S_NC`` (``eqn:Smin``): below it the packing cannot crack;
+* ``S_IC`` (``eqn:SIC``): above it friction breaks the packing into clusters;
+* ``Bi_RC`` (``eqn:BiRC``): the NC-RC border;
+* ``Bi_IC`` (``eqn:BiIC``): the RC-IC border.
+
+The regime follows READINGS 6: NC if ``S <= S_NC``; else IC if ``S >= S_IC``;
+else NC if ``Bi <= Bi_RC``; else RC if ``Bi <= Bi_IC``; else IC. A Biot
+threshold ``(-0.1 + X)^-1`` is a threshold only while ``X > 0.1``; otherwise the
+drying stress can never win and the threshold is infinite.
+
+``Bi`` is labkit's public (the paper's) Biot number, the one the constants 2.22,
+0.192 and 1.35 were fitted to (docs/physics.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from labkit._validate import scalar_or_array
+from labkit.params import check_Bi, check_delta_wet, check_f, check_S, e_hat, eps_dry, s_nc
+
+__all__ = [
+    "REGIMES",
+    "C_RC",
+    "C_IC",
+    "C_SIC",
+    "C_OFFSET",
+    "s_nc",
+    "s_ic",
+    "bi_rc",
+    "bi_ic",
+    "predict_regime",
+    "Prediction",
+    "predict",
+]
+
+#: Regimes in order of increasing damage.
+REGIMES = ("NC", "RC", "IC")
+#: Constants of the criteria fitted by the paper to DEM runs.
+C_RC = 2.22     # eqn:BiRC
+C_IC = 0.192    # eqn:BiIC
+C_SIC = 1.35    # eqn:SIC
+C_OFFSET = 0.1  # eqn:BiRC, eqn:BiIC (the 10 of eqn:genericstress)
+
+
+def _inverse_threshold(x):
+    """``(x - 0.1)^-1`` where ``x > 0.1``, else ``inf`` (READINGS 6)."""
+    x = np.asarray(x, dtype=float)
+    with np.errstate(divide="ignore"):
+        return np.where(x > C_OFFSET, 1.0 / np.where(x > C_OFFSET, x - C_OFFSET, 1.0), np.inf)
+
+
+def _x_rc(S, delta_wet):
+    return -C_RC * np.asarray(e_hat(delta_wet)) * np.asarray(eps_dry(S, delta_wet)) * S ** (31 / 8) / np.sqrt(delta_wet)
+
+
+def _x_ic(S, delta_wet, f):
+    return (-C_IC * np.asarray(e_hat(delta_wet)) * f ** (65 / 31) * S**12
+            * np.asarray(eps_dry(S, delta_wet)) / delta_wet ** (48 / 31))
+
+
+def s_ic(delta_wet, f):
+    """NC-IC border, ``S_IC = 1.35 delta_wet^(4/31) / f^(8/31)`` (``eqn:SIC``); inf at f = 0."""
+    d = check_delta_wet(delta_wet)
+    f = check_f(f)
+    with np.errstate(divide="ignore"):
+        return scalar_or_array(C_SIC * d ** (4 / 31) / f ** (8 / 31))  # eqn:SIC
+
+
+def bi_rc(S, delta_wet):
+    """NC-RC border, ``eqn:BiRC`` (infinite where the stress can never win).
+
+    ``Bi_RC = (-0.1 - 2.22 E_hat eps_dry S^(31/8) / delta_wet^(1/2))^-1`` with
+    ``E_hat = 3 sqrt(6 K_hat_wet) / (32 pi)`` (READINGS 1).
+    """
+    S = check_S(S)
+    d = check_delta_wet(delta_wet)
+    return scalar_or_array(_inverse_threshold(_x_rc(S, d)))  # eqn:BiRC; READINGS 6
+
+
+def bi_ic(S, delta_wet, f):
+    """RC-IC border, ``eqn:BiIC`` (infinite where the bracket is not positive).
+
+    ``Bi_IC = (-0.1 - 0.192 E_hat f^(65/31) S^12 eps_dry / delta_wet^(48/31))^-1``.
+    """
+    S = check_S(S)
+    d = check_delta_wet(delta_wet)
+    f = check_f(f)
+    return scalar_or_array(_inverse_threshold(_x_ic(S, d, f)))  # eqn:BiIC; READINGS 6
+
+
+def _regime_codes(S, Bi, delta_wet, f):
+    S, Bi, d, f = np.broadcast_arrays(check_S(S), check_Bi(Bi), check_delta_wet(delta_wet), check_f(f))
+    snc = np.asarray(s_nc(d))
+    sic = np.asarray(s_ic(d, f))
+    brc = np.asarray(bi_rc(S, d))
+    bic = np.asarray(bi_ic(S, d, f))
+    code = np.where(Bi <= bic, 1, 2)              # RC if Bi <= Bi_IC, else IC
+    code = np.where(Bi <= brc, 0, code)           # NC if Bi <= Bi_RC
+    code = np.where(S >= sic, 2, code)            # IC if S >= S_IC
+    code = np.where(S <= snc, 0, code)            # NC if S <= S_NC   (READINGS 6)
+    return code, dict(S_NC=snc, S_IC=sic, Bi_RC=brc, Bi_IC=bic)
+
+
+def predict_regime(S, Bi, delta_wet, f):
+    """Predicted cracking regime, ``"NC"``, ``"RC"`` or ``"IC"`` (READINGS 6).
+
+    Arrays broadcast; a scalar input returns a ``str``, an array input an array
+    of strings.
+    """
+    code, _ = _regime_codes(S, Bi, delta_wet, f)
+    out = np.asarray(REGIMES)[code]
+    return str(out) if out.ndim == 0 else out
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """A point in the state space, its regime, the borders and the margins.
+
+    The margins are signed log10 ratios to each border: positive when the point
+    lies on the cracking side of it (``Bi > Bi_RC``, ``S > S_NC`` ...), so
+    ``margin_Bi_RC = -0.3`` means Bi is a factor 10^0.3 = 2 below the NC-RC
+    border. ``-inf`` where a border is infinite.
+    """
+
+    regime: str
+    S: float
+    Bi: float
+    delta_wet: float
+    f: float
+    S_NC: float
+    S_IC: float
+    Bi_RC: float
+    Bi_IC: float
+    margin_S_NC: float
+    margin_S_IC: float
+    margin_Bi_RC: float
+    margin_Bi_IC: float
+    controlling: str
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _log_ratio(a, b):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if np.isinf(b):
+            return -np.inf
+        if a == 0:
+            return -np.inf
+        return float(np.log10(a / b))
+
+
+def predict(S: float, Bi: float, delta_wet: float, f: float) -> Prediction:
+    """Regime, borders and margins of one state point (scalars)."""
+    for name, v in (("S", S), ("Bi", Bi), ("delta_wet", delta_wet), ("f", f)):
+        if np.ndim(v) != 0:
+            from labkit.errors import ParameterError
+
+            raise ParameterError(f"{name} must be a scalar for predict(); use predict_regime() for arrays.")
+    code, b = _regime_codes(S, Bi, delta_wet, f)
+    S, Bi, delta_wet, f = float(S), float(Bi), float(delta_wet), float(f)
+    border = {k: float(v) for k, v in b.items()}
+    regime = REGIMES[int(code)]
+    if S <= border["S_NC"]:
+        controlling = "S <= S_NC: beads cannot separate past their precompression"
+    elif S >= border["S_IC"]:
+        controlling = "S >= S_IC: friction breaks the packing into clusters"
+    elif Bi <= border["Bi_RC"]:
+        controlling = "Bi <= Bi_RC: drying stress below the capillary cohesion"
+    elif Bi <= border["Bi_IC"]:
+        controlling = "Bi_RC < Bi <= Bi_IC: cracks open and self-close"
+    else:
+        controlling = "Bi > Bi_IC: drying stress overcomes friction on clusters"
+    return Prediction(
+        regime=regime, S=S, Bi=Bi, delta_wet=delta_wet, f=f, **border,
+        margin_S_NC=_log_ratio(S, border["S_NC"]),
+        margin_S_IC=_log_ratio(S, border["S_IC"]),
+        margin_Bi_RC=_log_ratio(Bi, border["Bi_RC"]),
+        margin_Bi_IC=_log_ratio(Bi, border["Bi_IC"]),
+        controlling=controlling,
+    )

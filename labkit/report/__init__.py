@@ -1,0 +1,1 @@
+"""Figures, overlays and lab reports (sits on top of models and measure)."""

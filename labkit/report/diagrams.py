@@ -1,0 +1,156 @@
+"""State diagrams of the cracking criteria (Fig. 4 and Fig. 5a of the paper).
+
+Colours follow the paper: NC blue, RC green, IC red.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from labkit.models import criteria
+
+__all__ = ["REGIME_COLORS", "state_diagram", "state_diagram_3d", "save_figure"]
+
+REGIME_COLORS = {"NC": "#3b6fb6", "RC": "#3a9a4a", "IC": "#c8453a"}
+
+
+def state_diagram(
+    delta_wet: float,
+    f: float,
+    *,
+    S_range: tuple[float, float] = (1.0, 2.0),
+    Bi_range: tuple[float, float] = (1e-2, 1e3),
+    point: dict | None = None,
+    n: int = 300,
+    ax=None,
+):
+    """Bi (log) against S at fixed ``delta_wet`` and ``f``, regions and borders.
+
+    Parameters
+    ----------
+    delta_wet, f : float
+        The fixed state variables.
+    S_range, Bi_range : (float, float)
+        Axis ranges (``S > 1``; ``Bi > 0``).
+    point : dict, optional
+        ``{"S": ..., "Bi": ..., "label": ...}``, marked with a star.
+    n : int
+        Grid resolution of the shaded regions.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    fig : matplotlib Figure
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5.2, 4.2), constrained_layout=True)
+    else:
+        fig = ax.figure
+    s_lo = max(S_range[0], 1.0 + 1e-6)
+    S = np.linspace(s_lo, S_range[1], n)
+    Bi = np.geomspace(Bi_range[0], Bi_range[1], n)
+    SS, BB = np.meshgrid(S, Bi)
+    code, _ = criteria._regime_codes(SS, BB, delta_wet, f)
+    cmap = ListedColormap([REGIME_COLORS[r] for r in criteria.REGIMES])
+    ax.pcolormesh(SS, BB, code, cmap=cmap, vmin=-0.5, vmax=2.5, alpha=0.35, shading="auto", rasterized=True)
+    brc = np.asarray(criteria.bi_rc(S, delta_wet))
+    bic = np.asarray(criteria.bi_ic(S, delta_wet, f))
+    snc = float(criteria.s_nc(delta_wet))
+    sic = float(criteria.s_ic(delta_wet, f))
+    inside = (S > snc) & (S < sic)
+    ax.plot(S[inside], np.where(np.isfinite(brc), brc, np.nan)[inside], color=REGIME_COLORS["RC"], lw=2,
+            label=r"$\mathrm{Bi}_\mathrm{RC}$ (eqn:BiRC)")
+    ax.plot(S[inside], np.where(np.isfinite(bic), bic, np.nan)[inside], color=REGIME_COLORS["IC"], lw=2,
+            label=r"$\mathrm{Bi}_\mathrm{IC}$ (eqn:BiIC)")
+    if S_range[0] < sic < S_range[1]:
+        ax.axvline(sic, color=REGIME_COLORS["IC"], lw=2, ls="-", label=r"$S_\mathrm{IC}$ (eqn:SIC)")
+    if S_range[0] < snc < S_range[1]:
+        ax.axvline(snc, color=REGIME_COLORS["NC"], lw=2, ls="--", label=r"$S_\mathrm{NC}$ (eqn:Smin)")
+    if point is not None:
+        ax.plot(point["S"], point["Bi"], marker="*", ms=16, mfc="gold", mec="k", ls="none",
+                label=point.get("label", "this packing"))
+    ax.set_yscale("log")
+    ax.set_xlim(S_range)
+    ax.set_ylim(Bi_range)
+    ax.set_xlabel("shrink ratio $S$")
+    ax.set_ylabel("Biot number Bi")
+    ax.set_title(rf"$\hat\delta_\mathrm{{wet}}$ = {delta_wet:g}, $f$ = {f:.3g}")
+    handles, labels = ax.get_legend_handles_labels()
+    handles += [Patch(color=REGIME_COLORS[r], alpha=0.35) for r in criteria.REGIMES]
+    labels += list(criteria.REGIMES)
+    ax.legend(handles, labels, fontsize=7, loc="lower right", framealpha=0.9)
+    return fig
+
+
+def state_diagram_3d(
+    delta_wet: float = 0.35,
+    *,
+    S_range: tuple[float, float] = (1.0, 2.0),
+    Bi_range: tuple[float, float] = (1e-1, 1e3),
+    f_range: tuple[float, float] = (1e-2, 2.0),
+    n: int = 60,
+    point: dict | None = None,
+):
+    """The 3-D state diagram of Fig. 5a: border surfaces in (S, log10 Bi, f).
+
+    Green: ``Bi = Bi_RC(S)`` where ``S_NC < S < S_IC(f)`` and ``Bi_RC < Bi_IC``;
+    red: ``S = S_IC(f)`` below ``Bi_RC`` and ``Bi = Bi_IC(S, f)``.
+    """
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(6.4, 5.2), constrained_layout=True)
+    ax = fig.add_subplot(projection="3d")
+    S = np.linspace(max(S_range[0], 1 + 1e-6), S_range[1], n)
+    f = np.linspace(max(f_range[0], 1e-6), f_range[1], n)
+    SS, FF = np.meshgrid(S, f)
+    lo, hi = np.log10(Bi_range[0]), np.log10(Bi_range[1])
+    snc = float(criteria.s_nc(delta_wet))
+    sic = np.asarray(criteria.s_ic(delta_wet, FF))
+    brc = np.asarray(criteria.bi_rc(SS, delta_wet))
+    bic = np.asarray(criteria.bi_ic(SS, delta_wet, FF))
+
+    def clip(logb, mask):
+        z = np.where(mask & np.isfinite(logb) & (logb >= lo) & (logb <= hi), logb, np.nan)
+        return z
+
+    with np.errstate(divide="ignore"):
+        z_rc = clip(np.log10(brc), (SS > snc) & (SS < sic) & (brc < bic))
+        z_ic = clip(np.log10(bic), (SS > snc) & (SS < sic) & (bic > brc))
+    ax.plot_surface(SS, z_rc, FF, color="#3a9a4a", alpha=0.6, linewidth=0)
+    ax.plot_surface(SS, z_ic, FF, color="#c8453a", alpha=0.6, linewidth=0)
+    # the S = S_IC(f) wall, from the bottom of the Bi axis up to min(Bi_RC, top)
+    fw = f
+    sw = np.asarray(criteria.s_ic(delta_wet, fw))
+    zz = np.linspace(lo, hi, n)
+    SW, ZW = np.meshgrid(sw, zz)
+    FW = np.broadcast_to(fw, SW.shape)
+    with np.errstate(divide="ignore"):
+        top = np.log10(np.asarray(criteria.bi_rc(np.maximum(SW, 1 + 1e-9), delta_wet)))
+    ok = (SW > snc) & (SW < S_range[1]) & (ZW <= np.where(np.isfinite(top), top, hi))
+    ax.plot_surface(np.where(ok, SW, np.nan), np.where(ok, ZW, np.nan), FW, color="#c8453a", alpha=0.45, linewidth=0)
+    if point is not None:
+        ax.scatter([point["S"]], [np.log10(point["Bi"])], [point["f"]], marker="*", s=160, c="gold",
+                   edgecolors="k", depthshade=False)
+    ax.set_xlabel("S")
+    ax.set_ylabel("log10 Bi")
+    ax.set_zlabel("f")
+    ax.set_xlim(S_range)
+    ax.set_ylim(lo, hi)
+    ax.set_zlim(f_range)
+    ax.set_title(rf"criteria surfaces, $\hat\delta_\mathrm{{wet}}$ = {delta_wet:g}")
+    return fig
+
+
+def save_figure(fig, path, *, dpi: int = 150, inputs: tuple = ()) -> None:
+    """Save a figure atomically (format from the suffix) and close it."""
+    import matplotlib.pyplot as plt
+
+    from labkit._atomic import atomic_path
+
+    with atomic_path(path, inputs=inputs) as tmp:
+        fig.savefig(tmp, dpi=dpi)
+    plt.close(fig)
