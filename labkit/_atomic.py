@@ -20,11 +20,8 @@ def atomic_path(path: str | os.PathLike, *, inputs: tuple = ()):
 
     path = Path(path)
     for src in inputs:
-        try:
-            if Path(src).resolve() == path.resolve():
-                raise InputFileError(f"refusing to overwrite the input file {str(src)!r}; choose another output path.")
-        except OSError:
-            pass
+        if Path(src).resolve() == path.resolve():
+            raise InputFileError(f"refusing to overwrite the input file {str(src)!r}; choose another output path.")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)

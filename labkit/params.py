@@ -359,7 +359,8 @@ def shrinkage_strain(V_hat, delta_wet):
 
 def shrinkage_strain_linear(psi, S, delta_wet):
     """Linearised shrinkage strain ``eps_s = eps_dry (1 - psi)``, ``eqn:shrinkagestrain``."""
-    return scalar_or_array(np.asarray(eps_dry(S, delta_wet)) * (1.0 - np.asarray(psi, dtype=float)))  # eqn:shrinkagestrain
+    e = np.asarray(eps_dry(S, delta_wet))
+    return scalar_or_array(e * (1.0 - np.asarray(psi, dtype=float)))  # eqn:shrinkagestrain
 
 
 # --------------------------------------------------------------------------

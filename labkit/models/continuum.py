@@ -96,8 +96,8 @@ def biot_roots(Bi, n: int) -> np.ndarray:
     if n < 1:
         raise ValueError(f"n must be a positive integer, got {n}.")
     j0, j1 = _bessel_zeros(_pow2(n))
-    lo = np.broadcast_to(j1[:n], Bi.shape + (n,)).copy()
-    hi = np.broadcast_to(j0[:n], Bi.shape + (n,)).copy()
+    lo = np.broadcast_to(j1[:n], (*Bi.shape, n)).copy()
+    hi = np.broadcast_to(j0[:n], (*Bi.shape, n)).copy()
     b = np.broadcast_to(Bi[..., None], lo.shape)
     finite = np.isfinite(b)
     bf = np.where(finite, b, 0.0)
@@ -290,7 +290,8 @@ def displacement(r, tau, Bi, S, delta_wet):
 def hoop_stress(r, tau, Bi, S, delta_wet):
     """Hoop stress over the effective modulus, ``sigma_tt / E``, ``eqn:stress``.
 
-    ``-(eps_dry / r) sum_n (C_n / lambda_n)(r J1(lambda_n) + J1(lambda_n r) - r lambda_n J0(lambda_n r)) exp(-lambda_n^2 tau)``,
+    ``-(eps_dry / r) sum_n (C_n / lambda_n)(r J1(lambda_n) + J1(lambda_n r) - r lambda_n J0(lambda_n r))``
+    ``exp(-lambda_n^2 tau)``,
     evaluated in the form ``-eps_dry sum_n C_n (J1(l)/l + J1(l r)/(l r) - J0(l r))``,
     which is regular at ``r = 0``. Positive is tensile.
     """

@@ -1,0 +1,95 @@
+"""Tests of the numerical continuum model (labkit.models.fullcontinuum)."""
+
+import numpy as np
+import pytest
+
+from labkit.errors import ParameterError
+from labkit.models import continuum, fullcontinuum
+from labkit.params import eps_dry
+
+S, DW, BI = 1.3, 0.35, 3.0
+TAU = np.array([0.01, 0.05, 0.2, 0.5, 1.0])
+SERIES_LIMIT = dict(diffusivity="constant", strain="linear", cell_volume="constant")
+
+
+def _errors(n):
+    sol = fullcontinuum.solve(TAU, Bi=BI, S=S, delta_wet=DW, n_cells=n, rtol=1e-11, atol=1e-13, **SERIES_LIMIT)
+    psi = continuum.water_content(sol.r[None, :], TAU[:, None], BI)
+    R = continuum.packing_radius(TAU, BI, S, DW)
+    sig = continuum.edge_hoop_stress(TAU, BI, S, DW)
+    return (np.abs(sol.psi - psi).max(), np.abs(sol.packing_radius - R).max(),
+            np.abs(sol.edge_hoop_stress - sig).max())
+
+
+def test_constant_d_linear_strain_limit_converges_to_the_series_at_second_order():
+    # finite volumes with central fluxes: second order in the cell width h = 1/n. Observed
+    # orders log2(e_n / e_2n) between 1.8 and 2.2 (time integration at rtol 1e-11 is far below
+    # the spatial error, ~1e-6 at n = 160)
+    ns = [20, 40, 80, 160]
+    errs = np.array([_errors(n) for n in ns])
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all((orders > 1.8) & (orders < 2.2)), orders
+    assert errs[-1, 0] < 3e-5 and errs[-1, 1] < 1e-6
+
+
+def test_dry_state_radius_is_one_plus_eps_dry_for_both_strains():
+    # psi -> 0: eps_s -> eps_dry for either strain (eqn:edry is eqn:actualshrinkagestrain at
+    # V_dry), so R -> 1 + eps_dry (plane stress, nu = 1/3: u(1) = 2 int eps_s r dr)
+    for strain in ("linear", "nonlinear"):
+        sol = fullcontinuum.solve([0.0, 40.0], Bi=BI, S=S, delta_wet=DW, strain=strain, n_cells=40)
+        assert sol.packing_radius[0] == 1.0
+        assert sol.packing_radius[-1] == pytest.approx(1 + eps_dry(S, DW), abs=1e-8)
+
+
+def test_water_is_conserved_against_the_boundary_flux():
+    # d(psi_mean)/d tau = -2 Bi psi_edge (integral of eqn:fullcontinuumappendix with eqn:bc,
+    # constant cell volume): integrate the right side by the trapezoid rule on a fine grid
+    tau = np.linspace(0, 0.3, 3001)
+    sol = fullcontinuum.solve(tau, Bi=BI, S=S, delta_wet=DW, diffusivity="scaling", strain="linear",
+                              cell_volume="constant", n_cells=200, rtol=1e-10, atol=1e-12)
+    area = 0.5 * (sol.r_faces[1:] ** 2 - sol.r_faces[:-1] ** 2)
+    mean = 2 * sol.psi @ area
+    # the boundary flux is Bi psi_f with psi_f the first-order face value used by the scheme
+    D_last = sol.V_hat[:, -1] ** (-7 / 4)
+    flux = BI * sol.psi[:, -1] / (1 + BI / 200 / (2 * D_last))
+    lost = np.concatenate([[0], np.cumsum(0.5 * (flux[1:] + flux[:-1]) * np.diff(tau))]) * 2
+    # trapezoid error ~ (dt^2/12) * max|flux''| * T; the flux is steep only near tau = 0
+    np.testing.assert_allclose(1 - mean, lost, atol=2e-5)
+
+
+def test_size_dependent_diffusivity_speeds_up_drying():
+    # D_hat = V_hat^(-7/4) >= 1 while drying: the interior empties faster than with D = 1
+    tau = np.array([0.1, 0.3])
+    const = fullcontinuum.solve(tau, Bi=BI, S=S, delta_wet=DW, diffusivity="constant", strain="linear",
+                                cell_volume="constant", n_cells=60)
+    scal = fullcontinuum.solve(tau, Bi=BI, S=S, delta_wet=DW, diffusivity="scaling", strain="linear",
+                               cell_volume="constant", n_cells=60)
+    assert np.all(scal.psi[:, 0] < const.psi[:, 0])
+
+
+def test_fig3a_curves_stay_close_to_the_series():
+    # Fig. 3a: "neither of the complexities ... change the results greatly": all three curves
+    # start at 1, end at 1 + eps_dry, and differ by less than 40 % of |eps_dry| in between
+    tau = np.linspace(0, 3, 31)
+    c = fullcontinuum.fig3a_curves(tau, Bi=BI, n_cells=80)
+    e = eps_dry(1.3, 0.35)
+    for k in ("series", "gold", "purple"):
+        assert c[k][0] == pytest.approx(1.0)
+        assert c[k][-1] == pytest.approx(1 + e, abs=0.02 * abs(e))
+        assert np.all(np.abs(c[k] - c["series"]) < 0.4 * abs(e))
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(Bi=np.inf), "finite Biot"),
+    (dict(strain="quadratic"), "strain must be one of"),
+    (dict(n_cells=2), "n_cells must be at least 4"),
+])
+def test_bad_arguments_raise(kw, match):
+    args = dict(Bi=1.0, S=S, delta_wet=DW) | kw
+    with pytest.raises(ParameterError, match=match):
+        fullcontinuum.solve([0.1, 0.2], **args)
+
+
+def test_tau_must_increase():
+    with pytest.raises(ParameterError, match="increasing"):
+        fullcontinuum.solve([0.2, 0.1], Bi=1.0, S=S, delta_wet=DW)
