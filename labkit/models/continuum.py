@@ -209,15 +209,23 @@ def _series(r, tau, Bi, kernel, at_zero):
         pos = ut[ut > 0]
         N = n_terms(pos[0]) if pos.size else 8
         lam, C = _modes(float(b), N)
-        A = kernel(lam, C, ur)                       # (n_r, N)
-        E = np.exp(-np.multiply.outer(ut, lam**2))   # (n_tau, N)
         if ur.size * ut.size <= 4 * rr.size + 65536:
+            E = np.exp(-np.multiply.outer(ut, lam**2))   # (n_tau, N)
+            A = kernel(lam, C, ur)                       # (n_r, N)
             vals = (A @ E.T)[ir, it]
         else:
+            # scattered (r, tau) pairs: each point gets the terms its own tau needs (in
+            # power-of-two buckets), so late times cost few Bessel evaluations
+            need = np.array([min(_pow2(n_terms(t)), N) for t in ut])[it]
             vals = np.empty(rr.size)
-            step = max(1, _CHUNK // N)
-            for s in range(0, rr.size, step):
-                vals[s:s + step] = np.einsum("ij,ij->i", A[ir[s:s + step]], E[it[s:s + step]])
+            for nb in np.unique(need):
+                idx = np.flatnonzero(need == nb)
+                step = max(1, _CHUNK // int(nb))
+                for s in range(0, idx.size, step):
+                    k = idx[s:s + step]
+                    A = kernel(lam[:nb], C[:nb], rr[k])
+                    E = np.exp(-np.multiply.outer(tt[k], lam[:nb] ** 2))
+                    vals[k] = np.einsum("ij,ij->i", A, E)
         zero = tt == 0
         if np.any(zero):
             vals[zero] = at_zero(rr[zero])

@@ -244,3 +244,18 @@ def test_bad_arguments_raise(kw, match):
 def test_bad_shrink_ratio_raises():
     with pytest.raises(ParameterError, match="S must lie in"):
         continuum.displacement(0.5, 0.1, 1.0, 0.9, DW)
+
+
+@pytest.mark.parametrize("kernel", ["water_content", "displacement", "hoop_stress"])
+def test_scattered_pairs_path_matches_the_grid_path(kernel):
+    # 1500 distinct (r, tau) pairs are evaluated pair by pair with per-point term counts
+    # (not as an outer product); the diagonal of the full grid is the same quantity
+    rng = np.random.default_rng(3)
+    r = rng.random(1500)
+    tau = 10 ** rng.uniform(-4, 0.5, 1500)
+    fn = getattr(continuum, kernel)
+    extra = () if kernel == "water_content" else (S, DW)
+    pairs = fn(r, tau, 7.0, *extra)
+    grid = fn(r[:, None], tau[None, :], 7.0, *extra)
+    # both are truncated series with tails below 1e-11 (n_terms); they differ by the tails
+    np.testing.assert_allclose(pairs, np.diag(grid), rtol=0, atol=1e-10)
