@@ -48,7 +48,8 @@ def main():
             n = continuum.n_terms(float(tau.min()))
             cold = median_time(lambda tau=tau, Bi=Bi: continuum.water_content(r, tau, Bi), args.repeat, clear)
             warm = median_time(lambda tau=tau, Bi=Bi: continuum.water_content(r, tau, Bi), args.repeat)
-            print(f"psi 1000 x 1000 ({label}, Bi={Bi:g}, {n} terms): cold {cold * 1e3:.0f} ms, warm {warm * 1e3:.0f} ms")
+            print(f"psi 1000 x 1000 ({label}, Bi={Bi:g}, {n} terms): "
+                  f"cold {cold * 1e3:.0f} ms, warm {warm * 1e3:.0f} ms")
     tau = np.linspace(1e-4, 1, 1000)[None, :]
     for name, fn in (("displacement", continuum.displacement), ("hoop_stress", continuum.hoop_stress)):
         t = median_time(lambda fn=fn: fn(r, tau, 10.0, 1.3, 0.35), args.repeat, clear)

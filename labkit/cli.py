@@ -112,7 +112,8 @@ def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, 
     if derived is not None:
         source += (f" (R_pack = {derived.packing_radius_um:g} um, M = {derived.M:.1f} beads, "
                    f"H = {derived.H:g}, F_fr_hat = {derived.F_fr_hat:g}"
-                   + (f", h = {derived.h_um_s:g} um/s" if derived.h_um_s is not None else "") + ")")
+                   + (f", h = {derived.h_um_s:g} um/s, Bi_continuum = h R_pack / D_wet = {derived.Bi_continuum:.4g}"
+                      if derived.h_um_s is not None else "") + ")")
         S = derived.S if S is None else S
         Bi = derived.Bi if Bi is None else Bi
         delta_wet = derived.delta_wet if delta_wet is None else delta_wet

@@ -16,7 +16,8 @@ epsilon_s              :func:`shrinkage_strain`    ``eqn:actualshrinkagestrain``
 S_NC                   :func:`s_nc`                ``eqn:Smin``
 F_hat_cap,dry          :func:`f_cap_dry_hat`       ``eqn:cap``, ``eqn:capbridgeradius``
 f                      :func:`friction_parameter`  ``eqn:f``
-Bi                     :func:`biot_number`         ``eqn:bc``
+Bi (public, paper's)    :func:`biot_number`         ``eqn:discreteboundaryflow``
+Bi (continuum)         :func:`biot_number_continuum`  ``eqn:bc``
 M                      :func:`monolayer_bead_count`  (``sec:criteria``)
 =====================  ==========================  ============================
 
@@ -54,6 +55,7 @@ __all__ = [
     "capillary_force_hat",
     "friction_parameter",
     "biot_number",
+    "biot_number_continuum",
     "monolayer_bead_count",
     "v_hat_dry",
     "water_content_from_volume",
@@ -125,7 +127,9 @@ def eps_dry(S, delta_wet):
     ``eps_dry = (1/S - delta_wet S^(-27/4) / 2) / (1 - delta_wet / 2) - 1``, the
     relative change of the bead's cross-sectional length ``R - delta/2`` between
     the wet and the dry state, with ``delta_dry = delta_wet S^(-27/4)``
-    (``eqn:delta``). Negative for every ``S > 1``.
+    (``eqn:delta``). Negative for every ``S > S_NC``; it may be positive below
+    ``S_NC`` (the precompression relaxes faster than the radius shrinks,
+    docs/physics.md section 4).
     """
     S = check_S(S)
     d = check_delta_wet(delta_wet)
@@ -235,8 +239,8 @@ def friction_parameter(M, F_fr_hat, H=1):
     return scalar_or_array(np.sqrt(M) * F / H)  # eqn:f
 
 
-def biot_number(h_um_s, packing_radius_um, D_wet_cm2_s):
-    """Biot number of periphery drying, ``Bi = h R_pack / D_wet`` (``eqn:bc``).
+def biot_number_continuum(h_um_s, packing_radius_um, D_wet_cm2_s):
+    """Biot number of the continuum boundary condition, ``h R_pack / D_wet`` (``eqn:bc``).
 
     Parameters
     ----------
@@ -250,9 +254,9 @@ def biot_number(h_um_s, packing_radius_um, D_wet_cm2_s):
 
     Notes
     -----
-    This is the Biot number of the continuum boundary condition. The DEM and the
-    paper's Materials-and-Methods measurement carry an extra factor
-    ``-eps_dry`` (READINGS, open questions); see docs/physics.md.
+    This is the Biot number that :mod:`labkit.models.continuum` takes. The
+    criteria and the DEM take the paper's, :func:`biot_number` (READINGS, open
+    questions; docs/physics.md section 8).
     """
     h = checked("h_um_s", h_um_s, lo=0.0, fix="Pass the mass-transfer coefficient in um/s.")
     R = checked("packing_radius_um", packing_radius_um, lo=0.0, lo_open=True,
@@ -260,6 +264,35 @@ def biot_number(h_um_s, packing_radius_um, D_wet_cm2_s):
     D = checked("D_wet_cm2_s", D_wet_cm2_s, lo=0.0, lo_open=True,
                 fix="Pass D_wet in cm^2/s (Sephadex G-50F: 8.6e-7).")
     return scalar_or_array(h * 1e-6 * R * 1e-6 / (D * 1e-4))  # eqn:bc
+
+
+def biot_number(h_um_s, packing_radius_um, D_wet_cm2_s, S, delta_wet):
+    """labkit's public (the paper's) Biot number from a mass-transfer coefficient.
+
+    The DEM evaporation law ``eqn:discreteboundaryflow`` removes water at
+    ``(Bi D_wet / R_pack)(-eps_dry)(V_hat - V_hat_dry)`` per unit area. Equating
+    it with the physical flux ``h (V_hat - V_hat_dry)`` of ``eqn:bc`` gives
+
+        Bi = h R_pack / (D_wet (-eps_dry)) = Bi_continuum / (-eps_dry).
+
+    This is the Biot number the criteria constants were fitted to (Fig. 4,
+    Fig. 5c). It is infinite where ``eps_dry >= 0`` (possible only below
+    ``S_NC``, where the regime is NC whatever Bi). The conversion of Bi and tau
+    between the DEM and the continuum model beyond this boundary factor (the
+    discrete law's own effective diffusivity) is derived with the DEM
+    (docs/physics.md section 8).
+
+    Parameters
+    ----------
+    h_um_s, packing_radius_um, D_wet_cm2_s
+        As in :func:`biot_number_continuum`.
+    S, delta_wet : float or ndarray
+        Shrink ratio and wet precompression (for ``eps_dry``, ``eqn:edry``).
+    """
+    bc = np.asarray(biot_number_continuum(h_um_s, packing_radius_um, D_wet_cm2_s))
+    e = np.asarray(eps_dry(S, delta_wet))
+    with np.errstate(divide="ignore"):
+        return scalar_or_array(np.where(e < 0, bc / np.where(e < 0, -e, 1.0), np.inf))  # eqn:discreteboundaryflow
 
 
 def monolayer_bead_count(packing_radius_um, bead_radius_um, *, delta_wet=0.0):
@@ -446,6 +479,7 @@ class StateVariables:
     H: float
     packing_radius_um: float | None = None
     h_um_s: float | None = None
+    Bi_continuum: float | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -463,7 +497,8 @@ def state_variables(
 ) -> StateVariables:
     """State variables ``(S, Bi, delta_wet, f)`` from physical inputs.
 
-    ``Bi`` from the mass-transfer coefficient by :func:`biot_number` (or given),
+    ``Bi`` (the paper's) from the mass-transfer coefficient by :func:`biot_number`
+    (or given; ``Bi_continuum`` is then reported too, for the continuum model),
     ``M`` from the packing and bead radii by :func:`monolayer_bead_count` (or
     given), ``f`` by :func:`friction_parameter` with the material's friction
     threshold unless ``F_fr_hat`` is given.
@@ -473,8 +508,10 @@ def state_variables(
             "give exactly one of h_um_s (mass-transfer coefficient, um/s) and Bi (Biot number); "
             f"got h_um_s={h_um_s!r}, Bi={Bi!r}."
         )
+    Bi_c = None
     if Bi is None:
-        Bi = float(biot_number(h_um_s, packing_radius_um, material.D_wet_cm2_s))
+        Bi_c = float(biot_number_continuum(h_um_s, packing_radius_um, material.D_wet_cm2_s))
+        Bi = float(biot_number(h_um_s, packing_radius_um, material.D_wet_cm2_s, material.S, material.delta_wet))
     else:
         Bi = float(check_Bi(Bi))
     if M is None:
@@ -484,5 +521,5 @@ def state_variables(
     return StateVariables(
         S=material.S, Bi=Bi, delta_wet=material.delta_wet, f=f, M=float(M),
         F_fr_hat=float(F), H=float(monolayers), packing_radius_um=float(packing_radius_um),
-        h_um_s=None if h_um_s is None else float(h_um_s),
+        h_um_s=None if h_um_s is None else float(h_um_s), Bi_continuum=Bi_c,
     )

@@ -80,7 +80,17 @@ def test_friction_parameter():
 
 def test_biot_number_units():
     # h = 1 um/s, R = 1 mm, D = 1e-6 cm^2/s = 1e-10 m^2/s: Bi = 1e-6 * 1e-3 / 1e-10 = 10
-    assert params.biot_number(1.0, 1000.0, 1e-6) == pytest.approx(10.0)
+    assert params.biot_number_continuum(1.0, 1000.0, 1e-6) == pytest.approx(10.0)
+
+
+def test_paper_biot_number_carries_the_evaporation_law_factor():
+    # eqn:discreteboundaryflow: (Bi D / R)(-eps_dry) (V - V_dry) = h (V - V_dry)
+    S, d = 1.3, 0.35
+    Bi = params.biot_number(1.0, 1000.0, 1e-6, S, d)
+    D_m2_s, R_m, h_m_s = 1e-10, 1e-3, 1e-6
+    assert Bi * D_m2_s / R_m * -params.eps_dry(S, d) == pytest.approx(h_m_s, rel=1e-14)
+    # below S_NC eps_dry may be >= 0: the law removes no water and Bi is infinite
+    assert np.isinf(params.biot_number(1.0, 1000.0, 1e-6, 1.01, d))
 
 
 def test_monolayer_bead_count_against_a_lattice_count():
@@ -120,7 +130,8 @@ def test_material_validates_its_values():
 def test_state_variables_from_physical_inputs():
     m = params.get_material("sephadex-g50f")
     sv = params.state_variables(m, packing_radius_um=800, h_um_s=3.2, monolayers=2)
-    assert sv.Bi == pytest.approx(3.2e-6 * 800e-6 / 8.6e-11)
+    assert sv.Bi_continuum == pytest.approx(3.2e-6 * 800e-6 / 8.6e-11)
+    assert sv.Bi == pytest.approx(sv.Bi_continuum / -params.eps_dry(1.3, 0.35))
     assert sv.f == pytest.approx(math.sqrt(params.monolayer_bead_count(800, 67)) * 0.053 / 2)
     with pytest.raises(ParameterError, match="exactly one of h_um_s"):
         params.state_variables(m, packing_radius_um=800, h_um_s=3.2, Bi=4.0)

@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 from labkit.errors import InputFileError, ParameterError
+from labkit.params import eps_dry
 from labkit.protocol import load_protocol
 
 BUNDLED = Path(__file__).resolve().parents[1] / "protocols" / "sephadex_g50f_disk.yaml"
@@ -16,7 +17,9 @@ def test_bundled_protocol_carries_the_paper_values():
     assert (m.R_wet_um, m.S, m.D_wet_cm2_s, m.delta_wet, m.F_fr_hat) == (67.0, 1.30, 8.6e-7, 0.35, 0.053)
     s = p.state()
     assert s.S == 1.3 and s.delta_wet == 0.35
-    assert s.Bi == pytest.approx(p.drying.h_um_s * 1e-6 * p.geometry.packing_radius_um * 1e-6 / 8.6e-11)
+    bi_c = p.drying.h_um_s * 1e-6 * p.geometry.packing_radius_um * 1e-6 / 8.6e-11  # eqn:bc
+    assert s.Bi_continuum == pytest.approx(bi_c)
+    assert s.Bi == pytest.approx(bi_c / -eps_dry(1.3, 0.35))  # eqn:discreteboundaryflow
 
 
 def _write(tmp_path, text):

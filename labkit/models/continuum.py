@@ -367,11 +367,13 @@ def max_hoop_stress(Bi, S, delta_wet):
 
     The maximum of ``-eps_dry (psi_mean - psi(1))`` (``eqn:stress`` at ``r = 1``)
     found on a logarithmic grid of tau and refined by a bounded scalar search.
-    Compare :func:`max_hoop_stress_approx` (``eqn:genericstress``).
+    Compare :func:`max_hoop_stress_approx` (``eqn:genericstress``). Where
+    ``eps_dry >= 0`` (possible only below ``S_NC``) the edge is never in
+    tension and the maximum is 0, at the wet state.
     """
     Bi = check_Bi(Bi)
     e = np.asarray(eps_dry(S, delta_wet))
-    return scalar_or_array(-e * _peak_array(Bi, 0))
+    return scalar_or_array(np.where(e < 0, -e * _peak_array(Bi, 0), 0.0))
 
 
 def time_of_max_hoop_stress(Bi):

@@ -18,9 +18,13 @@ and either diffusivity:
 * ``diffusivity="constant"``: ``D_hat = 1``,
 * ``diffusivity="scaling"``: ``D_hat = V_hat^(-7/4)`` (``sec:scaling``).
 
-The cell-volume factor ``V_cell = cal V / V_wet`` is 1 (``cell_volume="constant"``)
-or follows the local shrinkage, ``V_cell = 1 + eps_s`` (``cell_volume="shrinking"``;
-the reading is derived in docs/physics.md).
+The cell volume ``cal V`` is either that of the wet state (``cell_volume="constant"``,
+the paper's simplified model) or follows the local shrinkage
+(``cell_volume="shrinking"``): in the Lagrangian frame of the wet packing, with
+the local stretch ``lam = 1 + eps_s`` taken isotropic, the equation becomes
+``d psi / d tau = div(lam D_hat grad psi)`` with the boundary flux
+``lam^2 Bi psi`` per unit wet area (derivation in docs/physics.md section 9).
+Both forms conserve water exactly: what the cells lose leaves through ``r = 1``.
 
 Discretisation: ``n_cells`` finite volumes of equal width in r (fluxes through
 cell faces, arithmetic-mean face diffusivity, the Robin condition eliminated at
@@ -88,6 +92,8 @@ class FullContinuumSolution:
         ``1 + u_r(1, tau)``.
     edge_hoop_stress : (T,) ndarray
         ``sigma_tt(1, tau) / E``.
+    edge_flux : (T,) ndarray
+        Evaporative flux through ``r = 1`` per unit wet area (``d psi_mean / d tau = -2 edge_flux``).
     options : dict
         The model options and inputs.
     """
@@ -102,6 +108,7 @@ class FullContinuumSolution:
     displacement: np.ndarray
     packing_radius: np.ndarray
     edge_hoop_stress: np.ndarray
+    edge_flux: np.ndarray
     options: dict
 
 
@@ -179,25 +186,32 @@ def solve(
             return e_dry * (1.0 - psi)  # eqn:shrinkagestrain
         return shrinkage_strain(np.maximum(V_of(psi), 1e-12 * vd), delta_wet)  # eqn:actualshrinkagestrain
 
-    def edge_flux(psi, D):
-        # Robin condition on the boundary face: psi_f = psi_N - (h/2) F / D_N, F = Bi psi_f
-        return Bi * psi[-1] / (1.0 + Bi * h / (2.0 * D[-1]))  # eqn:bc
+    def stretch(psi):
+        # local stretch of the Lagrangian frame (1 for the wet-state cell volume)
+        if cell_volume == "constant":
+            return np.ones_like(psi)
+        return 1.0 + strain_of(psi)
 
-    def edge_value(psi, D):
-        # second-order boundary value: the quadratic through the last two cell values
-        # with slope -Bi psi_f / D at r = 1, psi_f = (9 psi_N - psi_{N-1}) / (8 + 3 Bi h / D_N)
-        return (9.0 * psi[..., -1] - psi[..., -2]) / (8.0 + 3.0 * Bi * h / D[..., -1])
+    def edge_flux(psi, D, lam):
+        # Robin condition -lam D dpsi/dr = lam^2 Bi psi_f on the boundary face, with
+        # psi_f = psi_N - (h/2)(-dpsi/dr): psi_f = psi_N / (1 + lam Bi h / (2 D_N))
+        return lam[-1] ** 2 * Bi * psi[-1] / (1.0 + lam[-1] * Bi * h / (2.0 * D[-1]))  # eqn:bc
+
+    def edge_value(psi, D, lam):
+        # second-order boundary value: the quadratic through the last two cell values with
+        # slope -q psi_f at r = 1, q = lam Bi / D: psi_f = (9 psi_N - psi_{N-1}) / (8 + 3 q h)
+        q = lam[..., -1] * Bi / D[..., -1]
+        return (9.0 * psi[..., -1] - psi[..., -2]) / (8.0 + 3.0 * q * h)
 
     def rhs(_t, psi):
         D = D_of(psi)
+        lam = stretch(psi)
+        k = lam * D
         flux = np.empty(n + 1)
         flux[0] = 0.0
-        flux[1:-1] = -0.5 * (D[:-1] + D[1:]) * (psi[1:] - psi[:-1]) / h   # Darcy flux
-        flux[-1] = edge_flux(psi, D)                                        # eqn:bc
-        dpsi = -(rf[1:] * flux[1:] - rf[:-1] * flux[:-1]) / area            # eqn:fullcontinuumappendix
-        if cell_volume == "shrinking":
-            dpsi *= 1.0 + strain_of(psi)
-        return dpsi
+        flux[1:-1] = -0.5 * (k[:-1] + k[1:]) * (psi[1:] - psi[:-1]) / h   # Darcy flux
+        flux[-1] = edge_flux(psi, D, lam)                                   # eqn:bc
+        return -(rf[1:] * flux[1:] - rf[:-1] * flux[:-1]) / area            # eqn:fullcontinuumappendix
 
     pattern = sparse.diags([1.0, 1.0, 1.0], [-1, 0, 1], shape=(n, n))
     sol = integrate.solve_ivp(
@@ -209,7 +223,7 @@ def solve(
     psi = sol.y.T.copy()
     V = V_of(psi)
     eps = strain_of(psi)
-    psi_edge = np.where(tau == 0, 1.0, edge_value(psi, D_of(psi)))  # tau = 0: the wet state
+    psi_edge = np.where(tau == 0, 1.0, edge_value(psi, D_of(psi), stretch(psi)))  # tau = 0: the wet state
     eps_edge = strain_of(psi_edge)
     # plane-stress free disk, nu = 1/3 (READINGS 5):
     #   u(r) = (4/3) I(r) / r + (2/3) r I(1),  I(r) = int_0^r eps_s r' dr'
@@ -222,6 +236,7 @@ def solve(
     return FullContinuumSolution(
         tau=tau, r=rc, r_faces=rf, psi=psi, V_hat=V, eps_s=eps, psi_edge=psi_edge,
         displacement=u, packing_radius=R, edge_hoop_stress=sig_edge,
+        edge_flux=np.array([edge_flux(p, D_of(p), stretch(p)) for p in psi]),
         options=dict(Bi=Bi, S=S, delta_wet=delta_wet, diffusivity=diffusivity, strain=strain,
                      cell_volume=cell_volume, n_cells=n, rtol=rtol, atol=atol, method=method),
     )

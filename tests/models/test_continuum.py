@@ -259,3 +259,11 @@ def test_scattered_pairs_path_matches_the_grid_path(kernel):
     grid = fn(r[:, None], tau[None, :], 7.0, *extra)
     # both are truncated series with tails below 1e-11 (n_terms); they differ by the tails
     np.testing.assert_allclose(pairs, np.diag(grid), rtol=0, atol=1e-10)
+
+
+def test_max_hoop_stress_is_zero_when_beads_expand():
+    # below S_NC eps_dry can be > 0 (docs/physics.md 4): the edge is then only ever in
+    # compression and the largest hoop stress is the wet state's 0
+    assert eps_dry(1.05, 0.35) > 0
+    assert continuum.max_hoop_stress(10.0, 1.05, 0.35) == 0.0
+    assert np.all(continuum.edge_hoop_stress(np.geomspace(1e-3, 1, 20), 10.0, 1.05, 0.35) <= 0)

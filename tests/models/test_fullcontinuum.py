@@ -41,17 +41,20 @@ def test_dry_state_radius_is_one_plus_eps_dry_for_both_strains():
         assert sol.packing_radius[-1] == pytest.approx(1 + eps_dry(S, DW), abs=1e-8)
 
 
-def test_water_is_conserved_against_the_boundary_flux():
-    # d(psi_mean)/d tau = -2 Bi psi_edge (integral of eqn:fullcontinuumappendix with eqn:bc,
-    # constant cell volume): integrate the right side by the trapezoid rule on a fine grid
+@pytest.mark.parametrize("cell_volume", ["constant", "shrinking"])
+def test_water_is_conserved_against_the_boundary_flux(cell_volume):
+    # d(psi_mean)/d tau = -2 F (integral of eqn:fullcontinuumappendix with eqn:bc): what the cells
+    # lose leaves through r = 1. Integrate F, for the constant cell Bi psi_f with the face value
+    # psi_f the scheme uses, by the trapezoid rule on a fine grid
     tau = np.linspace(0, 0.3, 3001)
-    sol = fullcontinuum.solve(tau, Bi=BI, S=S, delta_wet=DW, diffusivity="scaling", strain="linear",
-                              cell_volume="constant", n_cells=200, rtol=1e-10, atol=1e-12)
+    sol = fullcontinuum.solve(tau, Bi=BI, S=S, delta_wet=DW, diffusivity="scaling", strain="nonlinear",
+                              cell_volume=cell_volume, n_cells=200, rtol=1e-10, atol=1e-12)
     area = 0.5 * (sol.r_faces[1:] ** 2 - sol.r_faces[:-1] ** 2)
     mean = 2 * sol.psi @ area
-    # the boundary flux is Bi psi_f with psi_f the first-order face value used by the scheme
-    D_last = sol.V_hat[:, -1] ** (-7 / 4)
-    flux = BI * sol.psi[:, -1] / (1 + BI / 200 / (2 * D_last))
+    flux = sol.edge_flux
+    if cell_volume == "constant":  # written out independently of the solver
+        D_last = sol.V_hat[:, -1] ** (-7 / 4)
+        np.testing.assert_allclose(flux, BI * sol.psi[:, -1] / (1 + BI / 200 / (2 * D_last)), rtol=1e-14)
     lost = np.concatenate([[0], np.cumsum(0.5 * (flux[1:] + flux[:-1]) * np.diff(tau))]) * 2
     # trapezoid error ~ (dt^2/12) * max|flux''| * T; the flux is steep only near tau = 0
     np.testing.assert_allclose(1 - mean, lost, atol=2e-5)
