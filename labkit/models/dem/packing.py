@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 from labkit._validate import checked
 from labkit.params import check_delta_wet
 
-__all__ = ["Packing", "hexagonal_disk", "bonds_within"]
+__all__ = ["Packing", "bonds_within", "from_measured", "hexagonal_disk", "hexagonal_disk_count", "polydisperse_disk"]
 
 
 @dataclass(frozen=True)
@@ -82,3 +82,64 @@ def hexagonal_disk(n_spacings: float = 7.0, *, delta_wet: float) -> Packing:
     pos = pos[order]
     radii = np.ones(len(pos))
     return Packing(positions=pos, radii=radii, bonds=bonds_within(pos, radii, d))
+
+
+def hexagonal_disk_count(M: int, *, delta_wet: float) -> Packing:
+    """The ``M`` hexagonal lattice sites nearest the centre (ties broken by angle).
+
+    For ``M = 187`` these are exactly the sites within 7 spacings
+    (:func:`hexagonal_disk`).
+    """
+    M = int(checked("M", M, lo=1, fix="M is the number of beads, at least 1."))
+    d = float(check_delta_wet(delta_wet))
+    k = int(np.ceil(np.sqrt(M / 3.0))) + 3
+    a, b = np.meshgrid(np.arange(-2 * k, 2 * k + 1), np.arange(-k, k + 1))
+    x = (a + 0.5 * b).ravel()
+    y = (b * np.sqrt(3.0) / 2.0).ravel()
+    r = np.round(np.hypot(x, y), 9)
+    order = np.lexsort((np.arctan2(y, x), r))[:M]
+    pos = np.column_stack([x[order], y[order]]) * (2.0 - d)
+    radii = np.ones(M)
+    return Packing(positions=pos, radii=radii, bonds=bonds_within(pos, radii, d))
+
+
+def from_measured(positions, radii, *, delta_wet: float, bond_tolerance: float = 0.05) -> Packing:
+    """A packing from measured bead centres and radii (in units of the mean wet radius).
+
+    Pairs whose centre distance is within ``bond_tolerance`` (relative) of
+    ``R_i + R_j - delta_wet`` or closer are bonded. Relax it to the wet
+    equilibrium before drying (:func:`labkit.models.dem.simulate.simulate`
+    does).
+    """
+    pos = np.asarray(positions, dtype=float)
+    rad = np.asarray(radii, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 2 or rad.shape != (pos.shape[0],):
+        from labkit.errors import ParameterError
+
+        raise ParameterError(
+            f"positions must be (M, 2) and radii (M,), got {pos.shape} and {rad.shape}; "
+            "pass one row (x, y) and one radius per bead."
+        )
+    checked("radii", rad, lo=0.0, lo_open=True, fix="Radii are positive, in units of the mean wet radius.")
+    d = float(check_delta_wet(delta_wet))
+    return Packing(positions=pos.copy(), radii=rad.copy(), bonds=bonds_within(pos, rad, d, rtol=bond_tolerance))
+
+
+def polydisperse_disk(M: int, *, delta_wet: float, polydispersity: float, seed: int = 0) -> Packing:
+    """A disk of ``M`` beads with log-normal wet radii of relative spread ``polydispersity``.
+
+    Radii (mean 1) are drawn from a log-normal with coefficient of variation
+    ``polydispersity``, placed on the hexagonal disk of :func:`hexagonal_disk_count`
+    with the lattice scaled to the mean size and bonded to their lattice neighbours.
+    The caller relaxes it to the wet equilibrium (``simulate`` does), which
+    disorders the positions.
+    """
+    p = checked("polydispersity", polydispersity, lo=0.0, hi=0.5,
+                fix="Give the relative spread (standard deviation over mean) of the wet radii, 0 to 0.5.")
+    base = hexagonal_disk_count(M, delta_wet=delta_wet)
+    if p == 0:
+        return base
+    rng = np.random.default_rng(seed)
+    s2 = np.log1p(float(p) ** 2)
+    radii = rng.lognormal(-0.5 * s2, np.sqrt(s2), size=base.M)
+    return Packing(positions=base.positions.copy(), radii=radii, bonds=base.bonds.copy())
