@@ -56,6 +56,12 @@ __all__ = [
     "friction_parameter",
     "biot_number",
     "biot_number_continuum",
+    "biot_dem_to_continuum",
+    "biot_continuum_to_dem",
+    "tau_dem_to_continuum",
+    "tau_continuum_to_dem",
+    "dem_diffusivity_factor",
+    "flat_edge_exposure",
     "monolayer_bead_count",
     "v_hat_dry",
     "water_content_from_volume",
@@ -267,32 +273,100 @@ def biot_number_continuum(h_um_s, packing_radius_um, D_wet_cm2_s):
 
 
 def biot_number(h_um_s, packing_radius_um, D_wet_cm2_s, S, delta_wet):
-    """labkit's public (the paper's) Biot number from a mass-transfer coefficient.
+    """labkit's public (the paper's, the DEM's) Biot number from a mass-transfer coefficient.
 
-    The DEM evaporation law ``eqn:discreteboundaryflow`` removes water at
-    ``(Bi D_wet / R_pack)(-eps_dry)(V_hat - V_hat_dry)`` per unit area. Equating
-    it with the physical flux ``h (V_hat - V_hat_dry)`` of ``eqn:bc`` gives
-
-        Bi = h R_pack / (D_wet (-eps_dry)) = Bi_continuum / (-eps_dry).
-
-    This is the Biot number the criteria constants were fitted to (Fig. 4,
-    Fig. 5c). It is infinite where ``eps_dry >= 0`` (possible only below
-    ``S_NC``, where the regime is NC whatever Bi). The conversion of Bi and tau
-    between the DEM and the continuum model beyond this boundary factor (the
-    discrete law's own effective diffusivity) is derived with the DEM
-    (docs/physics.md section 8).
+    A packing with mass-transfer coefficient ``h`` and diffusivity ``D_wet`` has the
+    continuum Biot number ``h R_pack / D_wet`` (``eqn:bc``). The DEM whose
+    continuum limit behaves the same has ``Bi = Bi_continuum / K``
+    (:func:`biot_continuum_to_dem`). This is the Biot number that the criteria
+    constants were fitted to (Fig. 4, Fig. 5c). Infinite where
+    ``eps_dry >= 0`` (possible only below ``S_NC``, where the regime is NC
+    whatever Bi).
 
     Parameters
     ----------
     h_um_s, packing_radius_um, D_wet_cm2_s
         As in :func:`biot_number_continuum`.
     S, delta_wet : float or ndarray
-        Shrink ratio and wet precompression (for ``eps_dry``, ``eqn:edry``).
+        Shrink ratio and wet precompression.
     """
     bc = np.asarray(biot_number_continuum(h_um_s, packing_radius_um, D_wet_cm2_s))
-    e = np.asarray(eps_dry(S, delta_wet))
-    with np.errstate(divide="ignore"):
-        return scalar_or_array(np.where(e < 0, bc / np.where(e < 0, -e, 1.0), np.inf))  # eqn:discreteboundaryflow
+    return biot_continuum_to_dem(bc, S, delta_wet)
+
+
+# --------------------------------------------------------------------------
+# the DEM and the continuum model: Biot numbers and times (docs/physics.md 10)
+# --------------------------------------------------------------------------
+
+def dem_diffusivity_factor(delta_wet):
+    """Effective diffusivity of the DEM's Darcy law over ``D_wet`` at the wet state.
+
+    On a hexagonal monolayer (spacing ``l = 2 - delta_wet``) a Taylor expansion of
+    ``eqn:discretetransportvol`` over the six neighbours gives
+    ``(9/8) a_hat^2 l_hat D_wet`` with ``a_hat^2 = delta_wet / 2``
+    (``eqn:capbridgeradius``): ``c_D = (9/16) delta_wet (2 - delta_wet)``,
+    0.325 at ``delta_wet = 0.35`` (READINGS, open questions). DEM time converts
+    as ``tau_continuum = c_D tau_DEM``.
+    """
+    d = check_delta_wet(delta_wet)
+    return scalar_or_array(9.0 / 16.0 * d * (2.0 - d))
+
+
+def flat_edge_exposure(delta_wet):
+    """Line-of-sight exposure of a bead on a straight edge of a hexagonal monolayer.
+
+    Seen from its centre the packing hides the lower half-plane and each row
+    neighbour (at ``l = 2 - delta_wet``) a further ``asin(1/l)``:
+    ``omega = (pi - 2 asin(1 / l)) / (2 pi)`` (READINGS 2), 1/3 for touching beads.
+    """
+    d = check_delta_wet(delta_wet)
+    return scalar_or_array((math.pi - 2.0 * np.arcsin(1.0 / (2.0 - d))) / (2.0 * math.pi))
+
+
+def _biot_factor(S, delta_wet, edge_exposure):
+    d = check_delta_wet(delta_wet)
+    om = flat_edge_exposure(d) if edge_exposure is None else checked(
+        "edge_exposure", edge_exposure, lo=0.0, hi=1.0, lo_open=True,
+        fix="It is the mean exposure of the edge beads per lattice spacing of perimeter, about 0.3.")
+    e = np.asarray(eps_dry(S, d))
+    # Bi_c = (3 sqrt(3) / 2) l omega_e (1 - delta/2)^2 (-eps_dry) Bi_DEM / c_D  (docs/physics.md 10)
+    return 1.5 * math.sqrt(3.0) * (2.0 - d) * om * (1.0 - d / 2.0) ** 2 * (-e) / np.asarray(dem_diffusivity_factor(d))
+
+
+def biot_dem_to_continuum(Bi, S, delta_wet, *, edge_exposure=None):
+    """Continuum Biot number (``eqn:bc``) of the DEM's continuum limit.
+
+    ``Bi_c = K Bi`` with ``K = (3 sqrt(3)/2) l omega_e (1 - delta_wet/2)^2 (-eps_dry) / c_D``,
+    from matching the DEM evaporation law (``eqn:discreteboundaryflow``, one edge
+    bead per spacing ``l`` of perimeter) to the flux ``Bi_c psi`` of the
+    continuum with the DEM's diffusivity ``c_D`` (:func:`dem_diffusivity_factor`).
+    ``omega_e`` is the edge exposure: the flat-edge value
+    (:func:`flat_edge_exposure`) by default, the large-packing limit; a DEM run
+    reports its own (``DEMResult.inputs["edge_exposure"]``). Checked against
+    DEM runs in docs/validation.md.
+    """
+    Bi = check_Bi(Bi)
+    K = _biot_factor(S, delta_wet, edge_exposure)
+    with np.errstate(invalid="ignore"):
+        return scalar_or_array(np.where(K > 0, Bi * np.where(K > 0, K, 0.0), 0.0))
+
+
+def biot_continuum_to_dem(Bi_continuum, S, delta_wet, *, edge_exposure=None):
+    """Inverse of :func:`biot_dem_to_continuum` (infinite where ``eps_dry >= 0``)."""
+    Bi = check_Bi(Bi_continuum, name="Bi_continuum")
+    K = _biot_factor(S, delta_wet, edge_exposure)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return scalar_or_array(np.where(K > 0, Bi / np.where(K > 0, K, 1.0), np.inf))
+
+
+def tau_dem_to_continuum(tau, delta_wet):
+    """``tau_continuum = c_D tau_DEM`` (:func:`dem_diffusivity_factor`)."""
+    return scalar_or_array(np.asarray(tau, dtype=float) * np.asarray(dem_diffusivity_factor(delta_wet)))
+
+
+def tau_continuum_to_dem(tau, delta_wet):
+    """``tau_DEM = tau_continuum / c_D``."""
+    return scalar_or_array(np.asarray(tau, dtype=float) / np.asarray(dem_diffusivity_factor(delta_wet)))
 
 
 def monolayer_bead_count(packing_radius_um, bead_radius_um, *, delta_wet=0.0):

@@ -14,7 +14,7 @@ geometry:
   packing_radius_um: 800
   monolayers: 1
 drying:
-  h_um_s: 0.33        # gives Bi = 3.07 in eqn:bc's convention, 29.6 in the paper's
+  h_um_s: 0.9         # Bi = 8.37 in eqn:bc's convention, 30.7 in the paper's (docs/physics.md 8, 10)
 substrate:
   name: PTFE
   F_fr_hat: 0.053

@@ -83,14 +83,28 @@ def test_biot_number_units():
     assert params.biot_number_continuum(1.0, 1000.0, 1e-6) == pytest.approx(10.0)
 
 
-def test_paper_biot_number_carries_the_evaporation_law_factor():
-    # eqn:discreteboundaryflow: (Bi D / R)(-eps_dry) (V - V_dry) = h (V - V_dry)
+def test_public_biot_number_is_the_dem_one_with_the_same_continuum_limit():
     S, d = 1.3, 0.35
     Bi = params.biot_number(1.0, 1000.0, 1e-6, S, d)
-    D_m2_s, R_m, h_m_s = 1e-10, 1e-3, 1e-6
-    assert Bi * D_m2_s / R_m * -params.eps_dry(S, d) == pytest.approx(h_m_s, rel=1e-14)
-    # below S_NC eps_dry may be >= 0: the law removes no water and Bi is infinite
+    assert params.biot_dem_to_continuum(Bi, S, d) == pytest.approx(10.0, rel=1e-13)  # round trip
+    # the factor written out: K = (3 sqrt 3 / 2) l omega (1 - d/2)^2 (-eps) / ((9/16) d l), flat edge
+    l = 2 - d
+    om = (np.pi - 2 * np.arcsin(1 / l)) / (2 * np.pi)
+    K = 1.5 * np.sqrt(3) * l * om * (1 - d / 2) ** 2 * -params.eps_dry(S, d) / (9 / 16 * d * l)
+    assert Bi == pytest.approx(10.0 / K, rel=1e-13)
+    # below S_NC eps_dry may be >= 0: the DEM law removes no water and Bi is infinite
     assert np.isinf(params.biot_number(1.0, 1000.0, 1e-6, 1.01, d))
+
+
+def test_dem_time_factor_is_the_readings_estimate():
+    # READINGS (open questions): about (9/8) a^2 l D_wet, 0.33 D_wet at delta_wet = 0.35
+    assert params.dem_diffusivity_factor(0.35) == pytest.approx(0.33, abs=0.01)
+    assert params.tau_continuum_to_dem(params.tau_dem_to_continuum(2.0, 0.3), 0.3) == pytest.approx(2.0)
+
+
+def test_flat_edge_exposure_of_touching_beads_is_one_third():
+    # delta -> 0: neighbours at l = 2 hide asin(1/2) = 30 degrees on each side of the open half
+    assert params.flat_edge_exposure(1e-12) == pytest.approx(1 / 3, rel=1e-9)
 
 
 def test_monolayer_bead_count_against_a_lattice_count():
@@ -131,7 +145,7 @@ def test_state_variables_from_physical_inputs():
     m = params.get_material("sephadex-g50f")
     sv = params.state_variables(m, packing_radius_um=800, h_um_s=3.2, monolayers=2)
     assert sv.Bi_continuum == pytest.approx(3.2e-6 * 800e-6 / 8.6e-11)
-    assert sv.Bi == pytest.approx(sv.Bi_continuum / -params.eps_dry(1.3, 0.35))
+    assert sv.Bi == pytest.approx(params.biot_continuum_to_dem(sv.Bi_continuum, 1.3, 0.35))
     assert sv.f == pytest.approx(math.sqrt(params.monolayer_bead_count(800, 67)) * 0.053 / 2)
     with pytest.raises(ParameterError, match="exactly one of h_um_s"):
         params.state_variables(m, packing_radius_um=800, h_um_s=3.2, Bi=4.0)

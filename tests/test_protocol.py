@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from labkit.errors import InputFileError, ParameterError
-from labkit.params import eps_dry
+from labkit.params import biot_continuum_to_dem
 from labkit.protocol import load_protocol
 
 BUNDLED = Path(__file__).resolve().parents[1] / "protocols" / "sephadex_g50f_disk.yaml"
@@ -19,7 +19,7 @@ def test_bundled_protocol_carries_the_paper_values():
     assert s.S == 1.3 and s.delta_wet == 0.35
     bi_c = p.drying.h_um_s * 1e-6 * p.geometry.packing_radius_um * 1e-6 / 8.6e-11  # eqn:bc
     assert s.Bi_continuum == pytest.approx(bi_c)
-    assert s.Bi == pytest.approx(bi_c / -eps_dry(1.3, 0.35))  # eqn:discreteboundaryflow
+    assert s.Bi == pytest.approx(biot_continuum_to_dem(bi_c, 1.3, 0.35))  # docs/physics.md 10
 
 
 def _write(tmp_path, text):

@@ -16,7 +16,15 @@ for either shrinkage strain:
 and either diffusivity:
 
 * ``diffusivity="constant"``: ``D_hat = 1``,
-* ``diffusivity="scaling"``: ``D_hat = V_hat^(-7/4)`` (``sec:scaling``).
+* ``diffusivity="scaling"``: ``D_hat = V_hat^(-7/4)`` (``sec:scaling``);
+* ``diffusivity="dem"``: the continuum limit of the DEM's discrete Darcy law on a
+  hexagonal monolayer, relative to its wet value,
+  ``D_hat = V_hat^(5/6) (2 - delta_wet) / (2 V_hat^(1/3) - delta_wet V_hat^(9/4))``
+  (bridge area ``a^2 = delta_ij R_bar`` shrinking as the beads stiffen; docs/physics.md 10);
+
+and either evaporation coefficient: ``evaporation="constant"`` (``eqn:bc``) or
+``evaporation="dem"``, the DEM's evaporative area ``(R - delta/2)^2`` relative to
+its wet value multiplying ``Bi`` at the edge (``eqn:discreteboundaryflow``).
 
 The cell volume ``cal V`` is either that of the wet state (``cell_volume="constant"``,
 the paper's simplified model) or follows the local shrinkage
@@ -59,7 +67,8 @@ from labkit.params import (
 __all__ = ["FullContinuumSolution", "solve", "fig3a_curves"]
 
 _CHOICES = {
-    "diffusivity": ("constant", "scaling"),
+    "diffusivity": ("constant", "scaling", "dem"),
+    "evaporation": ("constant", "dem"),
     "strain": ("linear", "nonlinear"),
     "cell_volume": ("constant", "shrinking"),
     "method": ("Radau", "BDF"),
@@ -125,6 +134,7 @@ def solve(
     S: float,
     delta_wet: float,
     diffusivity: str = "scaling",
+    evaporation: str = "constant",
     strain: str = "nonlinear",
     cell_volume: str = "shrinking",
     n_cells: int = 200,
@@ -159,7 +169,7 @@ def solve(
                        fix="The numerical model needs a finite Biot number."))
     S = float(check_S(S))
     delta_wet = float(check_delta_wet(delta_wet))
-    for k, v in (("diffusivity", diffusivity), ("strain", strain),
+    for k, v in (("diffusivity", diffusivity), ("evaporation", evaporation), ("strain", strain),
                  ("cell_volume", cell_volume), ("method", method)):
         _choice(k, v)
     n = int(n_cells)
@@ -179,7 +189,17 @@ def solve(
     def D_of(psi):
         if diffusivity == "constant":
             return np.ones_like(psi)
-        return d_hat(np.maximum(V_of(psi), 1e-12 * vd))  # sec:scaling, D ~ V^(-7/4)
+        V = np.maximum(V_of(psi), 1e-12 * vd)
+        if diffusivity == "dem":  # continuum limit of eqn:discretetransportvol (docs/physics.md 10)
+            return V ** (5 / 6) * (2 - delta_wet) / (2 * np.cbrt(V) - delta_wet * V**2.25)
+        return d_hat(V)  # sec:scaling, D ~ V^(-7/4)
+
+    def bi_of(psi):
+        # Biot number at the edge, with the DEM's evaporative area if asked (eqn:discreteboundaryflow)
+        if evaporation == "constant":
+            return Bi
+        V = V_of(psi)
+        return Bi * ((np.cbrt(V) - delta_wet * V**2.25 / 2) / (1 - delta_wet / 2)) ** 2
 
     def strain_of(psi):
         if strain == "linear":
@@ -195,12 +215,13 @@ def solve(
     def edge_flux(psi, D, lam):
         # Robin condition -lam D dpsi/dr = lam^2 Bi psi_f on the boundary face, with
         # psi_f = psi_N - (h/2)(-dpsi/dr): psi_f = psi_N / (1 + lam Bi h / (2 D_N))
-        return lam[-1] ** 2 * Bi * psi[-1] / (1.0 + lam[-1] * Bi * h / (2.0 * D[-1]))  # eqn:bc
+        b = bi_of(psi[-1])
+        return lam[-1] ** 2 * b * psi[-1] / (1.0 + lam[-1] * b * h / (2.0 * D[-1]))  # eqn:bc
 
     def edge_value(psi, D, lam):
         # second-order boundary value: the quadratic through the last two cell values with
         # slope -q psi_f at r = 1, q = lam Bi / D: psi_f = (9 psi_N - psi_{N-1}) / (8 + 3 q h)
-        q = lam[..., -1] * Bi / D[..., -1]
+        q = lam[..., -1] * bi_of(psi[..., -1]) / D[..., -1]
         return (9.0 * psi[..., -1] - psi[..., -2]) / (8.0 + 3.0 * q * h)
 
     def rhs(_t, psi):
@@ -237,7 +258,7 @@ def solve(
         tau=tau, r=rc, r_faces=rf, psi=psi, V_hat=V, eps_s=eps, psi_edge=psi_edge,
         displacement=u, packing_radius=R, edge_hoop_stress=sig_edge,
         edge_flux=np.array([edge_flux(p, D_of(p), stretch(p)) for p in psi]),
-        options=dict(Bi=Bi, S=S, delta_wet=delta_wet, diffusivity=diffusivity, strain=strain,
+        options=dict(Bi=Bi, S=S, delta_wet=delta_wet, diffusivity=diffusivity, evaporation=evaporation, strain=strain,
                      cell_volume=cell_volume, n_cells=n, rtol=rtol, atol=atol, method=method),
     )
 

@@ -98,14 +98,15 @@ def _effective(F, F_fr, Fe):
 
 @nb.njit(cache=True)
 def fire_relax(pos, R, K, pairs, bonds, intact, dij, F_fr, ftol, gap_tol, max_iter,
-               dt_max, ref_pos, skin):
+               dt_max, ref_pos, skin, F_ext):
     """Relax positions in place with FIRE (Bitzek et al., PRL 97, 170201, 2006).
 
     Stops when the largest effective force (net force less friction) is below
     ``ftol`` (READINGS 3), when an intact bond separates past contact by more
     than ``gap_tol`` (an event to resolve by a shorter time step), when a bead
     has moved more than ``skin / 2`` from ``ref_pos`` (the Verlet list must be
-    rebuilt), or after ``max_iter`` iterations. Returns
+    rebuilt), or after ``max_iter`` iterations. ``F_ext`` (M, 2) is an external
+    force added to every bead's net force (zero in a drying run). Returns
     ``(status, iterations, max effective force, strain energy)``.
     """
     M = pos.shape[0]
@@ -121,6 +122,7 @@ def fire_relax(pos, R, K, pairs, bonds, intact, dij, F_fr, ftol, gap_tol, max_it
     half_skin2 = (0.5 * skin) ** 2
     for it in range(max_iter):
         energy = net_forces(pos, R, K, pairs, bonds, intact, dij, F)
+        F += F_ext
         fmax = _effective(F, F_fr, Fe)
         if fmax < ftol:
             return CONVERGED, it, fmax, energy

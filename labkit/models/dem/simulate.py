@@ -50,7 +50,8 @@ class DEMResult:
 
     ``timeseries`` holds one entry per accepted step: ``tau``, ``packing_radius``
     (over its wet value), ``n_broken``, ``strain_energy``, ``psi_mean``,
-    ``psi_min``, ``psi_max``. ``frames`` holds saved states (``tau``,
+    ``psi_min``, ``psi_max``, ``water`` (sum of bead volumes over ``V_wet``) and
+    ``evaporated`` (cumulative, same unit). ``frames`` holds saved states (``tau``,
     ``positions`` (M, 2), ``radii`` (M,), ``psi`` (M,), ``intact`` (B,)).
     ``breaks`` lists every bond break as ``(tau, bond index, overstretch, cascade)``.
     """
@@ -139,23 +140,29 @@ class _Mechanics:
         self.ref = None
         self.iterations = 0
         self.not_converged = 0
+        self._zero = None
+
+    def F_ext(self, M):
+        if self._zero is None or len(self._zero) != M:
+            self._zero = np.zeros((M, 2))
+        return self._zero
 
     def relax(self, pos, R, K, bonds, intact, dij):
         if self.pairs is None or np.max(np.sum((pos - self.ref) ** 2, axis=1)) > (0.5 * _SKIN) ** 2:
             self.pairs, self.ref = _pairs(pos, R), pos.copy()
         R_bar = R[bonds[:, 0]] * R[bonds[:, 1]] / (R[bonds[:, 0]] + R[bonds[:, 1]])
-        live = intact.astype(bool)
-        f_break = float(np.min(np.sqrt(dij[live] * R_bar[live]))) if live.any() else float(np.sqrt(dij.min() * R.min() / 2))
+        f_break = float(np.min(np.sqrt(dij * R_bar)))                      # eqn:cap: the weakest bond
         ftol = self.ftol_frac * f_break                                    # READINGS 3
-        # time step of the FIRE dynamics from the stiffest contact (unit masses)
+        # time step of the FIRE dynamics from the stiffest contact (unit masses):
+        # k = dF/dd = 2 E_bar (R_bar d)^(1/2) at the largest precompression
         e_bar = 1.0 / ((1 - kernels.NU**2) * 2.0 / K.max())
-        k_max = 2.0 * e_bar * math.sqrt(R.max() / 2.0 * 2.0 * dij.max())
+        k_max = 2.0 * e_bar * math.sqrt(R.max() / 2.0 * dij.max())
         dt_max = 0.35 / math.sqrt(6.0 * k_max)
         left = self.max_iter
         while True:
             status, it, fmax, energy = kernels.fire_relax(
                 pos, R, K, self.pairs, bonds, intact, dij, self.F_fr, ftol, self.gap_tol,
-                left, dt_max, self.ref, _SKIN)
+                left, dt_max, self.ref, _SKIN, self.F_ext(len(pos)))
             self.iterations += it
             left -= it
             if status == kernels.REBUILD and left > 0:
@@ -283,7 +290,9 @@ def simulate(
         return np.maximum(spsolve(A.tocsc(), w * v + dtau * k * v_dry), v_dry)
     tau = 0.0
     R0_pack = _packing_radius(pos, R, d_w * v**2.25, edge)
-    ts = {k: [] for k in ("tau", "packing_radius", "n_broken", "strain_energy", "psi_mean", "psi_min", "psi_max")}
+    ts = {k: [] for k in ("tau", "packing_radius", "n_broken", "strain_energy", "psi_mean", "psi_min", "psi_max",
+                          "water", "evaporated")}
+    evaporated = 0.0
     frames = []
     breaks = []
     counters = {"steps": 0, "rejected_steps": 0, "cascade_breaks": 0}
@@ -298,6 +307,8 @@ def simulate(
         ts["psi_mean"].append(float(np.sum(w * psi) / np.sum(w)))
         ts["psi_min"].append(float(psi.min()))
         ts["psi_max"].append(float(psi.max()))
+        ts["water"].append(float(np.sum(w * v)))          # bead water + solid, in V_wet
+        ts["evaporated"].append(evaporated)
 
     def save_frame():
         frames.append({"tau": tau, "positions": pos.copy(), "radii": R.copy(),
@@ -337,13 +348,14 @@ def simulate(
         while True:
             v_new = implicit_step(v, dtau)
             R, K, dij = props(v_new)
-            status, fmax, _ = mech.relax(pos, R, K, bonds, intact, dij)
+            status, _fmax, _ = mech.relax(pos, R, K, bonds, intact, dij)
             if status == kernels.OVERSTRETCHED and dtau > 1e-14:
                 counters["rejected_steps"] += 1
                 pos[:] = saved
                 dtau *= 0.5
                 continue
             break
+        evaporated += dtau * float(np.sum(k * (v_new - v_dry)))           # eqn:volchange
         v = v_new
         tau += dtau
         counters["steps"] += 1
@@ -372,7 +384,8 @@ def simulate(
     regime, info = classify(len(bonds), broken_tau, series["tau"], series["strain_energy"], pos, bonds)
     inputs = dict(S=S, Bi=Bi, delta_wet=d_w, M=M, F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,
                   transport=transport, dry_tol=dry_tol, max_radius_change=max_radius_change, gap_tol=gap_tol,
-                  ftol=ftol, rho=rho, edge_exposure_sum=float(np.sum(omega0)), n_edge=int(edge.sum()))
+                  ftol=ftol, rho=rho, n_edge=int(edge.sum()),
+                  edge_exposure=float(np.sum(omega0)) * float(np.mean(l_bond)) / (2 * math.pi * rho))
     return DEMResult(
         regime=regime, n_bonds=len(bonds), n_broken=int(np.sum(intact == 0)), tau_end=tau,
         wall_s=time.perf_counter() - t_start, inputs=inputs, f=f_param, classification=info,
