@@ -164,5 +164,108 @@ def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, 
             click.echo(f"  3-D diagram written to {plot_3d}")
 
 
+def _write_timeseries_csv(path, series: dict) -> None:
+    import io
+
+    import numpy as np
+
+    from labkit._atomic import write_text
+
+    keys = list(series)
+    buf = io.StringIO()
+    np.savetxt(buf, np.column_stack([np.asarray(series[k], dtype=float) for k in keys]), delimiter=",",
+               header=",".join(keys), comments="", fmt="%.10g")
+    write_text(path, buf.getvalue())
+
+
+@main.command()
+@click.option("--S", "S", type=float, required=True, help="Shrink ratio R_wet / R_dry (> 1).")
+@click.option("--Bi", "Bi", type=float, required=True,
+              help="Biot number: the paper's (default), or the continuum's with --transport continuum.")
+@click.option("--delta-wet", type=float, required=True, help="Wet precompression over bead radius, in (0, 2).")
+@click.option("--M", "M", type=int, default=187, show_default=True, help="Number of beads (hexagonal disk).")
+@click.option("--F-fr", "F_fr", type=float, default=0.0, show_default=True,
+              help="Bead friction threshold over 2 pi gamma R_wet.")
+@click.option("--H", "H", type=float, default=1.0, show_default=True, help="Number of monolayers (for f).")
+@click.option("--polydispersity", type=float, default=0.0, show_default=True,
+              help="Relative spread of the wet radii (0 to 0.5).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random radii.")
+@click.option("--transport", type=click.Choice(["paper", "continuum"]), default="paper", show_default=True,
+              help="paper: the paper's laws as written; continuum: Bi and tau as in the continuum model.")
+@click.option("--frames", "n_frames", type=int, default=60, show_default=True, help="Number of saved frames.")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder RUN/.")
+@click.option("--movie", is_flag=True, help="Also write RUN/montage.png and RUN/movie.gif (beads coloured by V_hat).")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--overwrite", is_flag=True, help="Replace the outputs of an earlier run in RUN/.")
+def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_frames, out, movie, as_json,
+             overwrite):
+    """Dry a packing in the discrete-element model and classify its cracking.
+
+    Writes RUN/summary.json, RUN/timeseries.csv and RUN/trajectory.npz.
+    """
+    from pathlib import Path
+
+    import numpy as np
+    from tqdm import tqdm
+
+    from labkit._atomic import atomic_path, write_text
+    from labkit.models import criteria
+    from labkit.models.dem.simulate import simulate as run_dem
+
+    out = Path(out)
+    if (out / "summary.json").exists() and not overwrite:
+        raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
+    if M < 1:
+        raise ParameterError(f"M must be at least 1, got {M}.")
+    if n_frames < 2:
+        raise ParameterError(f"--frames must be at least 2, got {n_frames}.")
+    bar = tqdm(total=1000, desc="drying", unit="", bar_format="{l_bar}{bar}| {elapsed}<{remaining}",
+               disable=None, file=sys.stderr)
+    state = {"n": 0}
+
+    def progress(frac):
+        n = int(1000 * min(max(frac, 0.0), 1.0))
+        if n > state["n"]:
+            bar.update(n - state["n"])
+            state["n"] = n
+
+    try:
+        res = run_dem(S, Bi, delta_wet, M=M, F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,
+                      transport=transport, n_frames=n_frames, progress=progress)
+    finally:
+        bar.close()
+    summary = res.summary()
+    summary["labkit_version"] = __version__
+    if transport == "paper":
+        summary["predicted_regime"] = criteria.predict_regime(S, Bi, delta_wet, res.f)
+    summary = json.loads(json.dumps(summary, default=float))
+    out.mkdir(parents=True, exist_ok=True)
+    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    _write_timeseries_csv(out / "timeseries.csv", res.timeseries)
+    fr = res.frames
+    with atomic_path(out / "trajectory.npz") as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(
+                fh, tau=np.array([f["tau"] for f in fr]), positions=np.stack([f["positions"] for f in fr]),
+                radii=np.stack([f["radii"] for f in fr]), psi=np.stack([f["psi"] for f in fr]),
+                intact=np.stack([f["intact"] for f in fr]), bonds=res.bonds, S=S,
+            )
+    if movie:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from labkit.report import dem_render
+        from labkit.report.diagrams import save_figure
+
+        title = f"S={S:g} Bi={Bi:g} delta_wet={delta_wet:g} M={M} F_fr={F_fr:g}: {res.regime}"
+        save_figure(dem_render.montage(fr, S=S, title=title), out / "montage.png")
+        dem_render.movie(fr, out / "movie.gif", S=S, title=res.regime)
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+    else:
+        click.echo(f"regime {res.regime}: {res.n_broken} of {res.n_bonds} bonds broken, tau_end = {res.tau_end:.4g}, "
+                   f"f = {res.f:.4g}, {res.wall_s:.1f} s; outputs in {out}/")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -172,59 +172,75 @@ def fire_relax(pos, R, K, pairs, bonds, intact, dij, F_fr, ftol, gap_tol, max_it
 
 @nb.njit(cache=True)
 def exposure(pos, R, nbr_ptr, nbr_idx, out):
-    """Line-of-sight exposure ``(2 pi - alpha_i) / (2 pi)`` (READINGS 2) over a CSR neighbour list."""
-    two_pi = 2.0 * math.pi
+    """Line-of-sight exposure ``(2 pi - alpha_i) / (2 pi)`` (READINGS 2) over a CSR neighbour list.
+
+    Fast path: the contacts alone (neighbours closer than ``2.2 max R``) often hide
+    every direction (interior beads); only otherwise are all listed beads used.
+    """
     M = pos.shape[0]
+    near = 2.2 * R.max()
     for i in range(M):
-        a, b = nbr_ptr[i], nbr_ptr[i + 1]
-        n = b - a
-        if n == 0:
-            out[i] = 1.0
-            continue
-        s = np.empty(2 * n)
-        e = np.empty(2 * n)
-        m = 0
-        full = False
-        for k in range(a, b):
-            j = nbr_idx[k]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
-            d = math.sqrt(dx * dx + dy * dy)
-            if d <= R[j]:
-                full = True
-                break
-            half = math.asin(R[j] / d)
-            st = (math.atan2(dy, dx) - half) % two_pi
-            en = st + 2.0 * half
-            if en > two_pi:
-                s[m] = st
-                e[m] = two_pi
-                m += 1
-                s[m] = 0.0
-                e[m] = en - two_pi
-                m += 1
-            else:
-                s[m] = st
-                e[m] = en
-                m += 1
-        if full:
+        if _covered(pos, R, nbr_ptr, nbr_idx, i, near) >= 2.0 * math.pi:
             out[i] = 0.0
+        else:
+            out[i] = max(0.0, 1.0 - _covered(pos, R, nbr_ptr, nbr_idx, i, np.inf) / (2.0 * math.pi))
+
+
+@nb.njit(cache=True)
+def _covered(pos, R, nbr_ptr, nbr_idx, i, within):
+    """Angle hidden from bead ``i`` by its listed neighbours closer than ``within``."""
+    two_pi = 2.0 * math.pi
+    a, b = nbr_ptr[i], nbr_ptr[i + 1]
+    n = b - a
+    if n == 0:
+        return 0.0
+    s = np.empty(2 * n)
+    e = np.empty(2 * n)
+    m = 0
+    full = False
+    for k in range(a, b):
+        j = nbr_idx[k]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        if d > within:
             continue
-        order = np.argsort(s[:m])
-        covered = 0.0
-        cs = s[order[0]]
-        ce = e[order[0]]
-        for k in range(1, m):
-            st = s[order[k]]
-            en = e[order[k]]
-            if st > ce:
-                covered += ce - cs
-                cs = st
-                ce = en
-            elif en > ce:
-                ce = en
-        covered += ce - cs
-        out[i] = max(0.0, (two_pi - min(covered, two_pi)) / two_pi)
+        if d <= R[j]:
+            full = True
+            break
+        half = math.asin(R[j] / d)
+        st = (math.atan2(dy, dx) - half) % two_pi
+        en = st + 2.0 * half
+        if en > two_pi:
+            s[m] = st
+            e[m] = two_pi
+            m += 1
+            s[m] = 0.0
+            e[m] = en - two_pi
+            m += 1
+        else:
+            s[m] = st
+            e[m] = en
+            m += 1
+    if full:
+        return two_pi
+    if m == 0:
+        return 0.0
+    order = np.argsort(s[:m])
+    covered = 0.0
+    cs = s[order[0]]
+    ce = e[order[0]]
+    for k in range(1, m):
+        st = s[order[k]]
+        en = e[order[k]]
+        if st > ce:
+            covered += ce - cs
+            cs = st
+            ce = en
+        elif en > ce:
+            ce = en
+    covered += ce - cs
+    return min(covered, two_pi)
 
 
 @nb.njit(cache=True)

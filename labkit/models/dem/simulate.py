@@ -85,17 +85,25 @@ def classify(n_bonds, broken_tau, energy_tau, energy, final_pos, bonds):
 
     NC if fewer than 1 % of the bonds broke. IC if, at the end, the standard
     deviation of the distances between originally bonded beads exceeds 10 % of
-    their mean, or if the bonds broken after the moment of maximum strain energy
-    number more than three times those broken up to it. Otherwise RC.
+    their mean, or if the bonds broken after the point of maximum strain energy
+    number more than three times those broken at it. Otherwise RC.
+
+    Reading (docs/physics.md 11): the breaks "at the point of maximum strain
+    energy" are those up to and including the burst that releases it, the first
+    break event at or after the maximum (the energy is recorded after each
+    step's relaxation, so the burst falls in the step after the peak).
     """
     n_broken = len(broken_tau)
+    broken_tau = np.asarray(broken_tau, dtype=float)
     k = int(np.argmax(energy)) if len(energy) else 0
     t_max = float(energy_tau[k]) if len(energy) else 0.0
-    at = int(np.sum(np.asarray(broken_tau) <= t_max))
+    later = broken_tau[broken_tau >= t_max]
+    t_burst = float(later.min()) if later.size else t_max
+    at = int(np.sum(broken_tau <= t_burst))
     after = n_broken - at
     d = np.hypot(*(final_pos[bonds[:, 0]] - final_pos[bonds[:, 1]]).T)
     cv = float(np.std(d) / np.mean(d)) if len(d) else 0.0
-    info = {"broken_fraction": n_broken / max(n_bonds, 1), "tau_max_energy": t_max,
+    info = {"broken_fraction": n_broken / max(n_bonds, 1), "tau_max_energy": t_max, "tau_burst": t_burst,
             "broken_at_max_energy": at, "broken_after_max_energy": after, "bond_distance_cv": cv}
     if n_broken < 0.01 * n_bonds:
         return "NC", info
@@ -109,9 +117,9 @@ def _pairs(pos, R):
     return tree.query_pairs(2.0 * float(R.max()) + _SKIN, output_type="ndarray").astype(np.int64)
 
 
-def _sight_lists(pos):
+def _sight_lists(pos, reach=_REACH):
     tree = cKDTree(pos)
-    pairs = tree.query_pairs(_REACH, output_type="ndarray")
+    pairs = tree.query_pairs(reach, output_type="ndarray")
     M = len(pos)
     both = np.concatenate([pairs, pairs[:, ::-1]]) if len(pairs) else np.zeros((0, 2), np.int64)
     order = np.argsort(both[:, 0], kind="stable")
@@ -126,6 +134,22 @@ def _exposure(pos, R):
     out = np.empty(len(pos))
     kernels.exposure(pos, R, ptr, idx, out)
     return out
+
+
+class _Sight:
+    """Line-of-sight lists kept while no bead has moved by more than ``margin``."""
+
+    def __init__(self, margin=0.5):
+        self.margin = margin
+        self.ref = None
+
+    def exposure(self, pos, R):
+        if self.ref is None or np.max(np.sum((pos - self.ref) ** 2, axis=1)) > self.margin**2:
+            self.ptr, self.idx = _sight_lists(pos, _REACH + 2 * self.margin)
+            self.ref = pos.copy()
+        out = np.empty(len(pos))
+        kernels.exposure(pos, R, self.ptr, self.idx, out)
+        return out
 
 
 class _Mechanics:
@@ -271,7 +295,14 @@ def simulate(
     edge = omega0 > 1e-9
     if transport == "continuum":
         g_cont = rho**2 * (2.0 / 3.0) / l_bond**2                       # hexagonal-lattice Laplacian
-        evap_coef = 2.0 * float(np.sum(w)) / float(np.sum(omega0))      # see docs/physics.md 10
+        # evaporation per unit exposure: 2 M Bi psi(1) in all through the outer edge; normalised by
+        # the current exposure of the wet packing's edge beads (which grows a little as they
+        # shrink), so that beads exposed later (crack faces) add to it
+        evap_coef = 2.0 * float(np.sum(w))                               # see docs/physics.md 10
+        # an edge bead's centre lies (rho - r_i)/rho inside r = 1: evaporate at the boundary value
+        # psi_f = psi_i / (1 + Bi (rho - r_i)/rho), as a finite volume does (docs/physics.md 10)
+        r_i = np.hypot(*(pos - pos.mean(axis=0)).T)
+        edge_corr = np.where(edge, 1.0 / (1.0 + Bi * np.maximum(rho - r_i, 0.0) / rho), 1.0)
     f_param = float(friction_parameter(M, F_fr, H))
 
     rate = np.empty(M)
@@ -319,16 +350,20 @@ def simulate(
     save_frame()
     dtau = None
     stranded = np.zeros(M, bool)
+    sight = _Sight()
+    n_broken_seen = -1
     for _step in range(max_steps):
         psi = (v - v_dry) / (1 - v_dry)
         if psi.max() < dry_tol:
             break
-        omega = _exposure(pos, R)
+        omega = sight.exposure(pos, R)
         # beads cut off by broken bonds and hidden from the air cannot dry (no vapour
         # transport, sec:transport): drying ends when every bead that can dry is dry
         live = intact == 1
-        graph = sparse.csr_matrix((np.ones(int(live.sum())), (bi[live], bj[live])), shape=(M, M))
-        _, comp = connected_components(graph, directed=False)
+        if int(M - live.sum()) != n_broken_seen:                         # components change only on breaks
+            n_broken_seen = int(M - live.sum())
+            graph = sparse.csr_matrix((np.ones(int(live.sum())), (bi[live], bj[live])), shape=(M, M))
+            _, comp = connected_components(graph, directed=False)
         drains = np.zeros(comp.max() + 1, bool)
         drains[comp[omega > 0]] = True
         stranded = ~drains[comp]
@@ -338,7 +373,7 @@ def simulate(
             kernels.coefficients_paper(v, R, bonds, intact, omega, S, d_w, Bi, rho, e_dry, g, k)
         else:
             g[:] = np.where(intact == 1, g_cont, 0.0)
-            k[:] = evap_coef * Bi * omega                                 # eqn:bc
+            k[:] = evap_coef / float(np.sum(omega[edge])) * Bi * omega * edge_corr  # eqn:bc
         kernels.rates(v, w, bonds, g, k, v_dry, rate)
         with np.errstate(divide="ignore"):
             # dR/R = dv/(3v): at most max_radius_change per step (sec:algorithm step 1)
