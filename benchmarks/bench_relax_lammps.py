@@ -23,18 +23,25 @@ Checks it prints: the LAMMPS forces at the initial configuration against labkit'
 ``net_forces`` (the same force field), and the relaxed positions of both engines
 (raw, and after removing the rigid rotation about the centre of mass, which both
 relaxations leave free), at ``--ftol`` for every M and at ``--check-ftol`` for
-``--check-size``.
+each M of ``--check-sizes``.
 
 The LAMMPS model: ``atom_style hybrid sphere bond``, unit masses, ``pair_style granular``
 with ``hertz/material E=K 0 nu=1/3`` (LAMMPS's ``F = 4/3 E_eff sqrt(R_eff) d^(3/2)`` with
 ``1/E_eff = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j`` and ``R_eff = R_i R_j/(R_i+R_j)``, i.e.
 labkit's E_bar and R_bar exactly), ``damping velocity`` with coefficient 0 and
-``tangential linear_nohistory 0 0`` (no damping, no friction), ``bond_style lepton`` with
-energy ``F_cap*r`` (``r`` = bond length less r0: a constant attraction ``F_cap``),
-``special_bonds lj/coul 1 1 1`` (bonded pairs keep their Hertz contact) and FIRE set up
+``tangential linear_nohistory 0 0`` (no damping, no friction), the constant attraction
+``F_cap`` as a bond of energy ``F_cap (|r_ij| - r0)``, once with ``bond_style lepton``
+(expression ``"F_cap*r"``, Lepton's ``r`` being the bond length less r0) and once with
+``bond_style table linear`` (force column ``-F_cap``; exact for a constant force),
+``special_bonds lj/coul 1 1 1`` (bonded pairs keep their Hertz contact), and FIRE set up
 as labkit's (``min_modify norm max integrator eulerimplicit tmax 10 delaystep 5 dtgrow 1.1
-dtshrink 0.5 alpha0 0.1 alphashrink 0.99 halfstepback no initialdelay no``, initial
-time step ``dt_max/10``).
+dtshrink 0.5 alpha0 0.1 alphashrink 0.99 halfstepback no initialdelay no vdfmax 0 dmax 1e6``,
+initial time step ``dt_max/10``; ``norm max`` makes LAMMPS stop on the same ``max_i |F_i|``).
+The two FIRE loops still differ in detail: LAMMPS mixes the velocity after the Euler kick,
+labkit before it, and LAMMPS evaluates the forces once more after each velocity reset, so
+iteration and evaluation counts differ a little. In the fixed mode small disks relax
+fully well before the last iteration (the rest runs at round-off forces); the cost of an
+iteration does not depend on that.
 
 LAMMPS is not a labkit dependency. Install it in its own virtual environment:
 
@@ -257,7 +264,8 @@ def lammps_environment(python):
 
 def find_lammps(arg):
     """(python, env, version) of a working LAMMPS python module, or (None, None, reason)."""
-    candidates = [c for c in (arg, os.environ.get("LAMMPS_PYTHON"), DEFAULT_LAMMPS_PYTHON, sys.executable) if c]
+    candidates = [arg] if arg else [c for c in (os.environ.get("LAMMPS_PYTHON"), DEFAULT_LAMMPS_PYTHON,
+                                                sys.executable) if c]
     reasons = []
     for py in dict.fromkeys(candidates):
         if not os.path.exists(py):
@@ -311,7 +319,7 @@ def main():
     ap.add_argument("--perturb", type=float, default=0.05, help="standard deviation of the random displacement")
     ap.add_argument("--shrink", type=float, default=0.01, help="relative shrinkage of every radius")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--check-size", type=int, default=187, help="M of the tight-tolerance position check")
+    ap.add_argument("--check-sizes", type=int, nargs="*", default=[187], help="M of the tight-tolerance check")
     ap.add_argument("--check-ftol", type=float, default=1e-10)
     ap.add_argument("--lammps-python", default=None, help="python of an environment with the lammps module")
     ap.add_argument("--lammps-bonds", nargs="+", choices=("lepton", "table"), default=["lepton", "table"],
@@ -359,7 +367,7 @@ def main():
             t_pairs = time.perf_counter() - t0
             print(f"M = {M}: {len(prob['bonds'])} bonds, {len(pairs)} candidate pairs "
                   f"(cKDTree {t_pairs * 1e3:.1f} ms, not timed)", flush=True)
-            do_check = M == args.check_size
+            do_check = M in args.check_sizes
             tasks = [(ftol, it, args.repeat) for _, ftol, it in modes]
             if do_check:
                 tasks.append((args.check_ftol, args.max_iter, 1))
@@ -392,7 +400,8 @@ def main():
                 a, b = results[("converge", M, "labkit")]["x"], results[("converge", M, engine)]["x"]
                 dev, th = rigid_aligned_deviation(a, b)
                 checks.append(f"{tag}: both relaxed to max|F| < {args.ftol:g}: max |x_LAMMPS - x_labkit| = "
-                              f"{np.max(np.hypot(*(a - b).T)):.1e} raw, {dev:.1e} less a rigid rotation of {th:.1e} rad")
+                              f"{np.max(np.hypot(*(a - b).T)):.1e} raw, {dev:.1e} less a rigid rotation of "
+                              f"{th:.1e} rad")
                 if do_check:
                     k = len(modes)
                     a, b = lab_check[0], lmp[f"x_{k}"]

@@ -20,6 +20,14 @@ NU = 1.0 / 3.0
 CONVERGED, MAX_ITER, OVERSTRETCHED, REBUILD = 0, 1, 2, 3
 
 
+@nb.njit(cache=True, inline="always")
+def _separation(pos, i, j):
+    """Vector from bead i to bead j and its length."""
+    dx = pos[j, 0] - pos[i, 0]
+    dy = pos[j, 1] - pos[i, 1]
+    return dx, dy, math.sqrt(dx * dx + dy * dy)
+
+
 @nb.njit(cache=True)
 def net_forces(pos, R, K, pairs, bonds, intact, dij, F):
     """Fill ``F`` with the net force per bead; return the Hertz strain energy."""
@@ -27,9 +35,7 @@ def net_forces(pos, R, K, pairs, bonds, intact, dij, F):
     energy = 0.0
     for p in range(pairs.shape[0]):
         i, j = pairs[p, 0], pairs[p, 1]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        dist = math.sqrt(dx * dx + dy * dy)
+        dx, dy, dist = _separation(pos, i, j)
         ov = R[i] + R[j] - dist
         if ov > 0.0 and dist > 0.0:
             r_bar = R[i] * R[j] / (R[i] + R[j])
@@ -46,9 +52,7 @@ def net_forces(pos, R, K, pairs, bonds, intact, dij, F):
         if intact[b] == 0:
             continue
         i, j = bonds[b, 0], bonds[b, 1]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        dist = math.sqrt(dx * dx + dy * dy)
+        dx, dy, dist = _separation(pos, i, j)
         r_bar = R[i] * R[j] / (R[i] + R[j])
         f = math.sqrt(dij[b] * r_bar)                                   # eqn:cap, eqn:capbridgeradius
         fx = f * dx / dist
@@ -69,9 +73,7 @@ def bond_gaps(pos, R, bonds, intact, out):
             out[b] = -np.inf
             continue
         i, j = bonds[b, 0], bonds[b, 1]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        g = math.sqrt(dx * dx + dy * dy) - R[i] - R[j]
+        g = _separation(pos, i, j)[2] - R[i] - R[j]
         out[b] = g
         if g > gmax:
             gmax = g
@@ -288,9 +290,7 @@ def rates(v, w, bonds, g, k, v_dry, rate):
 
 @nb.njit(cache=True)
 def _hertz_energy(pos, R, K, i, j):
-    dx = pos[j, 0] - pos[i, 0]
-    dy = pos[j, 1] - pos[i, 1]
-    ov = R[i] + R[j] - math.sqrt(dx * dx + dy * dy)
+    ov = R[i] + R[j] - _separation(pos, i, j)[2]
     if ov <= 0.0:
         return 0.0
     r_bar = R[i] * R[j] / (R[i] + R[j])
@@ -312,9 +312,7 @@ def strain_energy(pos, R, K, pairs, bonds, intact, dij):
         if intact[b] == 0:
             continue
         i, j = bonds[b, 0], bonds[b, 1]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        ov = R[i] + R[j] - math.sqrt(dx * dx + dy * dy)
+        ov = R[i] + R[j] - _separation(pos, i, j)[2]
         r_bar = R[i] * R[j] / (R[i] + R[j])
         e_bar = 1.0 / ((1.0 - NU * NU) * (1.0 / K[i] + 1.0 / K[j]))
         c = 8.0 / 15.0 * e_bar * math.sqrt(r_bar)
