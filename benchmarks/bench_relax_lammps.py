@@ -375,7 +375,8 @@ def main():
                 runs = [labkit_relax(prob, pairs, ftol, max_iter) for _ in range(args.repeat)]
                 status = ("converged", "max_iter", "overstretched", "rebuild")[runs[0][1]]
                 results[(name, M, "labkit")] = dict(
-                    time=statistics.median(r[4] for r in runs), iters=runs[0][2], evals=runs[0][2],
+                    time=statistics.median(r[4] for r in runs), tmin=min(r[4] for r in runs), iters=runs[0][2],
+                    evals=runs[0][2],
                     note=f"{status}, max|F| {runs[0][3]:.2e}", x=runs[0][0])
             lab_check = labkit_relax(prob, pairs, args.check_ftol, args.max_iter) if do_check else None
             f_lab = labkit_forces(prob, prob["pos"])
@@ -392,7 +393,8 @@ def main():
                     it = lmp[f"iters_{k}"]
                     vary = "" if np.all(it == it[0]) else f" (iterations vary: {sorted(set(it.tolist()))})"
                     results[(name, M, engine)] = dict(
-                        time=float(np.median(lmp[f"times_{k}"])), iters=int(it[0]), evals=int(lmp[f"evals_{k}"][0]),
+                        time=float(np.median(lmp[f"times_{k}"])), tmin=float(np.min(lmp[f"times_{k}"])),
+                        iters=int(it[0]), evals=int(lmp[f"evals_{k}"][0]),
                         note=f"{lmp[f'stop_{k}'][0]}, max|F| {lmp[f'fmax_{k}'][0]:.2e}{vary}", x=lmp[f"x_{k}"])
                 tag = f"M = {M}, {engine}"
                 checks.append(f"{tag}: initial forces, max |F_LAMMPS - F_labkit| = "
@@ -418,8 +420,8 @@ def main():
         what = (f"converge: until max|F| < {ftol:g} (cap {max_iter} iterations)" if name == "converge"
                 else f"fixed: {max_iter} iterations (ftol 0)")
         print(f"\n{what}")
-        print(f"{'M':>6s}  {'engine':<14s} {'iters':>7s} {'evals':>7s} {'median ms':>10s} {'bead-it/s':>10s}  "
-              f"{'labkit x':>8s}  stop")
+        print(f"{'M':>6s}  {'engine':<14s} {'iters':>7s} {'evals':>7s} {'median ms':>10s} {'min ms':>9s} "
+              f"{'bead-it/s':>10s}  {'labkit x':>8s}  stop")
         for M in args.sizes:
             lab = results.get((name, M, "labkit"))
             for engine in engines:
@@ -429,8 +431,9 @@ def main():
                 rate = M * r["iters"] / r["time"]
                 speedup = "" if engine == "labkit" else f"{M * lab['iters'] / lab['time'] / rate:.1f}"
                 print(f"{M:>6d}  {engine:<14s} {r['iters']:>7d} {r['evals']:>7d} {r['time'] * 1e3:>10.2f} "
-                      f"{rate:>10.3e}  {speedup:>8s}  {r['note']}")
-    print("\n('labkit x' = labkit's bead-it/s over that engine's; 'evals' = force evaluations)")
+                      f"{r['tmin'] * 1e3:>9.2f} {rate:>10.3e}  {speedup:>8s}  {r['note']}")
+    print("\n(bead-it/s from the median; 'labkit x' = labkit's bead-it/s over that engine's; "
+          "'evals' = force evaluations)")
     if checks:
         print("\nchecks (the same network in both):")
         for c in checks:
