@@ -267,5 +267,160 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
                    f"f = {res.f:.4g}, {res.wall_s:.1f} s; outputs in {out}/")
 
 
+def _write_csv(path, df, *, inputs=()):
+    from labkit._atomic import atomic_path
+
+    with atomic_path(path, inputs=inputs) as tmp:
+        df.to_csv(tmp, index=False)
+
+
+def _write_png(path, rgb, *, inputs=()):
+    import cv2
+
+    from labkit._atomic import atomic_path
+
+    with atomic_path(path, inputs=inputs) as tmp:
+        if not cv2.imwrite(str(tmp), rgb[..., ::-1]):
+            raise OSError(f"cannot write {path}")
+
+
+@main.command()
+@click.argument("stack", type=click.Path())
+@click.option("--pixel-size", "pixel_size_um", type=float, help="Pixel size, um per pixel (overrides metadata).")
+@click.option("--interval", "interval_s", type=float, help="Frame interval, s per frame (overrides metadata).")
+@click.option("--protocol", type=click.Path(dir_okay=False),
+              help="Protocol YAML: the material (S, delta_wet, D_wet) for the Biot estimates.")
+@click.option("--channel", default=None, help="Colour frames: channel index, or 'grey' (default: luminance).")
+@click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default="auto", show_default=True,
+              help="bright: packing brighter than the background (fluorescence); dark: photographs.")
+@click.option("--ring", type=float, default=0.9, show_default=True, help="Crack ring radius over R.")
+@click.option("--split", type=float, default=0.9, show_default=True, help="Inner/outer split of the gradient, over R.")
+@click.option("--close-px", type=int, default=2, show_default=True,
+              help="Gaps narrower than about 2 close_px + 1 px (between beads) are not cracks.")
+@click.option("--min-crack-deg", type=float, default=1.0, show_default=True, help="Narrowest crack counted, degrees.")
+@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
+@click.option("--overlays", "n_overlays", type=int, default=12, show_default=True,
+              help="Number of annotated frames written (evenly spaced).")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder OUT/.")
+@click.option("--overwrite", is_flag=True, help="Replace the outputs of an earlier analysis in OUT/.")
+def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring, split, close_px, min_crack_deg,
+            workers, n_overlays, out, overwrite):
+    """Measure a drying packing in a time-lapse: outline, radius, intensity gradient, cracks, Biot number.
+
+    STACK is a TIFF/OME-TIFF, ND2, video or folder of images. Writes OUT/timeseries.csv,
+    OUT/cracks.csv, OUT/radial_profiles.csv, OUT/summary.json, OUT/overlays/ and
+    OUT/contact_sheet.png.
+    """
+    from pathlib import Path
+
+    import numpy as np
+    import pandas as pd
+    from tqdm import tqdm
+
+    from labkit._atomic import write_text
+    from labkit.io import open_stack
+    from labkit.measure.biot import biot_estimates
+    from labkit.measure.cracks import crack_events
+    from labkit.measure.timelapse import AnalysisOptions, measure_frame, measure_stack
+    from labkit.report.overlays import annotate, contact_sheet
+
+    out = Path(out)
+    src = Path(stack)
+    if (out / "summary.json").exists() and not overwrite:
+        raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
+    for name, v, lo, hi in (("--ring", ring, 0, 1), ("--split", split, 0, 1)):
+        if not lo < v < hi:
+            raise ParameterError(f"{name} must lie in (0, 1) as a fraction of the packing radius, got {v}.")
+    ch = None if channel in (None, "grey") else int(channel)
+    st = open_stack(src, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s)
+    n = len(st)
+    opts = AnalysisOptions(polarity=polarity, close_px=close_px, ring=ring, split=split,
+                           min_crack_deg=min_crack_deg, channel=ch)
+    bar = tqdm(total=n, desc="frames", unit="frame", disable=None, file=sys.stderr)
+    try:
+        results = measure_stack(src, opts, n_frames=n, workers=workers, progress=bar.update)
+    finally:
+        bar.close()
+    results.sort(key=lambda r: r.frame)
+    px = st.pixel_size_um
+    dt = st.interval_s
+    t = np.arange(n) * (dt if dt else 1.0)
+    ts = pd.DataFrame({
+        "frame": [r.frame for r in results],
+        "time_s": t if dt else np.full(n, np.nan),
+        "center_x_px": [r.center_x_px for r in results],
+        "center_y_px": [r.center_y_px for r in results],
+        "radius_px": [r.radius_px for r in results],
+        "radius_um": [r.radius_px * px if px else np.nan for r in results],
+        "area_px": [r.area_px for r in results],
+        "intensity_gradient": [r.intensity_gradient for r in results],
+        "crack_angle_deg": [r.crack_angle_deg for r in results],
+        "n_cracks": [r.n_cracks for r in results],
+        "background": [r.background for r in results],
+    })
+    cr = pd.DataFrame([{"frame": r.frame, "time_s": t[r.frame] if dt else np.nan, "crack": k, **c}
+                       for r in results for k, c in enumerate(r.cracks)],
+                      columns=["frame", "time_s", "crack", "angle_deg", "width_deg", "depth"])
+    nb = opts.n_bins
+    prof = pd.DataFrame([{"frame": r.frame, "r_over_R": (b + 0.5) / nb,
+                          "intensity": (r.profile[b] if r.profile is not None else np.nan)}
+                         for r in results for b in range(nb)])
+    summary = {
+        "labkit_version": __version__, "input": str(src), "n_frames": n,
+        "calibration": {"pixel_size_um": px, "interval_s": dt, "source": st.calibration_source,
+                        "units": ("um" if px else "px") + " and " + ("s" if dt else "frames")},
+        "options": opts.to_dict(),
+        "failed_frames": {str(r.frame): r.error for r in results if r.error},
+        "packing_radius_wet_px": float(ts["radius_px"].iloc[0]),
+        "packing_radius_wet_um": float(ts["radius_um"].iloc[0]) if px else None,
+        "crack_events": crack_events(t, ts["crack_angle_deg"].to_numpy()),
+    }
+    notes = []
+    if not px:
+        notes.append("no pixel size in the metadata or --pixel-size: lengths are in pixels")
+    if not dt:
+        notes.append("no frame interval in the metadata or --interval: times are frame numbers")
+    if px and dt:
+        if protocol:
+            from labkit.protocol import load_protocol
+
+            mat = load_protocol(protocol).material_resolved()
+        else:
+            from labkit.params import get_material
+
+            mat = get_material("sephadex-g50f")
+            notes.append("no --protocol: Biot estimates use the sephadex-g50f preset (S, delta_wet, D_wet)")
+        ok = np.isfinite(ts["radius_um"].to_numpy())
+        if ok.sum() >= 3:
+            summary["biot"] = biot_estimates(t[ok], ts["radius_um"].to_numpy()[ok], S=mat.S,
+                                             delta_wet=mat.delta_wet, D_wet_cm2_s=mat.D_wet_cm2_s)
+            summary["biot"]["material"] = mat.name
+    else:
+        notes.append("Biot estimates need both --pixel-size and --interval")
+    summary["notes"] = notes
+    inputs = (src,)
+    out.mkdir(parents=True, exist_ok=True)
+    _write_csv(out / "timeseries.csv", ts, inputs=inputs)
+    _write_csv(out / "cracks.csv", cr, inputs=inputs)
+    _write_csv(out / "radial_profiles.csv", prof, inputs=inputs)
+    pics = []
+    (out / "overlays").mkdir(exist_ok=True)
+    for i in np.unique(np.linspace(0, n - 1, max(1, min(n_overlays, n))).round().astype(int)):
+        img = st[int(i)]
+        res, _ = measure_frame(img, int(i), opts, keep=True)
+        pic = annotate(img, res, ring=ring)
+        _write_png(out / "overlays" / f"frame_{int(i):05d}.png", pic, inputs=inputs)
+        pics.append(pic)
+    _write_png(out / "contact_sheet.png", contact_sheet(pics), inputs=inputs)
+    st.close()
+    write_text(out / "summary.json", json.dumps(summary, indent=2, default=float, allow_nan=True) + "\n")
+    click.echo(f"{n} frames analysed ({len(summary['failed_frames'])} failed); R_wet = "
+               f"{summary['packing_radius_wet_um'] or summary['packing_radius_wet_px']:.4g} "
+               f"{'um' if px else 'px'}; max crack angle {summary['crack_events']['max_angle_deg']:.3g} deg; "
+               f"outputs in {out}/")
+    for note in notes:
+        click.echo(f"note: {note}", err=True)
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

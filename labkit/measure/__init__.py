@@ -1,0 +1,1 @@
+"""Measurements on images: packing outline, fluorescence gradient, cracks, Biot number."""

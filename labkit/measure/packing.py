@@ -1,0 +1,223 @@
+"""Segmentation of a disk packing in one frame: sub-pixel centre, outer radius, area.
+
+Pipeline (per frame, ``(row, col)`` images; ``x`` = column, ``y`` = row, pixel
+centres at integers):
+
+1. Smooth (Gaussian, ``smooth_px``) and flatten uneven illumination: a
+   second-order polynomial surface fitted to the background pixels is
+   subtracted.
+2. Polarity: bright-on-dark (fluorescence) or dark-on-bright (photographs),
+   detected from the centre against the border unless given.
+3. Threshold midway between the background and packing levels (the
+   half-maximum of the edge); keep the largest component, close gaps narrower
+   than ``close_px`` (between beads), fill interior holes.
+4. Outer edge along ``n_rays`` rays from the centre: the outermost crossing of
+   the threshold, interpolated to sub-pixel.
+5. Robust circle fit to the edge points: points that dip inward (crack mouths)
+   or stick out by more than 3 robust standard deviations are excluded and the
+   fit repeated, so crack gaps do not bias the radius.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from labkit.errors import InputFileError, ParameterError
+
+__all__ = ["PackingMeasurement", "segment_packing", "fit_circle"]
+
+
+@dataclass
+class PackingMeasurement:
+    """Outline of the packing in one frame (pixel units)."""
+
+    center_x: float
+    center_y: float
+    radius_px: float
+    area_px: float
+    level: float
+    polarity: str
+    mask: np.ndarray          # the packing, interior holes filled (outline, area, intensities)
+    solid: np.ndarray         # the packing before hole filling (interior voids kept: cracks on the ring)
+    flat: np.ndarray
+    edge_angle: np.ndarray
+    edge_radius: np.ndarray
+    edge_used: np.ndarray
+
+
+def fit_circle(x, y):
+    """Algebraic least-squares circle (Kasa): returns ``(cx, cy, r)``."""
+    A = np.column_stack([x, y, np.ones_like(x)])
+    b = x * x + y * y
+    sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+    cx, cy = sol[0] / 2, sol[1] / 2
+    return float(cx), float(cy), float(np.sqrt(sol[2] + cx * cx + cy * cy))
+
+
+def _poly_background(img, mask, step=6):
+    """Second-order polynomial surface fitted to the pixels outside ``mask`` (subsampled)."""
+    rows, cols = img.shape
+    yy, xx = np.mgrid[0:rows:step, 0:cols:step]
+    sel = ~mask[::step, ::step]
+    if sel.sum() < 12:
+        return np.full(img.shape, float(np.median(img[~mask])) if (~mask).any() else 0.0, np.float32)
+    xs, ys = xx[sel] / cols - 0.5, yy[sel] / rows - 0.5
+    z = img[::step, ::step][sel]
+    A = np.column_stack([np.ones_like(xs), xs, ys, xs * xs, xs * ys, ys * ys])
+    coef, *_ = np.linalg.lstsq(A, z, rcond=None)
+    # a few rounds of clipping against outliers (dust, neighbouring objects)
+    for _ in range(2):
+        res = z - A @ coef
+        s = 1.4826 * np.median(np.abs(res - np.median(res))) + 1e-12
+        keep = np.abs(res) < 3 * s
+        coef, *_ = np.linalg.lstsq(A[keep], z[keep], rcond=None)
+    X = (np.arange(cols) / cols - 0.5).astype(np.float32)
+    Y = (np.arange(rows) / rows - 0.5).astype(np.float32)
+    # separable evaluation: (c0 + c2 Y + c5 Y^2) + (c1 X + c3 X^2) + c4 Y X
+    surf = np.add.outer(coef[0] + coef[2] * Y + coef[5] * Y * Y, coef[1] * X + coef[3] * X * X)
+    surf += coef[4] * np.multiply.outer(Y, X)
+    return surf.astype(np.float32)
+
+
+def _fill_holes(mask):
+    """Fill the holes of a binary mask: flood the background from the border (OpenCV)."""
+    import cv2
+
+    pad = np.zeros((mask.shape[0] + 2, mask.shape[1] + 2), np.uint8)
+    pad[1:-1, 1:-1] = mask
+    ff = pad.copy()
+    cv2.floodFill(ff, np.zeros((ff.shape[0] + 2, ff.shape[1] + 2), np.uint8), (0, 0), 1)
+    return (pad | (ff == 0))[1:-1, 1:-1].astype(bool)
+
+
+def _largest_component(binary):
+    import cv2
+
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(binary.astype(np.uint8), connectivity=8)
+    if n <= 1:
+        return np.zeros_like(binary, bool)
+    k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    return lab == k
+
+
+def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, close_px: int = 2,
+                    n_rays: int = 360, clip_sigma: float = 3.0) -> PackingMeasurement:
+    """Find the packing's outline in one frame.
+
+    Parameters
+    ----------
+    frame : (M, N) ndarray
+        One frame (any dtype); grey.
+    polarity : {"auto", "bright", "dark"}
+        ``bright``: packing brighter than the background (fluorescence);
+        ``dark``: darker (brightfield, photographs on a bright background).
+    smooth_px : float
+        Gaussian smoothing before thresholding, px.
+    close_px : int
+        Gaps narrower than about ``2 close_px + 1`` px (between beads) are closed
+        in the mask; wider gaps (cracks) are kept.
+    n_rays : int
+        Number of rays for the sub-pixel edge.
+    clip_sigma : float
+        Robust outlier threshold of the circle fit.
+    """
+    import cv2
+
+    img = np.asarray(frame, dtype=np.float32)
+    if img.ndim != 2:
+        raise ParameterError(f"frame must be 2-D (rows, cols), got shape {img.shape}.")
+    if not np.all(np.isfinite(img)):
+        raise InputFileError("frame holds NaN or infinite values; clean or drop that frame.")
+    if polarity not in ("auto", "bright", "dark"):
+        raise ParameterError(f"polarity must be 'auto', 'bright' or 'dark', got {polarity!r}.")
+    g = cv2.GaussianBlur(img, (0, 0), smooth_px) if smooth_px > 0 else img.copy()
+    rows, cols = g.shape
+    if polarity == "auto":
+        c = g[rows // 3: 2 * rows // 3, cols // 3: 2 * cols // 3]
+        border = np.concatenate([g[:4].ravel(), g[-4:].ravel(), g[:, :4].ravel(), g[:, -4:].ravel()])
+        polarity = "bright" if np.median(c) >= np.median(border) else "dark"
+    if polarity == "dark":
+        g = -g
+    if float(g.max() - g.min()) <= 0:
+        raise InputFileError("frame is uniform: there is no packing to find (empty frame?).")
+    # first pass: Otsu on the smoothed image, then flatten with the background outside it
+    lo, hi = float(g.min()), float(g.max())
+    u8 = ((g - lo) / (hi - lo) * 255).astype(np.uint8)
+    t, _ = cv2.threshold(u8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    obj = u8 > t
+    grown = cv2.dilate(obj.astype(np.uint8), np.ones((9, 9), np.uint8)) > 0
+    flat = g - _poly_background(g, grown)
+    sub4 = (slice(None, None, 4), slice(None, None, 4))               # medians on a 1/16 subsample
+    out4, obj4 = ~grown[sub4], obj[sub4]
+    bg_level = float(np.median(flat[sub4][out4])) if out4.any() else 0.0
+    fg_level = float(np.median(flat[sub4][obj4])) if obj4.any() else float(flat.max())
+    level = 0.5 * (bg_level + fg_level)
+    mask = _largest_component(flat > level)
+    if not mask.any():
+        raise InputFileError("no packing found in the frame (nothing above the background).")
+    if close_px > 0:
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * close_px + 1, 2 * close_px + 1))
+        mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, k) > 0
+    solid = mask
+    mask = _fill_holes(mask)
+    mom = cv2.moments(mask.astype(np.uint8), binaryImage=True)
+    area = float(mom["m00"])
+    cx0, cy0 = mom["m10"] / area, mom["m01"] / area
+    r0 = float(np.sqrt(area / np.pi))
+    # sub-pixel outer edge along rays: outermost crossing of the level
+    ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
+    rr = np.arange(0.7 * r0, 1.3 * r0 + 4, 0.5)
+    X = cx0 + np.cos(ang)[:, None] * rr[None, :]
+    Y = cy0 + np.sin(ang)[:, None] * rr[None, :]
+    prof = cv2.remap(flat, X.astype(np.float32), Y.astype(np.float32), cv2.INTER_LINEAR,
+                     borderMode=cv2.BORDER_REPLICATE)                   # bilinear samples along the rays
+    above = prof > level
+    has = above.any(axis=1)
+    last = np.where(has, above.shape[1] - 1 - np.argmax(above[:, ::-1], axis=1), 0)
+    nxt = np.minimum(last + 1, len(rr) - 1)
+    v0 = prof[np.arange(n_rays), last]
+    v1 = prof[np.arange(n_rays), nxt]
+    frac = np.clip((v0 - level) / np.where(v0 - v1 != 0, v0 - v1, 1), 0, 1)
+    redge = rr[last] + frac * (rr[nxt] - rr[last])
+    ok = has & (last < len(rr) - 1)
+    ex = cx0 + np.cos(ang) * redge
+    ey = cy0 + np.sin(ang) * redge
+    used = ok.copy()
+    cx, cy, R = fit_circle(ex[used], ey[used])
+    # second pass: the level of each ray is half-way between its own packing plateau
+    # just inside the edge and its background just outside (the half-maximum of the
+    # local step, so an intensity gradient inside the packing does not shift the edge)
+    # plateaus 3-6 px beyond the edge's blur on either side (close to the edge, so that
+    # an intensity step inside the packing does not enter the inner plateau)
+    w = 3.0 * smooth_px + 3.0
+    rin = (rr > R - w - 3.0) & (rr < R - w)
+    rout = (rr > R + w) & (rr < R + w + 6.0)
+    if rin.any() and rout.any():
+        lev = 0.5 * (np.median(prof[:, rin], axis=1) + np.median(prof[:, rout], axis=1))
+        above = prof > lev[:, None]
+        has = above.any(axis=1)
+        last = np.where(has, above.shape[1] - 1 - np.argmax(above[:, ::-1], axis=1), 0)
+        nxt = np.minimum(last + 1, len(rr) - 1)
+        v0 = prof[np.arange(n_rays), last]
+        v1 = prof[np.arange(n_rays), nxt]
+        frac = np.clip((v0 - lev) / np.where(v0 - v1 != 0, v0 - v1, 1), 0, 1)
+        redge = rr[last] + frac * (rr[nxt] - rr[last])
+        ok = has & (last < len(rr) - 1) & (lev > bg_level)
+        ex = cx0 + np.cos(ang) * redge
+        ey = cy0 + np.sin(ang) * redge
+        used = ok.copy()
+        cx, cy, R = fit_circle(ex[used], ey[used])
+    for _ in range(4):
+        res = np.hypot(ex - cx, ey - cy) - R
+        s = 1.4826 * np.median(np.abs(res[used] - np.median(res[used]))) + 1e-6
+        new = ok & (np.abs(res) < clip_sigma * max(s, 0.1))
+        if new.sum() < 8:
+            break
+        if np.array_equal(new, used):
+            break
+        used = new
+        cx, cy, R = fit_circle(ex[used], ey[used])
+    return PackingMeasurement(cx, cy, R, area, level, polarity, mask, solid, flat, ang,
+                              np.hypot(ex - cx, ey - cy), used)

@@ -1,0 +1,208 @@
+"""Render a drying packing into microscope-like frames, with the truth.
+
+Two scenes: :func:`render_disk`, a parametric disk with wedge-shaped radial
+cracks and a step in intensity at ``0.9 R`` (exact truth for radius, crack
+angle and intensity gradient), and :func:`render_beads`, beads as disks (e.g. a
+DEM frame) whose brightness rises as they shrink (the dye concentrates:
+``I ~ 1 / V_hat``). Both add blur, shot and read noise, a background gradient,
+and accept a centre that drifts from frame to frame. Images are ``(row, col)``;
+``x`` is the column, ``y`` the row, pixel centres at integers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Crack", "render_disk", "render_beads"]
+
+
+@dataclass(frozen=True)
+class Crack:
+    """A radial wedge of void centred at ``angle_deg``, ``width_deg`` wide on the ring
+    ``r = 0.9 R``, from the edge inward to ``r = R (1 - reach)``.
+
+    Angles are ``atan2(y - cy, x - cx)`` in degrees, ``y`` the row index.
+    """
+
+    angle_deg: float
+    width_deg: float
+    reach: float = 0.3
+
+
+def _finish(clean, *, background, gradient, blur_px, photons, read_noise, rng, polarity, center):
+    import cv2
+
+    rows, cols = clean.shape
+    y, x = np.mgrid[0:rows, 0:cols].astype(np.float32)
+    bg = background + gradient[0] * (x - center[0]) + gradient[1] * (y - center[1])
+    img = clean + bg if polarity == "bright" else bg - clean
+    if blur_px > 0:
+        img = cv2.GaussianBlur(img.astype(np.float32), (0, 0), blur_px)
+    if photons:
+        img = rng.poisson(np.clip(img, 0, None) * photons).astype(np.float32) / photons
+    if read_noise:
+        img = img + rng.normal(0.0, read_noise, img.shape).astype(np.float32)
+    return img.astype(np.float32)
+
+
+def _supersample_coords(shape, ss):
+    rows, cols = shape
+    off = (np.arange(ss) + 0.5) / ss - 0.5
+    yy = (np.arange(rows)[:, None] + off[None, :]).ravel()
+    xx = (np.arange(cols)[:, None] + off[None, :]).ravel()
+    return np.meshgrid(xx, yy)
+
+
+def _downsample(a, ss):
+    r, c = a.shape
+    return a.reshape(r // ss, ss, c // ss, ss).mean(axis=(1, 3))
+
+
+def render_disk(
+    shape=(448, 448),
+    *,
+    center=(223.7, 224.3),
+    radius_px=150.0,
+    cracks=(),
+    inner=1.0,
+    outer=1.3,
+    profile="step",
+    background=0.15,
+    gradient=(0.0, 0.0),
+    blur_px=1.2,
+    photons=300.0,
+    read_noise=0.01,
+    polarity="bright",
+    supersample=4,
+    seed=0,
+):
+    """A disk of radius ``radius_px`` with cracks; returns ``(image, truth)``.
+
+    Intensity (above the background) is ``inner`` for ``r < 0.9 R`` and ``outer``
+    beyond (``profile="step"``), or rises smoothly from ``inner`` at ``0.6 R`` to
+    ``outer`` at ``R`` (``profile="smooth"``, a smoothstep, closer to the
+    fluorescence of a drying packing). ``truth`` holds ``center_x``, ``center_y``,
+    ``radius_px``, ``crack_angle_deg`` (at ``0.9 R``), ``n_cracks`` and
+    ``intensity_gradient``: the gradient of the noise-free, unblurred intensity
+    field over the packing (cracks excluded), computed on the supersampled grid.
+    """
+    rng = np.random.default_rng(seed)
+    X, Y = _supersample_coords(shape, supersample)
+    dx, dy = X - center[0], Y - center[1]
+    r = np.hypot(dx, dy)
+    th = np.degrees(np.arctan2(dy, dx))
+    inside = r <= radius_px
+    R = radius_px
+    for c in cracks:
+        r0 = R * (1 - c.reach)
+        dth = (th - c.angle_deg + 180.0) % 360.0 - 180.0
+        half = 0.5 * c.width_deg * np.clip((r - r0) / (0.9 * R - r0), 0, None)
+        inside &= ~((r >= r0) & (np.abs(dth) <= half))
+    if profile == "step":
+        level = np.where(r < 0.9 * R, inner, outer)
+    else:
+        s = np.clip((r / R - 0.6) / 0.4, 0, 1)
+        level = inner + (outer - inner) * s * s * (3 - 2 * s)
+    i_in = float(level[inside & (r < 0.9 * R)].mean())
+    i_out = float(level[inside & (r >= 0.9 * R)].mean())
+    clean = _downsample((inside * level).astype(np.float32), supersample)
+    img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,
+                  read_noise=read_noise, rng=rng, polarity=polarity, center=center)
+    truth = dict(center_x=float(center[0]), center_y=float(center[1]), radius_px=float(R),
+                 crack_angle_deg=float(sum(c.width_deg for c in cracks)), n_cracks=len(cracks),
+                 intensity_gradient=(i_out - i_in) / i_in)
+    return img, truth
+
+
+def render_beads(
+    positions_px,
+    radii_px,
+    brightness,
+    shape,
+    *,
+    background=0.15,
+    gradient=(0.0, 0.0),
+    blur_px=1.2,
+    photons=300.0,
+    read_noise=0.01,
+    polarity="bright",
+    supersample=2,
+    seed=0,
+):
+    """Beads as disks of the given ``brightness`` (e.g. ``1 / V_hat``); returns ``(image, truth)``.
+
+    ``positions_px`` are ``(x, y)`` pixel coordinates. ``truth`` holds the outline
+    of the union of the disks: along 720 rays from the centroid of the bead centres,
+    the farthest point of any disk (exact ray-circle intersections), and the circle
+    fitted to those points with the same robust rule as the measurement (points
+    inside by more than 3 robust standard deviations, crack mouths, excluded).
+    """
+    pos = np.asarray(positions_px, dtype=float)
+    rad = np.asarray(radii_px, dtype=float)
+    bri = np.asarray(brightness, dtype=float)
+    rng = np.random.default_rng(seed)
+    ss = supersample
+    canvas = np.zeros((shape[0] * ss, shape[1] * ss), np.float32)
+    import cv2
+
+    order = np.argsort(-rad)
+    for k in order:  # drawing loop: rendering is not a hot path
+        cx, cy = (pos[k] + 0.5) * ss - 0.5
+        cv2.circle(canvas, (int(round(cx * 16)), int(round(cy * 16))), int(round(rad[k] * ss * 16)),
+                   float(bri[k]), thickness=-1, lineType=cv2.LINE_AA, shift=4)
+    clean = _downsample(canvas, ss)
+    c = pos.mean(axis=0)
+    img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,
+                  read_noise=read_noise, rng=rng, polarity=polarity, center=c)
+    cx, cy, R = _outline_circle(pos, rad, c)
+    truth = dict(center_x=cx, center_y=cy, radius_px=R)
+    return img, truth
+
+
+def _outline_circle(pos, rad, c, n_rays=720):
+    ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
+    u = np.stack([np.cos(ang), np.sin(ang)], axis=1)               # (n, 2)
+    p = pos - c                                                    # (M, 2)
+    pu = u @ p.T                                                   # (n, M)
+    disc = rad[None, :] ** 2 - (np.sum(p * p, axis=1)[None, :] - pu**2)
+    far = np.where(disc >= 0, pu + np.sqrt(np.clip(disc, 0, None)), -np.inf).max(axis=1)
+    x, y = c[0] + u[:, 0] * far, c[1] + u[:, 1] * far
+    keep = np.isfinite(far)
+    for _ in range(5):
+        A = np.column_stack([x[keep], y[keep], np.ones(keep.sum())])
+        sol, *_ = np.linalg.lstsq(A, x[keep] ** 2 + y[keep] ** 2, rcond=None)
+        cx, cy = sol[0] / 2, sol[1] / 2
+        R = np.sqrt(sol[2] + cx * cx + cy * cy)
+        res = np.hypot(x - cx, y - cy) - R
+        s = 1.4826 * np.median(np.abs(res[keep] - np.median(res[keep]))) + 1e-6
+        new = np.isfinite(far) & (np.abs(res) < 3 * max(s, 0.1))
+        if np.array_equal(new, keep):
+            break
+        keep = new
+    return float(cx), float(cy), float(R)
+
+
+
+
+def render_dem_frames(frames, *, S, shape=(200, 200), px_per_R=6.5, drift_px=(0.0, 0.0), seed=0, **look):
+    """Render saved DEM frames (``DEMResult.frames``) into images with their truth.
+
+    Beads are disks of radius ``R px_per_R``; brightness ``1 / V_hat`` (the dye
+    concentrates as the bead shrinks); the packing's centre moves by
+    ``drift_px`` (x, y) per frame. Returns ``(images, truths)``; each truth holds
+    the outline of :func:`render_beads` and ``tau``.
+    """
+    imgs, truths = [], []
+    v_dry = S**-3.0
+    c0 = np.array([shape[1] / 2 - 0.5, shape[0] / 2 - 0.5])
+    for k, fr in enumerate(frames):
+        V = v_dry + fr["psi"] * (1 - v_dry)
+        centre = c0 + np.asarray(drift_px) * k
+        pos = (fr["positions"] - fr["positions"].mean(axis=0)) * px_per_R + centre
+        img, tr = render_beads(pos, fr["radii"] * px_per_R, 1.0 / V, shape, seed=seed + k, **look)
+        tr["tau"] = float(fr["tau"])
+        imgs.append(img)
+        truths.append(tr)
+    return imgs, truths
