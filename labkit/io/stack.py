@@ -168,7 +168,8 @@ def _open_tiff(path: Path, channel):
 # ----------------------------------------------------------------- folders
 
 def _open_folder(path: Path, channel):
-    files = sorted((p for p in path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES), key=lambda p: _natural_key(p.name))
+    files = [p for p in path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES]
+    files.sort(key=lambda p: _natural_key(p.name))
     if not files:
         raise InputFileError(f"{path}: the folder holds no images ({', '.join(sorted(IMAGE_SUFFIXES))}).")
 

@@ -19,12 +19,12 @@ def annotate(img, result, *, ring=0.9):
         cv2.putText(rgb, "no packing", (10, 30), cv2.FONT_HERSHEY_SIMPLEX, 0.8, (255, 0, 0), 2)
         return rgb
     s = 16
-    c = (int(round(result.center_x_px * s)), int(round(result.center_y_px * s)))
-    cv2.circle(rgb, c, int(round(result.radius_px * s)), (0, 220, 0), 1, cv2.LINE_AA, shift=4)
-    cv2.circle(rgb, c, int(round(ring * result.radius_px * s)), (255, 210, 0), 1, cv2.LINE_AA, shift=4)
+    c = (round(result.center_x_px * s), round(result.center_y_px * s))
+    cv2.circle(rgb, c, round(result.radius_px * s), (0, 220, 0), 1, cv2.LINE_AA, shift=4)
+    cv2.circle(rgb, c, round(ring * result.radius_px * s), (255, 210, 0), 1, cv2.LINE_AA, shift=4)
     for cr in result.cracks:
         a0 = cr["angle_deg"] - cr["width_deg"] / 2
-        cv2.ellipse(rgb, c, (int(round(ring * result.radius_px * s)),) * 2, 0, a0, a0 + cr["width_deg"],
+        cv2.ellipse(rgb, c, (round(ring * result.radius_px * s),) * 2, 0, a0, a0 + cr["width_deg"],
                     (255, 0, 0), 3, cv2.LINE_AA, shift=4)
     cv2.putText(rgb, f"frame {result.frame}  cracks {result.n_cracks}  {result.crack_angle_deg:.1f} deg",
                 (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.55, (255, 255, 255), 1, cv2.LINE_AA)
@@ -38,7 +38,7 @@ def contact_sheet(pictures, *, columns=4, width=320):
     if not pictures:
         return np.zeros((10, 10, 3), np.uint8)
     h, w = pictures[0].shape[:2]
-    th = int(round(h * width / w))
+    th = round(h * width / w)
     tiles = [cv2.resize(p, (width, th), interpolation=cv2.INTER_AREA) for p in pictures]
     rows = int(np.ceil(len(tiles) / columns))
     sheet = np.zeros((rows * th, columns * width, 3), np.uint8)

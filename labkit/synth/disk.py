@@ -150,7 +150,7 @@ def render_beads(
     order = np.argsort(-rad)
     for k in order:  # drawing loop: rendering is not a hot path
         cx, cy = (pos[k] + 0.5) * ss - 0.5
-        cv2.circle(canvas, (int(round(cx * 16)), int(round(cy * 16))), int(round(rad[k] * ss * 16)),
+        cv2.circle(canvas, (round(cx * 16), round(cy * 16)), round(rad[k] * ss * 16),
                    float(bri[k]), thickness=-1, lineType=cv2.LINE_AA, shift=4)
     clean = _downsample(canvas, ss)
     c = pos.mean(axis=0)

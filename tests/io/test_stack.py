@@ -93,7 +93,7 @@ def test_missing_truncated_and_unknown(tmp_path, frames):
     tifffile.imwrite(p, frames)
     data = p.read_bytes()
     p.write_bytes(data[: len(data) // 3])
-    with pytest.raises(InputFileError, match="t.tif"):
+    with pytest.raises(InputFileError, match=r"t\.tif"):
         st = open_stack(p)
         for k in range(len(st)):
             st[k]

@@ -57,8 +57,8 @@ def test_intensity_gradient_within_0_03(inner, outer, profile):
 
 
 def test_translation_moves_only_the_centre():
-    a, ta = render_disk(center=(200.2, 210.7), supersample=2, seed=1)
-    b, tb = render_disk(center=(231.9, 187.3), supersample=2, seed=1)
+    a, _ta = render_disk(center=(200.2, 210.7), supersample=2, seed=1)
+    b, _tb = render_disk(center=(231.9, 187.3), supersample=2, seed=1)
     ma, mb = segment_packing(a), segment_packing(b)
     assert mb.radius_px == pytest.approx(ma.radius_px, abs=0.1)
     assert mb.center_x - ma.center_x == pytest.approx(31.7, abs=0.1)
@@ -73,7 +73,7 @@ def test_empty_frame_is_a_clear_error():
 
 def test_colour_photograph_dark_disk_on_bright_background():
     # a camera-like frame: dark disk on a bright, unevenly lit background, as RGB then luminance
-    img, truth = render_disk(shape=(420, 500), center=(251.3, 207.8), radius_px=140.0, polarity="dark",
+    img, _truth = render_disk(shape=(420, 500), center=(251.3, 207.8), radius_px=140.0, polarity="dark",
                              background=2.0, inner=1.2, outer=1.2, gradient=(8e-4, 0.0), photons=150,
                              supersample=2, seed=5)
     rgb = np.stack([img * 0.9, img, img * 0.8], axis=-1)
