@@ -81,6 +81,23 @@ def _poly_background(img, mask, step=6):
     return surf.astype(np.float32)
 
 
+def _outer_crossing(prof, rr, level):
+    """Per ray (row of ``prof`` sampled at radii ``rr``): the outermost crossing of ``level``.
+
+    Linear interpolation between the last sample above the level and the next one;
+    ``ok`` is False where no sample is above it or the crossing is off the end.
+    """
+    n = prof.shape[0]
+    above = prof > level[:, None]
+    has = above.any(axis=1)
+    last = np.where(has, above.shape[1] - 1 - np.argmax(above[:, ::-1], axis=1), 0)
+    nxt = np.minimum(last + 1, len(rr) - 1)
+    v0 = prof[np.arange(n), last]
+    v1 = prof[np.arange(n), nxt]
+    frac = np.clip((v0 - level) / np.where(v0 - v1 != 0, v0 - v1, 1), 0, 1)
+    return rr[last] + frac * (rr[nxt] - rr[last]), has & (last < len(rr) - 1)
+
+
 def _fill_holes(mask):
     """Fill the holes of a binary mask: flood the background from the border (OpenCV)."""
     import cv2
@@ -173,15 +190,7 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
     Y = cy0 + np.sin(ang)[:, None] * rr[None, :]
     prof = cv2.remap(flat, X.astype(np.float32), Y.astype(np.float32), cv2.INTER_LINEAR,
                      borderMode=cv2.BORDER_REPLICATE)                   # bilinear samples along the rays
-    above = prof > level
-    has = above.any(axis=1)
-    last = np.where(has, above.shape[1] - 1 - np.argmax(above[:, ::-1], axis=1), 0)
-    nxt = np.minimum(last + 1, len(rr) - 1)
-    v0 = prof[np.arange(n_rays), last]
-    v1 = prof[np.arange(n_rays), nxt]
-    frac = np.clip((v0 - level) / np.where(v0 - v1 != 0, v0 - v1, 1), 0, 1)
-    redge = rr[last] + frac * (rr[nxt] - rr[last])
-    ok = has & (last < len(rr) - 1)
+    redge, ok = _outer_crossing(prof, rr, np.full(n_rays, level))
     ex = cx0 + np.cos(ang) * redge
     ey = cy0 + np.sin(ang) * redge
     used = ok.copy()
@@ -196,15 +205,8 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
     rout = (rr > R + w) & (rr < R + w + 6.0)
     if rin.any() and rout.any():
         lev = 0.5 * (np.median(prof[:, rin], axis=1) + np.median(prof[:, rout], axis=1))
-        above = prof > lev[:, None]
-        has = above.any(axis=1)
-        last = np.where(has, above.shape[1] - 1 - np.argmax(above[:, ::-1], axis=1), 0)
-        nxt = np.minimum(last + 1, len(rr) - 1)
-        v0 = prof[np.arange(n_rays), last]
-        v1 = prof[np.arange(n_rays), nxt]
-        frac = np.clip((v0 - lev) / np.where(v0 - v1 != 0, v0 - v1, 1), 0, 1)
-        redge = rr[last] + frac * (rr[nxt] - rr[last])
-        ok = has & (last < len(rr) - 1) & (lev > bg_level)
+        redge, ok = _outer_crossing(prof, rr, lev)
+        ok &= lev > bg_level
         ex = cx0 + np.cos(ang) * redge
         ey = cy0 + np.sin(ang) * redge
         used = ok.copy()
