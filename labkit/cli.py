@@ -422,5 +422,122 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
         click.echo(f"note: {note}", err=True)
 
 
+@main.command()
+@click.argument("stack", type=click.Path())
+@click.option("--pixel-size", "pixel_size_um", type=float, help="Pixel size, um per pixel (overrides metadata).")
+@click.option("--interval", "interval_s", type=float, help="Frame interval, s per frame (overrides metadata).")
+@click.option("--radius-range", nargs=2, type=float, required=True, help="Expected bead radii, um: MIN MAX.")
+@click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default="auto", show_default=True,
+              help="bright: fluorescent beads on dark; dark: brightfield beads on bright.")
+@click.option("--channel", default=None, help="Colour frames: channel index, or 'grey' (default: luminance).")
+@click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder OUT/.")
+@click.option("--overwrite", is_flag=True, help="Replace the outputs of an earlier run in OUT/.")
+def beads(stack, pixel_size_um, interval_s, radius_range, polarity, channel, direction, out, overwrite):
+    """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
+
+    Writes OUT/detections.csv, OUT/beads.csv, OUT/summary.json, OUT/overlay_first.png,
+    OUT/overlay_last.png and OUT/fits.png.
+    """
+    from pathlib import Path
+
+    import pandas as pd
+    from tqdm import tqdm
+
+    from labkit._atomic import write_text
+    from labkit.io import open_stack
+    from labkit.measure.beads import detect_beads, track_beads
+    from labkit.measure.swelling import fit_swelling
+
+    out = Path(out)
+    if (out / "summary.json").exists() and not overwrite:
+        raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
+    ch = None if channel in (None, "grey") else int(channel)
+    st = open_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s)
+    if not st.pixel_size_um or not st.interval_s:
+        raise ParameterError("labkit beads needs --pixel-size (um/px) and --interval (s/frame) when the file's "
+                             "metadata lacks them.")
+    px, dt = st.pixel_size_um, st.interval_s
+    lo, hi = radius_range
+    if not 0 < lo < hi:
+        raise ParameterError(f"--radius-range must be MIN MAX with 0 < MIN < MAX (um), got {lo} {hi}.")
+    rng_px = (lo / px, hi / px)
+    rows = []
+    for i in tqdm(range(len(st)), desc="frames", unit="frame", disable=None, file=sys.stderr):
+        df = detect_beads(st[i], radius_range_px=rng_px, polarity=polarity)
+        df["frame"] = i
+        rows.append(df)
+    det = pd.concat(rows, ignore_index=True)
+    if det.empty:
+        raise ParameterError(f"no beads found in {stack} with radii {lo}-{hi} um; check --radius-range and "
+                             "--pixel-size.")
+    det = track_beads(det, search_range_px=0.5 * rng_px[0])
+    det["time_s"] = det["frame"] * dt
+    det["radius_um"] = det["radius_px"] * px
+    det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um"]].sort_values(
+        ["particle", "frame"])
+    fits = []
+    for pid, g in det.groupby("particle"):
+        f = fit_swelling(g["time_s"].to_numpy(), g["radius_um"].to_numpy(), direction=direction)
+        first = g.iloc[0]
+        fits.append({"particle": int(pid), "x_px": first.x_px, "y_px": first.y_px, "R_dry_um": f["R_dry_um"],
+                     "R_wet_um": f["R_wet_um"], "S": f["S"], "D_wet_cm2_s": f["D_wet_cm2_s"], "t0_s": f["t0_s"],
+                     "rmse_um": f["rmse_um"], "n_frames": f["n_frames"], "good": f["good"], "reason": f["reason"]})
+    bt = pd.DataFrame(fits)
+    good = bt[bt.good]
+
+    def ms(col):
+        return {"mean": float(good[col].mean()), "std": float(good[col].std(ddof=1))} if len(good) > 1 else \
+            {"mean": float(good[col].mean()) if len(good) else None, "std": None}
+
+    summary = {"labkit_version": __version__, "input": str(stack), "n_frames": len(st), "n_beads": len(bt),
+               "n_good": len(good), "pixel_size_um": px, "interval_s": dt, "radius_range_um": [lo, hi],
+               "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s")}
+    out.mkdir(parents=True, exist_ok=True)
+    _write_csv(out / "detections.csv", det, inputs=(stack,))
+    _write_csv(out / "beads.csv", bt, inputs=(stack,))
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from labkit.report.beads_plots import fits_figure, overlay
+    from labkit.report.diagrams import save_figure
+
+    for name, i in (("overlay_first.png", 0), ("overlay_last.png", len(st) - 1)):
+        _write_png(out / name, overlay(st[i], det[det.frame == i]), inputs=(stack,))
+    save_figure(fits_figure(det, bt), out / "fits.png", inputs=(stack,))
+    write_text(out / "summary.json", json.dumps(summary, indent=2, default=float) + "\n")
+    click.echo(f"{len(bt)} beads tracked, {len(good)} good fits: R_wet = {summary['R_wet_um']['mean']} um, "
+               f"S = {summary['S']['mean']}, D_wet = {summary['D_wet_cm2_s']['mean']} cm^2/s; outputs in {out}/")
+
+
+@main.command()
+@click.option("--mass-g", type=float, required=True, help="Mass of the packing, g.")
+@click.option("--angle-deg", type=float, required=True, help="Tilt angle at which it began to slide, degrees.")
+@click.option("--contact-area-mm2", type=float, required=True, help="Contact area with the surface, mm^2.")
+@click.option("--bead-radius-um", type=float, required=True, help="Wet bead radius, um.")
+@click.option("--json", "as_json", is_flag=True)
+def friction(mass_g, angle_deg, contact_area_mm2, bead_radius_um, as_json):
+    """Bead friction threshold F_fr_hat from a tilt test (Materials and Methods)."""
+    from labkit.params import friction_from_tilt
+
+    f = float(friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um))
+    click.echo(json.dumps({"F_fr_hat": f}) if as_json else f"F_fr_hat = {f:.4g}")
+
+
+@main.command()
+@click.argument("bridge_lengths_um", nargs=-1, type=float, required=True)
+@click.option("--bead-radius-um", type=float, required=True, help="Wet bead radius, um.")
+@click.option("--json", "as_json", is_flag=True)
+def precompression(bridge_lengths_um, bead_radius_um, as_json):
+    """delta_wet from measured bridge lengths 2a (um), eqn:capbridgeradius: delta_hat = 2 (a/R)^2."""
+    from labkit.params import precompression_from_bridges
+
+    mean, std, vals = precompression_from_bridges(list(bridge_lengths_um), bead_radius_um)
+    if as_json:
+        click.echo(json.dumps({"delta_wet": {"mean": mean, "std": std}, "n": len(vals)}))
+    else:
+        click.echo(f"delta_wet = {mean:.4g} +- {std:.2g} (n = {len(vals)})")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

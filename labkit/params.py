@@ -75,6 +75,8 @@ __all__ = [
     "shrinkage_strain_linear",
     "StateVariables",
     "state_variables",
+    "friction_from_tilt",
+    "precompression_from_bridges",
 ]
 
 #: Poisson ratio of the beads and of the continuum (``sec:demforces``, READINGS 4-5).
@@ -597,3 +599,38 @@ def state_variables(
         F_fr_hat=float(F), H=float(monolayers), packing_radius_um=float(packing_radius_um),
         h_um_s=None if h_um_s is None else float(h_um_s), Bi_continuum=Bi_c,
     )
+
+
+# --------------------------------------------------------------------------
+# calculators for the measurements of Materials and Methods
+# --------------------------------------------------------------------------
+
+def friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um, *, gamma_n_m=GAMMA_WATER_N_M):
+    """Bead friction threshold ``F_fr_hat`` from a tilt test (Materials and Methods, "Friction measurement").
+
+    The static friction force at the onset of sliding is ``m g sin(angle)``; divided
+    by the number of beads on the contact area, ``A / (2 sqrt(3) R^2)`` (hexagonal
+    close packing), and by ``2 pi gamma R``.
+    """
+    m = checked("mass_g", mass_g, lo=0.0, lo_open=True, fix="Pass the packing's mass in grams.")
+    a = checked("angle_deg", angle_deg, lo=0.0, hi=90.0, hi_open=True,
+                fix="Pass the tilt angle at which the packing began to slide, in degrees.")
+    A = checked("contact_area_mm2", contact_area_mm2, lo=0.0, lo_open=True, fix="Pass the contact area in mm^2.")
+    R = checked("bead_radius_um", bead_radius_um, lo=0.0, lo_open=True, fix="Pass the wet bead radius in um.")
+    g = checked("gamma_n_m", gamma_n_m, lo=0.0, lo_open=True, fix="Water is 0.072 N/m.")
+    force = m * 1e-3 * 9.80665 * np.sin(np.deg2rad(a))
+    n_beads = A * 1e-6 / (2.0 * math.sqrt(3.0) * (R * 1e-6) ** 2)
+    return scalar_or_array(force / n_beads / (2.0 * math.pi * g * R * 1e-6))
+
+
+def precompression_from_bridges(bridge_lengths_um, bead_radius_um):
+    """``delta_wet`` from measured bridge lengths ``2a`` (``eqn:capbridgeradius``).
+
+    ``a = sqrt(delta R_bar)`` with ``R_bar = R / 2`` for identical beads, so
+    ``delta_hat = 2 (a / R)^2``. Returns ``(mean, std, values)``.
+    """
+    L = checked("bridge_lengths_um", bridge_lengths_um, lo=0.0, lo_open=True,
+                fix="Pass the measured lengths 2a of the lines between beads, in um.")
+    R = float(checked("bead_radius_um", bead_radius_um, lo=0.0, lo_open=True, fix="Pass the bead radius in um."))
+    vals = 2.0 * (np.atleast_1d(L) / 2.0 / R) ** 2  # eqn:capbridgeradius
+    return float(vals.mean()), float(vals.std(ddof=1)) if vals.size > 1 else 0.0, vals

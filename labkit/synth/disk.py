@@ -145,13 +145,20 @@ def render_beads(
     rng = np.random.default_rng(seed)
     ss = supersample
     canvas = np.zeros((shape[0] * ss, shape[1] * ss), np.float32)
-    import cv2
-
-    order = np.argsort(-rad)
-    for k in order:  # drawing loop: rendering is not a hot path
-        cx, cy = (pos[k] + 0.5) * ss - 0.5
-        cv2.circle(canvas, (round(cx * 16), round(cy * 16)), round(rad[k] * ss * 16),
-                   float(bri[k]), thickness=-1, lineType=cv2.LINE_AA, shift=4)
+    off = (np.arange(ss) + 0.5) / ss - 0.5
+    for k in np.argsort(-rad):  # drawing loop over beads: rendering is not a hot path
+        # exact supersampled coverage of the disk in its bounding box (smaller beads on top)
+        x0 = max(int(np.floor(pos[k, 0] - rad[k] - 1)), 0)
+        y0 = max(int(np.floor(pos[k, 1] - rad[k] - 1)), 0)
+        x1 = min(int(np.ceil(pos[k, 0] + rad[k] + 1)), shape[1] - 1)
+        y1 = min(int(np.ceil(pos[k, 1] + rad[k] + 1)), shape[0] - 1)
+        if x1 < x0 or y1 < y0:
+            continue
+        xs = (np.arange(x0, x1 + 1)[:, None] + off[None, :]).ravel()
+        ys = (np.arange(y0, y1 + 1)[:, None] + off[None, :]).ravel()
+        inside = (xs[None, :] - pos[k, 0]) ** 2 + (ys[:, None] - pos[k, 1]) ** 2 <= rad[k] ** 2
+        win = canvas[y0 * ss:(y1 + 1) * ss, x0 * ss:(x1 + 1) * ss]
+        win[inside] = bri[k]
     clean = _downsample(canvas, ss)
     c = pos.mean(axis=0)
     img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,
@@ -168,8 +175,9 @@ def _outline_circle(pos, rad, c, n_rays=720):
     pu = u @ p.T                                                   # (n, M)
     disc = rad[None, :] ** 2 - (np.sum(p * p, axis=1)[None, :] - pu**2)
     far = np.where(disc >= 0, pu + np.sqrt(np.clip(disc, 0, None)), -np.inf).max(axis=1)
-    x, y = c[0] + u[:, 0] * far, c[1] + u[:, 1] * far
     keep = np.isfinite(far)
+    far = np.where(keep, far, 0.0)
+    x, y = c[0] + u[:, 0] * far, c[1] + u[:, 1] * far
     for _ in range(5):
         A = np.column_stack([x[keep], y[keep], np.ones(keep.sum())])
         sol, *_ = np.linalg.lstsq(A, x[keep] ** 2 + y[keep] ** 2, rcond=None)

@@ -1,0 +1,59 @@
+"""Benchmark of bead detection with sub-pixel refinement against OpenCV's Hough alone.
+
+    python benchmarks/bench_beads.py [--repeat 20]
+
+A 1024 x 1024 frame with about 50 noisy beads (radius 18-30 px, some touching).
+Times, in one run, OpenCV's ``HoughCircles`` alone (``hough_candidates``) and the
+full ``detect_beads`` (candidates, refinement, filtering), medians over repeats,
+and prints their ratio and the median radius errors of both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=20)
+    a = ap.parse_args()
+    from scipy.spatial import cKDTree
+
+    from labkit.measure.beads import detect_beads, hough_candidates
+    from labkit.synth import render_beads
+
+    rng = np.random.default_rng(0)
+    pos, rad = [], []
+    while len(pos) < 50:
+        r = rng.uniform(18, 30)
+        p = rng.uniform(40, 984, 2)
+        if all(np.hypot(*(p - q)) >= r + s - 0.5 for q, s in zip(pos, rad, strict=True)):  # touching allowed
+            pos.append(p)
+            rad.append(r)
+    pos, rad = np.array(pos), np.array(rad)
+    img, _ = render_beads(pos, rad, np.ones(len(pos)), (1024, 1024), photons=200, read_noise=0.01, supersample=2)
+
+    def timed(fn):
+        ts = []
+        for _ in range(a.repeat):
+            t0 = time.perf_counter()
+            out = fn()
+            ts.append(time.perf_counter() - t0)
+        return statistics.median(ts), out
+
+    detect_beads(img, radius_range_px=(15, 33))  # warm-up
+    th, cand = timed(lambda: hough_candidates(img, 15, 33))
+    tf, df = timed(lambda: detect_beads(img, radius_range_px=(15, 33)))
+    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    print(f"1024 x 1024, {len(pos)} beads: Hough alone {th * 1e3:.1f} ms ({len(cand)} candidates); "
+          f"detect_beads with refinement {tf * 1e3:.1f} ms ({len(df)} beads); ratio {tf / th:.2f}")
+    print(f"median |radius error|: refined {np.median(np.abs(df.radius_px - rad[k])):.3f} px, "
+          f"Hough {np.median(np.abs(df.hough_radius_px - rad[k])):.3f} px")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,208 @@
+"""Bead detection, sub-pixel sizing and tracking on swelling (or drying) stacks.
+
+1. **Candidates**: OpenCV's circle Hough transform (``HOUGH_GRADIENT``) on the
+   frame smoothed by 1 px (clean frames) or an eighth of the smallest radius (noisy ones), with every setting derived
+   from the expected radius range or the image: the minimum centre distance 1.6
+   times the smallest radius (touching beads), the accumulator threshold a tenth
+   of the smallest circumference (touching beads show little of theirs), the
+   Canny threshold from Otsu's split of the image's gradient magnitudes.
+2. **Refinement**: along 64 rays from each candidate centre, the edge is the
+   first crossing, going outward, of the level half-way between the bead's own
+   interior plateau (the median profile at 0.5-0.7 r) and the background (the
+   2nd percentile of the smoothed frame for bright beads, 98th for dark ones),
+   interpolated linearly. A ray into a narrow gap between touching beads never
+   reaches that level (the blurred gap is shallow) and is dropped, instead of
+   giving an edge pulled inward as the steepest slope would; a bright halo
+   outside a dark bead, or a bright rim inside a bright one, lies beyond or
+   before the crossing. A robust circle fit to the edge points drops the
+   remaining outliers (3 robust standard deviations), which removes the Hough
+   radius bias (about -0.4 px on touching disks). The half-level contour of a
+   blurred disk lies ``sigma^2 / (2 R)`` inside its edge; ``sigma`` is measured
+   from the distance between the 75 % and 25 % crossings (``1.349 sigma`` for a
+   Gaussian edge) and the radius corrected by that amount.
+3. **Tracking**: trackpy's ``link`` over frames, search range from the radius
+   range, with memory so that beads missed in a frame keep their identity.
+
+Images are ``(row, col)``; ``x`` is the column, ``y`` the row, pixel centres at integers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from labkit.errors import ParameterError
+
+__all__ = ["detect_beads", "hough_candidates", "refine_circles", "track_beads"]
+
+
+def _u8(img):
+    lo, hi = np.percentile(img[::4, ::4], [0.5, 99.5])
+    return np.clip((img - lo) / max(hi - lo, 1e-12) * 255, 0, 255).astype(np.uint8)
+
+
+def _polarity(img, x, y, r):
+    """'bright' if the beads' interiors are brighter than the image median."""
+    import cv2
+
+    xi = np.clip(np.rint(x).astype(int), 0, img.shape[1] - 1)
+    yi = np.clip(np.rint(y).astype(int), 0, img.shape[0] - 1)
+    small = cv2.GaussianBlur(img, (0, 0), max(1.0, float(np.median(r)) / 4))
+    return "bright" if np.median(small[yi, xi]) > np.median(img) else "dark"
+
+
+def hough_candidates(img, rmin, rmax):
+    """Circle candidates ``(x, y, r)`` from OpenCV's Hough transform, settings from the radius range."""
+    import cv2
+
+    f = img.astype(np.float32)
+    # smoothing: 1 px on clean frames, an eighth of the smallest radius on noisy ones (noise from
+    # the robust spread of the frame minus its 3 x 3 median, against the frame's contrast)
+    sub4 = f[: f.shape[0] // 4 * 4: 4, : f.shape[1] // 4 * 4: 4]
+    resid = (f[::4, ::4] - cv2.medianBlur(f, 3)[::4, ::4]).ravel()
+    noise = 1.4826 * float(np.median(np.abs(resid - np.median(resid))))
+    contrast = float(np.percentile(sub4, 99) - np.percentile(sub4, 1)) + 1e-12
+    g = cv2.GaussianBlur(f, (0, 0), max(1.0, rmin / 8) if noise > 0.02 * contrast else 1.0)
+    u8 = _u8(g)
+    gx = cv2.Sobel(u8, cv2.CV_32F, 1, 0)
+    gy = cv2.Sobel(u8, cv2.CV_32F, 0, 1)
+    mag = np.hypot(gx, gy)
+    # Canny's high threshold: Otsu's split of the gradient magnitudes (edges against flat regions)
+    m8 = np.clip(mag / max(float(mag.max()), 1e-12) * 255, 0, 255).astype(np.uint8)
+    t_otsu, _ = cv2.threshold(m8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    canny_hi = float(np.clip(t_otsu / 255 * mag.max() / 4, 5, 250))  # Sobel scale 4 -> grey levels
+    votes = max(8, int(0.1 * 2 * np.pi * rmin))
+    c = cv2.HoughCircles(u8, cv2.HOUGH_GRADIENT, dp=1, minDist=max(2.0, 1.6 * rmin), param1=canny_hi,
+                         param2=votes, minRadius=int(np.floor(rmin)), maxRadius=int(np.ceil(rmax)))
+    if c is None:
+        return np.zeros((0, 3))
+    return c[0].astype(float)
+
+
+def _batched_circles(x, y, w):
+    """Algebraic (Kasa) circle fits of many point sets at once: rows of ``x, y`` with 0/1 weights ``w``."""
+    w = w.astype(float)
+    z = x * x + y * y
+    S = lambda a: np.sum(w * a, axis=1)  # noqa: E731
+    A = np.stack([np.stack([S(x * x), S(x * y), S(x)], -1), np.stack([S(x * y), S(y * y), S(y)], -1),
+                  np.stack([S(x), S(y), S(np.ones_like(x))], -1)], -2)
+    b = np.stack([S(x * z), S(y * z), S(z)], -1)
+    A = A + 1e-9 * np.eye(3)
+    sol = np.linalg.solve(A, b[..., None])[..., 0]
+    cx, cy = sol[:, 0] / 2, sol[:, 1] / 2
+    return cx, cy, np.sqrt(np.maximum(sol[:, 2] + cx * cx + cy * cy, 0.0))
+
+
+def refine_circles(img, cand, *, polarity="auto", n_rays=64, smooth_px=1.0, clip_sigma=3.0):
+    """Sub-pixel circles ``(x, y, r, n_used)`` from candidates (see the module docstring)."""
+    import cv2
+
+    if len(cand) == 0:
+        return np.zeros((0, 5)), polarity
+    g = cv2.GaussianBlur(img.astype(np.float32), (0, 0), smooth_px)
+    x0, y0, r0 = cand[:, 0], cand[:, 1], cand[:, 2]
+    if polarity == "auto":
+        polarity = _polarity(g, x0, y0, r0)
+    sign = 1.0 if polarity == "bright" else -1.0
+    bg = float(np.percentile(g[::4, ::4], 2 if polarity == "bright" else 98))
+    ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
+    t = np.linspace(0.5, 1.5, 161)                                  # radius fractions along the ray
+    rr = r0[:, None, None] * t[None, None, :]                        # (B, 1, T)
+    X = (x0[:, None, None] + np.cos(ang)[None, :, None] * rr).astype(np.float32)
+    Y = (y0[:, None, None] + np.sin(ang)[None, :, None] * rr).astype(np.float32)
+    B, T = len(cand), len(t)
+    Xf, Yf = X.reshape(B * n_rays, T), Y.reshape(B * n_rays, T)
+    step = 32000                                                     # cv2.remap maps must stay < 32767 rows
+    prof = np.concatenate([cv2.remap(g, Xf[s:s + step], Yf[s:s + step], cv2.INTER_LINEAR,
+                                     borderMode=cv2.BORDER_REPLICATE) for s in range(0, B * n_rays, step)])
+    prof = prof.reshape(B, n_rays, T)
+    p = sign * (prof - bg)                                           # bead above 0, background at 0
+    inner = np.median(p[:, :, t <= 0.7], axis=(1, 2))                # the bead's interior plateau
+    i0, i1 = np.meshgrid(np.arange(B), np.arange(n_rays), indexing="ij")
+
+    def crossing(fraction):
+        level = fraction * inner[:, None, None]
+        below = (p < level) & (t[None, None, :] > 0.7)
+        hit = below.any(axis=2)
+        k = np.clip(np.where(hit, np.argmax(below, axis=2), 1), 1, T - 1)  # first sample below
+        pa, pb = p[i0, i1, k - 1], p[i0, i1, k]
+        lv = level[:, :, 0]
+        f = np.clip((pa - lv) / np.where(pa != pb, pa - pb, 1.0), 0, 1)
+        return (t[k - 1] + f * (t[1] - t[0])) * r0[:, None], hit
+
+    redge, valid = crossing(0.5)
+    r75, h75 = crossing(0.75)
+    r25, h25 = crossing(0.25)
+    width = np.where(valid & h75 & h25, r25 - r75, np.nan)             # 1.349 sigma for a Gaussian edge
+    valid &= inner[:, None] > 0
+    ex = x0[:, None] + np.cos(ang)[None, :] * redge
+    ey = y0[:, None] + np.sin(ang)[None, :] * redge
+    contrast = inner / max(float(np.percentile(sign * (g[::4, ::4] - bg), 99.5)), 1e-12)
+    used = valid.copy()
+    cx, cy, R = _batched_circles(ex, ey, used)
+    for _ in range(4):  # robust refits, all beads at once
+        res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
+        rm = np.where(used, res, np.nan)
+        with np.errstate(all="ignore"):
+            med = np.nanmedian(rm, axis=1)
+            s = 1.4826 * np.nanmedian(np.abs(rm - med[:, None]), axis=1) + 1e-9
+        new = valid & (np.abs(res - med[:, None]) < clip_sigma * np.maximum(s, 0.05)[:, None])
+        new = np.where(new.sum(axis=1)[:, None] >= 12, new, used)
+        if np.array_equal(new, used):
+            break
+        used = new
+        cx, cy, R = _batched_circles(ex, ey, used)
+    with np.errstate(all="ignore"):
+        w = np.nanmedian(np.where(used, width, np.nan), axis=1)
+    sigma = np.where(np.isfinite(w), w, 0.0) / 1.349
+    n_used = used.sum(axis=1)
+    few = n_used < 12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        corr = np.where(R > 0, sigma**2 / (2 * np.where(R > 0, R, 1.0)), 0.0)  # half-level contour of a blurred disk
+    out = np.column_stack([np.where(few, x0, cx), np.where(few, y0, cy), np.where(few, r0, R + corr),
+                           n_used, contrast])
+    return out, polarity
+
+
+def detect_beads(frame, *, radius_range_px, polarity="auto", refine=True):
+    """Beads in one frame: a DataFrame with ``x_px, y_px, radius_px`` (and ``hough_radius_px``, ``n_edge``)."""
+    import pandas as pd
+
+    rmin, rmax = (float(v) for v in radius_range_px)
+    if not 0 < rmin < rmax:
+        raise ParameterError(f"radius range must satisfy 0 < min < max (px), got {radius_range_px}; "
+                             "give it with --radius-range in um.")
+    img = np.asarray(frame, dtype=np.float32)
+    cand = hough_candidates(img, rmin, rmax)
+    cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge"]
+    if len(cand) == 0:
+        return pd.DataFrame(columns=cols)
+    if not refine:
+        return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
+                             "hough_radius_px": cand[:, 2], "n_edge": 0})
+    ref, _ = refine_circles(img, cand, polarity=polarity)
+    df = pd.DataFrame({"x_px": ref[:, 0], "y_px": ref[:, 1], "radius_px": ref[:, 2],
+                       "hough_radius_px": cand[:, 2], "n_edge": ref[:, 3].astype(int), "contrast": ref[:, 4]})
+    # keep candidates that are beads: a radius in range, an edge on at least 12 of 64 rays, an
+    # interior at least 30 % of the frame's contrast, a refined centre near the Hough one
+    ok = (df.radius_px > 0.7 * rmin) & (df.radius_px < 1.3 * rmax) & (df.n_edge >= 12) & (df.contrast > 0.3)
+    ok &= np.hypot(df.x_px - cand[:, 0], df.y_px - cand[:, 1]) < 0.5 * cand[:, 2]
+    df = df[ok].sort_values("n_edge", ascending=False).reset_index(drop=True)
+    # one circle per bead: drop a circle whose centre lies within the half-sum of radii of a
+    # circle with more edge points
+    x, y, r = df.x_px.to_numpy(), df.y_px.to_numpy(), df.radius_px.to_numpy()
+    close = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) <= 0.5 * (r[:, None] + r[None, :])
+    keep = []
+    for i in range(len(df)):  # greedy, in order of edge support; n is the number of beads
+        if not any(close[i, j] for j in keep):
+            keep.append(i)
+    return df.loc[keep].drop(columns="contrast").sort_values(["y_px", "x_px"]).reset_index(drop=True)
+
+
+def track_beads(detections, *, search_range_px, memory=3):
+    """Link detections (columns ``frame, x_px, y_px``) into tracks with trackpy; adds ``particle``."""
+    import trackpy as tp
+
+    tp.quiet()
+    df = detections.rename(columns={"x_px": "x", "y_px": "y"})
+    linked = tp.link(df, search_range=search_range_px, memory=memory)
+    return linked.rename(columns={"x": "x_px", "y": "y_px"})

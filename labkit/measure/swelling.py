@@ -1,0 +1,116 @@
+"""Swelling (or drying) fits of single beads: R_dry, R_wet, D and t0 (Materials and Methods).
+
+A bead's volume follows diffusion into (or out of) a sphere with a Dirichlet
+boundary:
+
+    V(t) = V_dry + (V_wet - V_dry) F(D (t - t0) / R_wet^2)                 (swelling)
+    V(t) = V_wet - (V_wet - V_dry) F(D (t - t0) / R_wet^2)                 (drying)
+    F(x) = 1 - (6 / pi^2) sum_n exp(-n^2 pi^2 x) / n^2,    F = 0 for x <= 0
+
+(Crank, *The Mathematics of Diffusion*, eq. 6.20). For ``x < 0.05`` the series
+converges slowly and the short-time form ``F = 6 sqrt(x / pi) - 3 x`` is used
+(its error there is below 1e-10; tested against the series with 10^5 terms).
+The fit is least squares on the radius ``R = (3 V / 4 pi)^(1/3)``; one-sigma
+uncertainties come from the Jacobian. ``S = R_wet / R_dry``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from labkit.errors import ParameterError
+
+__all__ = ["sphere_uptake", "fit_swelling"]
+
+_N = np.arange(1, 201)
+
+
+def sphere_uptake(x):
+    """Fractional uptake ``F(x)`` of a sphere with a Dirichlet boundary (see the module docstring)."""
+    x = np.asarray(x, dtype=float)
+    out = np.zeros_like(x)
+    small = (x > 0) & (x < 0.05)
+    out[small] = 6 * np.sqrt(x[small] / np.pi) - 3 * x[small]
+    big = x >= 0.05
+    xb = x[big]
+    out[big] = 1 - 6 / np.pi**2 * np.sum(np.exp(-np.multiply.outer(xb, _N**2) * np.pi**2) / _N**2, axis=-1)
+    return out
+
+
+def _model(t, R_dry, R_wet, D, t0, swelling):
+    F = sphere_uptake(D * (t - t0) / R_wet**2)
+    vd, vw = R_dry**3, R_wet**3
+    V = vd + (vw - vd) * F if swelling else vw - (vw - vd) * F
+    return np.cbrt(V)
+
+
+def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rmse_frac=0.02):
+    """Fit one bead's radius history; returns a dict of parameters, uncertainties and a ``good`` flag.
+
+    Parameters
+    ----------
+    time_s, radius_um : array_like
+        The bead's track.
+    direction : {"auto", "swelling", "drying"}
+    max_rel_sd, max_rmse_frac : float
+        A fit is flagged poor (``good = False``) when D's relative standard
+        error exceeds ``max_rel_sd``, the rms residual exceeds ``max_rmse_frac``
+        of the radius change, a parameter sits at its bound, or fewer than 6 frames
+        are available.
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(time_s, dtype=float)
+    R = np.asarray(radius_um, dtype=float)
+    ok = np.isfinite(t) & np.isfinite(R)
+    t, R = t[ok], R[ok]
+    base = {"R_dry_um": np.nan, "R_wet_um": np.nan, "S": np.nan, "D_wet_cm2_s": np.nan, "t0_s": np.nan,
+            "rmse_um": np.nan, "n_frames": len(t), "good": False, "reason": ""}
+    if len(t) < 6:
+        return {**base, "reason": "fewer than 6 frames"}
+    if direction == "auto":
+        direction = "swelling" if np.median(R[-3:]) > np.median(R[:3]) else "drying"
+    if direction not in ("swelling", "drying"):
+        raise ParameterError(f"direction must be 'auto', 'swelling' or 'drying', got {direction!r}.")
+    sw = direction == "swelling"
+    r_lo, r_hi = (np.min(R), np.max(R))
+    span = t[-1] - t[0]
+    if r_hi - r_lo <= 0 or span <= 0:
+        return {**base, "reason": "no change in radius"}
+    # initial guesses: t0 where the radius starts to change (5 % of the change), D from the
+    # time from there to half of the change (F(x) = 1/2 at x = 0.0306)
+    change = np.abs(R - np.median(R[:3]))
+    t_start = t[np.argmax(change >= 0.05 * (r_hi - r_lo))]
+    half = t[np.argmax(change >= 0.5 * (r_hi - r_lo))] - t_start
+    D0 = 0.0306 * r_hi**2 / max(half, span / 200)
+    x0 = np.array([r_lo, r_hi, D0, t_start - 0.1 * max(half, span / 200)])
+    lo = np.array([0.3 * r_lo, 0.95 * r_lo, D0 * 1e-3, t[0] - span])
+    hi = np.array([1.05 * r_hi, 3.0 * r_hi, D0 * 1e3, t[0] + 0.5 * span])
+    x0 = np.clip(x0, lo + 1e-9 * np.abs(lo), hi - 1e-9 * np.abs(hi))
+    scale = np.array([r_hi, r_hi, D0, span])
+
+    def resid(p):
+        return _model(t, p[0], p[1], p[2], p[3], sw) - R
+
+    res = least_squares(resid, x0, bounds=(lo, hi), x_scale=scale)
+    dof = max(1, len(t) - 4)
+    s2 = 2 * res.cost / dof
+    try:
+        cov = np.linalg.inv(res.jac.T @ res.jac) * s2
+        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    except np.linalg.LinAlgError:
+        sd = np.full(4, np.inf)
+    R_dry, R_wet, D, t0 = res.x
+    rmse = float(np.sqrt(np.mean(res.fun**2)))
+    at_bound = np.any(np.isclose(res.x, lo, rtol=1e-6) | np.isclose(res.x, hi, rtol=1e-6))
+    reasons = []
+    if sd[2] / D > max_rel_sd:
+        reasons.append(f"D uncertain ({100 * sd[2] / D:.0f} %)")
+    if rmse > max_rmse_frac * (R_wet - R_dry):
+        reasons.append("large residual")
+    if at_bound:
+        reasons.append("parameter at a bound")
+    return {"R_dry_um": float(R_dry), "R_wet_um": float(R_wet), "S": float(R_wet / R_dry),
+            "D_wet_cm2_s": float(D * 1e-8), "t0_s": float(t0), "rmse_um": rmse, "n_frames": len(t),
+            "R_dry_sd": float(sd[0]), "R_wet_sd": float(sd[1]), "D_rel_sd": float(sd[2] / D), "t0_sd": float(sd[3]),
+            "direction": direction, "good": not reasons, "reason": "; ".join(reasons)}
