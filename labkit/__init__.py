@@ -7,8 +7,12 @@ packings", Soft Matter 15, 4689 (2019). Subpackages are imported on demand:
 * :mod:`labkit.models.continuum` - the analytical (Bessel-series) continuum model;
 * :mod:`labkit.models.fullcontinuum` - the numerical continuum model;
 * :mod:`labkit.models.criteria` - cracking criteria and regime prediction;
+* :mod:`labkit.models.dem` - the discrete-element model;
+* :mod:`labkit.io` - lazy readers of time-lapses;
+* :mod:`labkit.measure` - packing outline, fluorescence, cracks, Biot number, beads, swelling;
+* :mod:`labkit.synth` - synthetic frames with known truth;
 * :mod:`labkit.protocol` - experiment protocols;
-* :mod:`labkit.report` - state diagrams and figures.
+* :mod:`labkit.report` - state diagrams, DEM pictures, overlays.
 """
 
 from labkit.errors import InputFileError, LabkitError, ParameterError

@@ -18,6 +18,21 @@ def _finite_or_none(x):
     return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
 
 
+def _json_clean(obj):
+    """Plain JSON: numpy scalars to Python, NaN and infinities to null (documented in --help)."""
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {str(k): _json_clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_clean(v) for v in obj]
+    if isinstance(obj, (np.generic,)):
+        obj = obj.item()
+    if isinstance(obj, float):
+        return _finite_or_none(obj)
+    return obj
+
+
 class _Group(click.Group):
     """Turn every LabkitError into one line on stderr and exit status 2."""
 
@@ -238,7 +253,7 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
     summary["labkit_version"] = __version__
     if transport == "paper":
         summary["predicted_regime"] = criteria.predict_regime(S, Bi, delta_wet, res.f)
-    summary = json.loads(json.dumps(summary, default=float))
+    summary = _json_clean(summary)
     out.mkdir(parents=True, exist_ok=True)
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     _write_timeseries_csv(out / "timeseries.csv", res.timeseries)
@@ -413,7 +428,7 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
         pics.append(pic)
     _write_png(out / "contact_sheet.png", contact_sheet(pics), inputs=inputs)
     st.close()
-    write_text(out / "summary.json", json.dumps(summary, indent=2, default=float, allow_nan=True) + "\n")
+    write_text(out / "summary.json", json.dumps(_json_clean(summary), indent=2, allow_nan=False) + "\n")
     click.echo(f"{n} frames analysed ({len(summary['failed_frames'])} failed); R_wet = "
                f"{summary['packing_radius_wet_um'] or summary['packing_radius_wet_px']:.4g} "
                f"{'um' if px else 'px'}; max crack angle {summary['crack_events']['max_angle_deg']:.3g} deg; "
@@ -505,7 +520,7 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, channel, dir
     for name, i in (("overlay_first.png", 0), ("overlay_last.png", len(st) - 1)):
         _write_png(out / name, overlay(st[i], det[det.frame == i]), inputs=(stack,))
     save_figure(fits_figure(det, bt), out / "fits.png", inputs=(stack,))
-    write_text(out / "summary.json", json.dumps(summary, indent=2, default=float) + "\n")
+    write_text(out / "summary.json", json.dumps(_json_clean(summary), indent=2, allow_nan=False) + "\n")
     click.echo(f"{len(bt)} beads tracked, {len(good)} good fits: R_wet = {summary['R_wet_um']['mean']} um, "
                f"S = {summary['S']['mean']}, D_wet = {summary['D_wet_cm2_s']['mean']} cm^2/s; outputs in {out}/")
 

@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 from click.testing import CliRunner
 
 from labkit.cli import main
@@ -18,7 +19,7 @@ def test_simulate_writes_summary_timeseries_and_trajectory(tmp_path):
     for key in ("regime", "n_bonds", "n_broken", "tau_end", "wall_s", "f", "labkit_version", "inputs"):
         assert key in s
     assert s["inputs"]["S"] == 1.4 and s["inputs"]["M"] == 37
-    assert s["f"] == np.sqrt(37) * 0.003                              # eqn:f
+    assert s["f"] == pytest.approx(np.sqrt(37) * 0.003, rel=1e-14)   # eqn:f
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert {"tau", "packing_radius", "n_broken", "strain_energy"} <= set(header)
     ts = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
