@@ -3,9 +3,11 @@
     python benchmarks/bench_beads.py [--repeat 20]
 
 A 1024 x 1024 frame with about 50 noisy beads (radius 18-30 px, some touching).
-Times, in one run, OpenCV's ``HoughCircles`` alone (``hough_candidates``) and the
-full ``detect_beads`` (candidates, refinement, filtering), medians over repeats,
-and prints their ratio and the median radius errors of both.
+Times, in one run, OpenCV's ``HoughCircles`` call alone (on the prepared 8-bit
+frame, with the settings of ``hough_settings``), ``hough_candidates`` (that call
+with its preparation: noise estimate, smoothing, Canny threshold) and the full
+``detect_beads`` (candidates, refinement, filtering), medians over repeats, and
+prints the ratios and the median radius errors.
 """
 
 from __future__ import annotations
@@ -21,9 +23,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=20)
     a = ap.parse_args()
+    import cv2
     from scipy.spatial import cKDTree
 
-    from labkit.measure.beads import detect_beads, hough_candidates
+    from labkit.measure.beads import detect_beads, hough_candidates, hough_settings
     from labkit.synth import render_beads
 
     rng = np.random.default_rng(0)
@@ -46,11 +49,16 @@ def main():
         return statistics.median(ts), out
 
     detect_beads(img, radius_range_px=(15, 33))  # warm-up
+    u8, kw = hough_settings(img, 15, 33)
+    tcv, _ = timed(lambda: cv2.HoughCircles(u8, **kw))
     th, cand = timed(lambda: hough_candidates(img, 15, 33))
     tf, df = timed(lambda: detect_beads(img, radius_range_px=(15, 33)))
     _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
-    print(f"1024 x 1024, {len(pos)} beads: Hough alone {th * 1e3:.1f} ms ({len(cand)} candidates); "
-          f"detect_beads with refinement {tf * 1e3:.1f} ms ({len(df)} beads); ratio {tf / th:.2f}")
+    print(f"1024 x 1024, {len(pos)} beads, {cv2.getNumThreads()} OpenCV threads:")
+    print(f"  cv2.HoughCircles alone        {tcv * 1e3:6.1f} ms")
+    print(f"  hough_candidates (prep + call) {th * 1e3:6.1f} ms ({len(cand)} candidates)")
+    print(f"  detect_beads with refinement  {tf * 1e3:6.1f} ms ({len(df)} beads)")
+    print(f"  ratio detect_beads / cv2.HoughCircles {tf / tcv:.2f}; / hough_candidates {tf / th:.2f}")
     print(f"median |radius error|: refined {np.median(np.abs(df.radius_px - rad[k])):.3f} px, "
           f"Hough {np.median(np.abs(df.hough_radius_px - rad[k])):.3f} px")
 

@@ -32,47 +32,60 @@ import numpy as np
 
 from labkit.errors import ParameterError
 
-__all__ = ["detect_beads", "hough_candidates", "refine_circles", "track_beads"]
+__all__ = ["detect_beads", "hough_candidates", "hough_settings", "refine_circles", "track_beads"]
 
 
-def _u8(img):
-    lo, hi = np.percentile(img[::4, ::4], [0.5, 99.5])
-    return np.clip((img - lo) / max(hi - lo, 1e-12) * 255, 0, 255).astype(np.uint8)
-
-
-def _polarity(img, x, y, r):
-    """'bright' if the beads' interiors are brighter than the image median."""
+def _u8(img, lo, hi):
+    """8-bit copy of ``img`` stretched from ``lo`` to ``hi`` (saturating)."""
     import cv2
 
-    xi = np.clip(np.rint(x).astype(int), 0, img.shape[1] - 1)
-    yi = np.clip(np.rint(y).astype(int), 0, img.shape[0] - 1)
-    small = cv2.GaussianBlur(img, (0, 0), max(1.0, float(np.median(r)) / 4))
-    return "bright" if np.median(small[yi, xi]) > np.median(img) else "dark"
+    a = 255.0 / max(hi - lo, 1e-12)
+    return cv2.convertScaleAbs(np.maximum(img, lo), alpha=a, beta=-lo * a)  # (img - lo) a, saturated to 0..255
 
 
-def hough_candidates(img, rmin, rmax):
-    """Circle candidates ``(x, y, r)`` from OpenCV's Hough transform, settings from the radius range."""
+def _row_nanmedian(a):
+    """Median of each row of ``a`` ignoring NaN (NaN where a row is all NaN); faster than ``np.nanmedian``."""
+    s = np.sort(a, axis=1)                                           # NaN sort last
+    n = np.sum(~np.isnan(a), axis=1)
+    lo = np.take_along_axis(s, np.maximum((n - 1) // 2, 0)[:, None], axis=1)[:, 0]
+    hi = np.take_along_axis(s, np.maximum(n // 2, 0)[:, None], axis=1)[:, 0]
+    return np.where(n > 0, 0.5 * (lo + hi), np.nan)
+
+
+def hough_settings(img, rmin, rmax):
+    """The 8-bit image and the ``cv2.HoughCircles`` keywords that `hough_candidates` uses.
+
+    Every setting comes from the radius range or the image (see the module docstring).
+    """
     import cv2
 
-    f = img.astype(np.float32)
-    # smoothing: 1 px on clean frames, an eighth of the smallest radius on noisy ones (noise from
-    # the robust spread of the frame minus its 3 x 3 median, against the frame's contrast)
-    sub4 = f[: f.shape[0] // 4 * 4: 4, : f.shape[1] // 4 * 4: 4]
-    resid = (f[::4, ::4] - cv2.medianBlur(f, 3)[::4, ::4]).ravel()
-    noise = 1.4826 * float(np.median(np.abs(resid - np.median(resid))))
-    contrast = float(np.percentile(sub4, 99) - np.percentile(sub4, 1)) + 1e-12
-    g = cv2.GaussianBlur(f, (0, 0), max(1.0, rmin / 8) if noise > 0.02 * contrast else 1.0)
-    u8 = _u8(g)
+    f = np.asarray(img, dtype=np.float32)
+    # smoothing: 1 px on clean frames, an eighth of the smallest radius on noisy ones. The noise is the
+    # robust spread of differences of neighbouring pixels (/sqrt 2; edges are too few to move a median),
+    # against the frame's contrast (1st to 99th percentile); statistics on every 8th row and column.
+    d = (f[::8, 1::8] - f[::8, 0:-1:8]).ravel()
+    noise = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / np.sqrt(2)
+    p005, p01, p99, p995 = (float(v) for v in np.percentile(f[::8, ::8], [0.5, 1, 99, 99.5]))
+    g = cv2.GaussianBlur(f, (0, 0), max(1.0, rmin / 8) if noise > 0.02 * (p99 - p01) else 1.0)
+    u8 = _u8(g, p005, p995)
     gx = cv2.Sobel(u8, cv2.CV_32F, 1, 0)
     gy = cv2.Sobel(u8, cv2.CV_32F, 0, 1)
-    mag = np.hypot(gx, gy)
+    mag = cv2.magnitude(gx[::2, ::2], gy[::2, ::2])                # a quarter of the pixels is plenty for Otsu
     # Canny's high threshold: Otsu's split of the gradient magnitudes (edges against flat regions)
     m8 = np.clip(mag / max(float(mag.max()), 1e-12) * 255, 0, 255).astype(np.uint8)
     t_otsu, _ = cv2.threshold(m8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
     canny_hi = float(np.clip(t_otsu / 255 * mag.max() / 4, 5, 250))  # Sobel scale 4 -> grey levels
-    votes = max(8, int(0.1 * 2 * np.pi * rmin))
-    c = cv2.HoughCircles(u8, cv2.HOUGH_GRADIENT, dp=1, minDist=max(2.0, 1.6 * rmin), param1=canny_hi,
-                         param2=votes, minRadius=int(np.floor(rmin)), maxRadius=int(np.ceil(rmax)))
+    votes = max(8, int(0.1 * 2 * np.pi * rmin))                     # a tenth of the smallest circumference
+    return u8, dict(method=cv2.HOUGH_GRADIENT, dp=1, minDist=max(2.0, 1.6 * rmin), param1=canny_hi,
+                    param2=votes, minRadius=int(np.floor(rmin)), maxRadius=int(np.ceil(rmax)))
+
+
+def hough_candidates(img, rmin, rmax):
+    """Circle candidates ``(x, y, r)`` (rows) from OpenCV's Hough transform, settings from `hough_settings`."""
+    import cv2
+
+    u8, kw = hough_settings(img, rmin, rmax)
+    c = cv2.HoughCircles(u8, **kw)
     if c is None:
         return np.zeros((0, 3))
     return c[0].astype(float)
@@ -98,17 +111,20 @@ def refine_circles(img, cand, *, polarity="auto", n_rays=64, smooth_px=1.0, clip
 
     if len(cand) == 0:
         return np.zeros((0, 5)), polarity
-    g = cv2.GaussianBlur(img.astype(np.float32), (0, 0), smooth_px)
+    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), smooth_px)
     x0, y0, r0 = cand[:, 0], cand[:, 1], cand[:, 2]
-    if polarity == "auto":
-        polarity = _polarity(g, x0, y0, r0)
+    sample = g[::8, ::8]
+    if polarity == "auto":  # 'bright' if the candidates' centres are brighter than the frame's median
+        xi = np.clip(np.rint(x0).astype(int), 0, g.shape[1] - 1)
+        yi = np.clip(np.rint(y0).astype(int), 0, g.shape[0] - 1)
+        polarity = "bright" if np.median(g[yi, xi]) > np.median(sample) else "dark"
     sign = 1.0 if polarity == "bright" else -1.0
-    bg = float(np.percentile(g[::4, ::4], 2 if polarity == "bright" else 98))
+    bg = float(np.percentile(sample, 2 if polarity == "bright" else 98))
     ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
     t = np.linspace(0.5, 1.5, 161)                                  # radius fractions along the ray
-    rr = r0[:, None, None] * t[None, None, :]                        # (B, 1, T)
-    X = (x0[:, None, None] + np.cos(ang)[None, :, None] * rr).astype(np.float32)
-    Y = (y0[:, None, None] + np.sin(ang)[None, :, None] * rr).astype(np.float32)
+    rr = (r0[:, None] * t[None, :]).astype(np.float32)[:, None, :]   # (B, 1, T), float32 for cv2.remap
+    X = x0.astype(np.float32)[:, None, None] + np.cos(ang).astype(np.float32)[None, :, None] * rr
+    Y = y0.astype(np.float32)[:, None, None] + np.sin(ang).astype(np.float32)[None, :, None] * rr
     B, T = len(cand), len(t)
     Xf, Yf = X.reshape(B * n_rays, T), Y.reshape(B * n_rays, T)
     step = 32000                                                     # cv2.remap maps must stay < 32767 rows
@@ -116,7 +132,7 @@ def refine_circles(img, cand, *, polarity="auto", n_rays=64, smooth_px=1.0, clip
                                      borderMode=cv2.BORDER_REPLICATE) for s in range(0, B * n_rays, step)])
     prof = prof.reshape(B, n_rays, T)
     p = sign * (prof - bg)                                           # bead above 0, background at 0
-    inner = np.median(p[:, :, t <= 0.7], axis=(1, 2))                # the bead's interior plateau
+    inner = np.median(p[:, :, t <= 0.7][:, ::2, ::2].reshape(B, -1), axis=1)  # the bead's interior plateau
     i0, i1 = np.meshgrid(np.arange(B), np.arange(n_rays), indexing="ij")
 
     def crossing(fraction):
@@ -136,23 +152,21 @@ def refine_circles(img, cand, *, polarity="auto", n_rays=64, smooth_px=1.0, clip
     valid &= inner[:, None] > 0
     ex = x0[:, None] + np.cos(ang)[None, :] * redge
     ey = y0[:, None] + np.sin(ang)[None, :] * redge
-    contrast = inner / max(float(np.percentile(sign * (g[::4, ::4] - bg), 99.5)), 1e-12)
+    contrast = inner / max(float(np.percentile(sign * (sample - bg), 99.5)), 1e-12)
     used = valid.copy()
     cx, cy, R = _batched_circles(ex, ey, used)
     for _ in range(4):  # robust refits, all beads at once
         res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
         rm = np.where(used, res, np.nan)
-        with np.errstate(all="ignore"):
-            med = np.nanmedian(rm, axis=1)
-            s = 1.4826 * np.nanmedian(np.abs(rm - med[:, None]), axis=1) + 1e-9
+        med = _row_nanmedian(rm)
+        s = 1.4826 * _row_nanmedian(np.abs(rm - med[:, None])) + 1e-9
         new = valid & (np.abs(res - med[:, None]) < clip_sigma * np.maximum(s, 0.05)[:, None])
         new = np.where(new.sum(axis=1)[:, None] >= 12, new, used)
         if np.array_equal(new, used):
             break
         used = new
         cx, cy, R = _batched_circles(ex, ey, used)
-    with np.errstate(all="ignore"):
-        w = np.nanmedian(np.where(used, width, np.nan), axis=1)
+    w = _row_nanmedian(np.where(used, width, np.nan))
     sigma = np.where(np.isfinite(w), w, 0.0) / 1.349
     n_used = used.sum(axis=1)
     few = n_used < 12
@@ -180,22 +194,24 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", refine=True):
         return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
                              "hough_radius_px": cand[:, 2], "n_edge": 0})
     ref, _ = refine_circles(img, cand, polarity=polarity)
-    df = pd.DataFrame({"x_px": ref[:, 0], "y_px": ref[:, 1], "radius_px": ref[:, 2],
-                       "hough_radius_px": cand[:, 2], "n_edge": ref[:, 3].astype(int), "contrast": ref[:, 4]})
+    x, y, r, n_edge, contrast = ref.T
     # keep candidates that are beads: a radius in range, an edge on at least 12 of 64 rays, an
     # interior at least 30 % of the frame's contrast, a refined centre near the Hough one
-    ok = (df.radius_px > 0.7 * rmin) & (df.radius_px < 1.3 * rmax) & (df.n_edge >= 12) & (df.contrast > 0.3)
-    ok &= np.hypot(df.x_px - cand[:, 0], df.y_px - cand[:, 1]) < 0.5 * cand[:, 2]
-    df = df[ok].sort_values("n_edge", ascending=False).reset_index(drop=True)
+    ok = (r > 0.7 * rmin) & (r < 1.3 * rmax) & (n_edge >= 12) & (contrast > 0.3)
+    ok &= np.hypot(x - cand[:, 0], y - cand[:, 1]) < 0.5 * cand[:, 2]
+    idx = np.flatnonzero(ok)
+    idx = idx[np.argsort(-n_edge[idx], kind="stable")]
     # one circle per bead: drop a circle whose centre lies within the half-sum of radii of a
-    # circle with more edge points
-    x, y, r = df.x_px.to_numpy(), df.y_px.to_numpy(), df.radius_px.to_numpy()
-    close = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) <= 0.5 * (r[:, None] + r[None, :])
-    keep = []
-    for i in range(len(df)):  # greedy, in order of edge support; n is the number of beads
-        if not any(close[i, j] for j in keep):
-            keep.append(i)
-    return df.loc[keep].drop(columns="contrast").sort_values(["y_px", "x_px"]).reset_index(drop=True)
+    # circle with more edge points (greedy, in order of edge support)
+    xi, yi, ri = x[idx], y[idx], r[idx]
+    close = np.hypot(xi[:, None] - xi[None, :], yi[:, None] - yi[None, :]) <= 0.5 * (ri[:, None] + ri[None, :])
+    keep = np.zeros(len(idx), bool)
+    for i in range(len(idx)):
+        keep[i] = not (close[i] & keep).any()
+    idx = idx[keep]
+    idx = idx[np.lexsort((x[idx], y[idx]))]
+    return pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx], "hough_radius_px": cand[idx, 2],
+                         "n_edge": n_edge[idx].astype(int)})
 
 
 def track_beads(detections, *, search_range_px, memory=3):
