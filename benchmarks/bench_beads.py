@@ -46,8 +46,10 @@ def main():
             t0 = time.perf_counter()
             out = fn()
             ts.append(time.perf_counter() - t0)
+        timed.mins.append(min(ts))
         return statistics.median(ts), out
 
+    timed.mins = []
     detect_beads(img, radius_range_px=(15, 33))  # warm-up
     u8, kw = hough_settings(img, 15, 33)
     tcv, _ = timed(lambda: cv2.HoughCircles(u8, **kw))
@@ -55,9 +57,11 @@ def main():
     tf, df = timed(lambda: detect_beads(img, radius_range_px=(15, 33)))
     _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
     print(f"1024 x 1024, {len(pos)} beads, {cv2.getNumThreads()} OpenCV threads:")
-    print(f"  cv2.HoughCircles alone        {tcv * 1e3:6.1f} ms")
-    print(f"  hough_candidates (prep + call) {th * 1e3:6.1f} ms ({len(cand)} candidates)")
-    print(f"  detect_beads with refinement  {tf * 1e3:6.1f} ms ({len(df)} beads)")
+    m = [v * 1e3 for v in timed.mins]
+    print("  (median of the repeats; fastest in brackets)")
+    print(f"  cv2.HoughCircles alone         {tcv * 1e3:6.1f} ms ({m[0]:.1f})")
+    print(f"  hough_candidates (prep + call) {th * 1e3:6.1f} ms ({m[1]:.1f}); {len(cand)} candidates")
+    print(f"  detect_beads with refinement   {tf * 1e3:6.1f} ms ({m[2]:.1f}); {len(df)} beads")
     print(f"  ratio detect_beads / cv2.HoughCircles {tf / tcv:.2f}; / hough_candidates {tf / th:.2f}")
     print(f"median |radius error|: refined {np.median(np.abs(df.radius_px - rad[k])):.3f} px, "
           f"Hough {np.median(np.abs(df.hough_radius_px - rad[k])):.3f} px")

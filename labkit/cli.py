@@ -444,11 +444,18 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
 @click.option("--radius-range", nargs=2, type=float, required=True, help="Expected bead radii, um: MIN MAX.")
 @click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default="auto", show_default=True,
               help="bright: fluorescent beads on dark; dark: brightfield beads on bright.")
+@click.option("--edge", type=click.Choice(["auto", "plateau", "rim"]), default="auto", show_default=True,
+              help="plateau: filled beads (half-level edge); rim: rings or bright-rimmed beads (outer flank); "
+                   "auto: per bead.")
+@click.option("--flatten", "flatten_um", type=float, default=None,
+              help="Subtract the background smoothed over this length (um) first, for uneven illumination "
+                   "(about 1.5x the largest radius).")
 @click.option("--channel", default=None, help="Colour frames: channel index, or 'grey' (default: luminance).")
 @click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
 @click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder OUT/.")
 @click.option("--overwrite", is_flag=True, help="Replace the outputs of an earlier run in OUT/.")
-def beads(stack, pixel_size_um, interval_s, radius_range, polarity, channel, direction, out, overwrite):
+def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, direction, out,
+          overwrite):
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
     Writes OUT/detections.csv, OUT/beads.csv, OUT/summary.json, OUT/overlay_first.png,
@@ -461,12 +468,14 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, channel, dir
 
     from labkit._atomic import write_text
     from labkit.io import open_stack
-    from labkit.measure.beads import detect_beads, track_beads
+    from labkit.measure.beads import detect_beads, radius_range_warnings, track_beads
     from labkit.measure.swelling import fit_swelling
 
     out = Path(out)
     if (out / "summary.json").exists() and not overwrite:
         raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
+    if flatten_um is not None and not flatten_um > 0:
+        raise ParameterError(f"--flatten must be a length > 0 um, got {flatten_um}; omit it to not flatten.")
     ch = None if channel in (None, "grey") else int(channel)
     st = open_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s)
     if not st.pixel_size_um or not st.interval_s:
@@ -479,13 +488,17 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, channel, dir
     rng_px = (lo / px, hi / px)
     rows = []
     for i in tqdm(range(len(st)), desc="frames", unit="frame", disable=None, file=sys.stderr):
-        df = detect_beads(st[i], radius_range_px=rng_px, polarity=polarity)
+        df = detect_beads(st[i], radius_range_px=rng_px, polarity=polarity, edge=edge,
+                          flatten_px=None if flatten_um is None else flatten_um / px)
         df["frame"] = i
         rows.append(df)
     det = pd.concat(rows, ignore_index=True)
     if det.empty:
         raise ParameterError(f"no beads found in {stack} with radii {lo}-{hi} um; check --radius-range and "
                              "--pixel-size.")
+    warnings = radius_range_warnings(det, rng_px)
+    for w in warnings:
+        click.echo(f"warning: {w}", err=True)
     det = track_beads(det, search_range_px=0.5 * rng_px[0])
     det["time_s"] = det["frame"] * dt
     det["radius_um"] = det["radius_px"] * px
@@ -507,7 +520,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, channel, dir
 
     summary = {"labkit_version": __version__, "input": str(stack), "n_frames": len(st), "n_beads": len(bt),
                "n_good": len(good), "pixel_size_um": px, "interval_s": dt, "radius_range_um": [lo, hi],
-               "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s")}
+               "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
+               "flatten_um": flatten_um, "warnings": warnings}
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / "detections.csv", det, inputs=(stack,))
     _write_csv(out / "beads.csv", bt, inputs=(stack,))

@@ -115,3 +115,13 @@ def test_calculators():
     L = 2 * np.sqrt(0.35 * 67 * 67 / 2)
     mean, std, _ = precompression_from_bridges([L, L], 67.0)
     assert mean == pytest.approx(0.35) and std == 0.0
+
+
+def test_beads_cli_rejects_a_bad_flatten_length(tmp_path):
+    frames, _ = swelling_stack(3, seed=1, times_s=np.arange(4.0))
+    p = tmp_path / "sw.tif"
+    tifffile.imwrite(p, (np.stack(frames) * 1000).astype(np.uint16))
+    r = CliRunner().invoke(main, ["beads", str(p), "--pixel-size", "2", "--interval", "1", "--radius-range", "18",
+                                  "50", "--flatten", "-5", "-o", str(tmp_path / "OUT")])
+    assert r.exit_code == 2 and "--flatten" in r.output
+    assert not (tmp_path / "OUT").exists()

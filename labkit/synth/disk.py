@@ -130,8 +130,14 @@ def render_beads(
     polarity="bright",
     supersample=2,
     seed=0,
+    rim_px=0.0,
+    interior=1.0,
 ):
     """Beads as disks of the given ``brightness`` (e.g. ``1 / V_hat``); returns ``(image, truth)``.
+
+    With ``rim_px > 0`` the beads are rings, as hollow discs or beads seen with a
+    bright rim: full ``brightness`` within ``rim_px`` of the edge, ``interior``
+    times it inside that (the bead's radius is still the outer edge).
 
     ``positions_px`` are ``(x, y)`` pixel coordinates. ``truth`` holds the outline
     of the union of the disks: along 720 rays from the centroid of the bead centres,
@@ -159,6 +165,9 @@ def render_beads(
         inside = (xs[None, :] - pos[k, 0]) ** 2 + (ys[:, None] - pos[k, 1]) ** 2 <= rad[k] ** 2
         win = canvas[y0 * ss:(y1 + 1) * ss, x0 * ss:(x1 + 1) * ss]
         win[inside] = bri[k]
+        if rim_px > 0:
+            core = (xs[None, :] - pos[k, 0]) ** 2 + (ys[:, None] - pos[k, 1]) ** 2 <= max(rad[k] - rim_px, 0) ** 2
+            win[core] = interior * bri[k]
     clean = _downsample(canvas, ss)
     c = pos.mean(axis=0)
     img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,

@@ -1,0 +1,122 @@
+"""Rings, radius-range warnings and the real images of ``../shared/real_data`` (labkit.measure.beads)."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.spatial import cKDTree
+
+from labkit.measure.beads import detect_beads, hough_candidates, radius_range_warnings, refine_circles, track_beads
+from labkit.synth import render_beads
+
+REAL = Path(__file__).resolve().parents[3] / "shared" / "real_data"
+
+
+def _ring_patch(rim_px, photons, seed=1):
+    """6 x 5 hexagonal patch of touching rings (radius 38.4-40 px, gaps 0-3 px), as in the note."""
+    rng = np.random.default_rng(seed)
+    R = 40.0
+    pos = np.array([[80 + 2 * R * j + (R if i % 2 else 0), 80 + np.sqrt(3) * R * i]
+                    for i in range(6) for j in range(5)])
+    pos = pos + rng.normal(0, 0.3, pos.shape)
+    rad = R * (1 + rng.uniform(-0.04, 0.0, len(pos)))
+    img, _ = render_beads(pos, rad, np.ones(len(pos)), (560, 560), rim_px=rim_px, interior=0.35, photons=photons,
+                          blur_px=1.5, background=0.05, seed=seed)
+    return img, pos, rad
+
+
+@pytest.mark.parametrize("rim_px", [6.0, 12.0])
+def test_isolated_clean_ring_is_sized_by_its_outer_edge(rim_px):
+    # measured -0.009 px (6 px rim) and 0.012 px (12 px rim); 0.05 px is the issue's clean-image target.
+    # The half-level of the interior plateau lies 1.7 px outside (the rim is brighter than the interior).
+    R = 40.3
+    img, _ = render_beads(np.array([[100.2, 100.7]]), np.array([R]), np.ones(1), (240, 240), rim_px=rim_px,
+                          interior=0.35, photons=0, read_noise=0, blur_px=1.5, background=0.05)
+    cand = hough_candidates(img, 30, 50)[:1]
+    out, _ = refine_circles(img, cand)                               # edge="auto" must pick the rim
+    assert out[0, 5] == 1
+    assert abs(out[0, 2] - R) < 0.05
+    assert np.hypot(out[0, 0] - 100.2, out[0, 1] - 100.7) < 0.05
+    plateau, _ = refine_circles(img, cand, edge="plateau")
+    assert plateau[0, 2] - R > 1.0
+
+
+@pytest.mark.parametrize("rim_px", [6.0, 12.0])
+def test_touching_noisy_rings(rim_px):
+    # measured median |error| 0.13 px (6 px rim) and 0.17 px (12 px rim) at 300 photons; 0.25 allowed.
+    # With a 12 px rim 2-3 of the 30 beads (seeds 1-3) get a wrong circle, 10-14 px off, edge rms
+    # 1.7-4.4 px against 0.2 px for the others: allowed here, reported in the note.
+    # Rays towards a contact see only a shallow dip between two rims: those whose outer flank does not
+    # fall by three quarters of the rim height are dropped (a quarter gave -0.27 px, in the note).
+    img, pos, rad = _ring_patch(rim_px, photons=300)
+    df = detect_beads(img, radius_range_px=(30, 50))
+    d, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    near = d < 1.0
+    assert len(df) <= len(pos) and near.sum() >= len(pos) - (0 if rim_px < 10 else 3)
+    assert df.rim.all()
+    assert np.median(np.abs(df.radius_px[near] - rad[k[near]])) < 0.25
+
+
+def test_radius_range_warnings():
+    # beads of radius 40 px: a range of 15-30 px gives refined radii outside it; the right range gives
+    # no warning. (Not caught: 10-25 px, where 60 small circles sit inside the 30 beads; see the note.)
+    img, _, _ = _ring_patch(40.0, photons=300)                      # rim as wide as the bead: filled disks
+    good = detect_beads(img, radius_range_px=(30, 50))
+    assert radius_range_warnings(good.assign(frame=0), (30, 50)) == []
+    bad = detect_beads(img, radius_range_px=(15, 30))
+    w = radius_range_warnings(bad.assign(frame=0), (15, 30))
+    assert w and all("--radius-range" in s for s in w)
+
+
+def test_flatten_removes_a_strong_illumination_gradient():
+    # filled beads on a background ramp twice their contrast across the frame: the global half-level
+    # misplaces edges; subtracting the frame smoothed over 1.5 x the largest radius restores them
+    pos = np.array([[60.0 + 90 * i, 60.0 + 90 * j] for i in range(5) for j in range(5)]) + 0.37
+    rad = np.full(len(pos), 25.0)
+    img, _ = render_beads(pos, rad, np.full(len(pos), 0.5), (480, 480), gradient=(0.004, 0.0), photons=0,
+                          read_noise=0, background=0.2)
+    df = detect_beads(img, radius_range_px=(18, 32), flatten_px=40)
+    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    assert len(df) == len(pos)
+    assert np.median(np.abs(df.radius_px - rad[k])) < 0.3           # measured in the note
+
+
+needs_real = pytest.mark.skipif(not REAL.is_dir(), reason="../shared/real_data is not on this machine")
+
+
+@needs_real
+def test_real_disc_video_counts_and_tracks():
+    # No ground truth: the first 10 frames show about 70 touching ring-shaped discs (counted by eye on
+    # frame 0, partial discs at the left edge included). Checks: plausible counts per frame, tracks that
+    # persist, and a radius that a tracked disc keeps (measured: 64-70 per frame, 52 full tracks,
+    # median within-track radius std 0.61 px).
+    from labkit.io import open_stack
+
+    st = open_stack(REAL / "particletracker_discs.mp4", pixel_size_um=1.0, interval_s=1.0)
+    det = pd.concat([detect_beads(st[i], radius_range_px=(40, 70)).assign(frame=i) for i in range(10)])
+    counts = det.groupby("frame").size()
+    assert counts.min() >= 55 and counts.max() <= 80
+    tr = track_beads(det, search_range_px=20)
+    n = tr.groupby("particle").size()
+    full = n[n == 10].index
+    assert len(full) >= 40
+    assert tr[tr.particle.isin(full)].groupby("particle").radius_px.std().median() < 1.0
+    assert radius_range_warnings(det, (40, 70)) == []
+
+
+@needs_real
+def test_real_microgels_no_crash_and_plausible_counts():
+    # microgels_20240501: about 10 large beads fully or mostly in view (by eye), radius about 120 px
+    # (measured: 11 found, 9 of them 115-131 px). microgels_20240130: about 30 phase-contrast beads
+    # on an uneven background; unflattened only 5 are found, flattened over 100 px 18 (56-96 px).
+    import tifffile
+
+    a = detect_beads(tifffile.imread(REAL / "microgels_20240501_153509_01.tif"), radius_range_px=(90, 140))
+    assert 7 <= len(a) <= 15
+    assert 100 < np.median(a.radius_px) < 140
+    b = tifffile.imread(REAL / "microgels_20240130_102159_01.tif")
+    plain = detect_beads(b, radius_range_px=(50, 85))
+    flat = detect_beads(b, radius_range_px=(50, 85), flatten_px=100)
+    assert len(flat) > 2 * len(plain) and 12 <= len(flat) <= 40
+    assert 55 < np.median(flat.radius_px) < 85
