@@ -568,5 +568,135 @@ def precompression(bridge_lengths_um, bead_radius_um, as_json):
         click.echo(f"delta_wet = {mean:.4g} +- {std:.2g} (n = {len(vals)})")
 
 
+_AXIS_HELP = "a list 1.2,1.4 (grid) or a range LO:HI (with --samples)"
+
+
+@main.command()
+@click.option("--S", "S", required=True, help=f"Shrink ratios: {_AXIS_HELP}.")
+@click.option("--Bi", "Bi", required=True, help=f"Biot numbers (the paper's): {_AXIS_HELP}; ranges log-uniform.")
+@click.option("--delta-wet", required=True, help=f"Wet precompressions: {_AXIS_HELP}.")
+@click.option("--f", "f", default=None, help=f"Friction parameters f = sqrt(M) F_fr / H: {_AXIS_HELP}.")
+@click.option("--F-fr", "F_fr", default=None, help=f"Bead friction thresholds (instead of --f): {_AXIS_HELP}.")
+@click.option("--M", "M", default="187", show_default=True, help="Bead counts (hexagonal disks), a list.")
+@click.option("--H", "H", default="1", show_default=True, help="Monolayers, a list.")
+@click.option("--polydispersity", type=float, default=0.0, show_default=True, help="Relative spread of wet radii.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random radii and of the sampling.")
+@click.option("--transport", type=click.Choice(["paper", "continuum"]), default="paper", show_default=True)
+@click.option("--samples", type=int, default=None, help="Number of points over the ranges.")
+@click.option("--sampling", type=click.Choice(["lhs", "random"]), default="lhs", show_default=True,
+              help="Latin hypercube or uniform random sampling of the ranges.")
+@click.option("--workers", type=int, default=2, show_default=True, help="Processes of the embedded Dask cluster.")
+@click.option("--scheduler", default=None, help="Address of an existing Dask scheduler (tcp://host:8786) instead.")
+@click.option("--retry-failed", is_flag=True, help="Run again the runs stored as failed.")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder SWEEP/.")
+def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samples, sampling, workers, scheduler,
+          retry_failed, out):
+    """Run a DEM parameter sweep on Dask; resumable (finished runs are skipped).
+
+    Writes SWEEP/results.parquet (one row per run), SWEEP/sweep.json (the command's inputs),
+    SWEEP/agreement.json and SWEEP/state_diagram.png.
+    """
+    from pathlib import Path
+
+    from labkit._atomic import write_text
+    from labkit.sweep import agreement, build_runs, parse_axis, run_sweep
+
+    axes = {"S": parse_axis("S", S), "Bi": parse_axis("Bi", Bi), "delta_wet": parse_axis("delta_wet", delta_wet),
+            "M": parse_axis("M", M), "H": parse_axis("H", H)}
+    if f is not None:
+        axes["f"] = parse_axis("f", f)
+    if F_fr is not None:
+        axes["F_fr"] = parse_axis("F_fr", F_fr)
+    if samples is not None and samples < 1:
+        raise ParameterError(f"--samples must be at least 1, got {samples}.")
+    runs = build_runs(axes, samples=samples, seed=seed, sampling=sampling,
+                      options={"polydispersity": polydispersity, "seed": seed, "transport": transport})
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    spec = {"labkit_version": __version__, "axes": {k: list(v) for k, v in axes.items()}, "samples": samples,
+            "sampling": sampling, "seed": seed, "polydispersity": polydispersity, "transport": transport,
+            "n_runs": len(runs)}
+    write_text(out / "sweep.json", json.dumps(_json_clean(spec), indent=2) + "\n")
+    click.echo(f"{len(runs)} runs; results in {out}/results.parquet", err=True)
+    df = run_sweep(runs, out, workers=workers, scheduler=scheduler, retry_failed=retry_failed)
+    ag = agreement(df)
+    ok = df[df.status == "ok"]
+    ag.update({"n_runs": len(df), "n_failed": int((df.status != "ok").sum()),
+               "regimes": {r: int((ok.regime == r).sum()) for r in ("NC", "RC", "IC")}})
+    write_text(out / "agreement.json", json.dumps(_json_clean(ag), indent=2) + "\n")
+    if len(ok) and transport == "paper":
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from labkit.report.diagrams import dem_state_diagrams, save_figure
+
+        save_figure(dem_state_diagrams(df), out / "state_diagram.png")
+    far = "n/a" if ag["agree_far"] is None else f"{ag['agree_far']:.0%} of {ag['n_far']}"
+    allr = "n/a" if ag["agree"] is None else f"{ag['agree']:.0%} of {ag['n']}"
+    click.echo(f"{len(df)} runs ({ag['n_failed']} failed): DEM regime = predict_regime for {allr} runs, "
+               f"{far} away from the borders; outputs in {out}/")
+
+
+@main.command("fit-criteria")
+@click.argument("sweep_dir", type=click.Path(exists=True, file_okay=False))
+@click.option("--boot", "n_boot", type=int, default=100, show_default=True, help="Bootstrap refits for the CIs.")
+@click.option("--fix", "fix", multiple=True, help="Hold a constant, e.g. --fix C_OFFSET=0.1 (repeatable).")
+@click.option("--objective", type=click.Choice(["agreement", "likelihood"]), default="agreement", show_default=True,
+              help="agreement: fewest disagreeing runs (smoothed); likelihood: soft borders with fitted widths.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+def fit_criteria_cmd(sweep_dir, n_boot, fix, objective, seed, as_json):
+    """Refit the criteria constants (2.22, 0.192, 1.35, 0.1) to a sweep, with 95 % bootstrap intervals.
+
+    The default objective is the share of runs whose DEM regime the criteria get wrong (smoothed).
+
+    Writes SWEEP/fit_criteria.json.
+    """
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from labkit._atomic import write_text
+    from labkit.models.fitcriteria import fit_criteria
+    from labkit.sweep import ResultStore
+
+    if n_boot < 0:
+        raise ParameterError(f"--boot must be >= 0, got {n_boot}.")
+    fixed = {}
+    for item in fix:
+        name, _, val = item.partition("=")
+        try:
+            fixed[name.strip()] = float(val)
+        except ValueError:
+            raise ParameterError(f"--fix {item!r}: write NAME=VALUE, e.g. C_OFFSET=0.1.") from None
+    df = ResultStore(sweep_dir).load()
+    if df.empty:
+        raise ParameterError(f"{sweep_dir}/results.parquet holds no runs; run labkit sweep -o {sweep_dir} first.")
+    bar = tqdm(total=n_boot, desc="bootstrap", unit="fit", disable=None, file=sys.stderr)
+
+    def prog(i):
+        bar.update(i - bar.n)
+
+    try:
+        res = fit_criteria(df, n_boot=n_boot, seed=seed, fix=fixed, objective=objective, progress=prog)
+    finally:
+        bar.close()
+    res["sweep"] = str(sweep_dir)
+    res["labkit_version"] = __version__
+    write_text(Path(sweep_dir) / "fit_criteria.json", json.dumps(_json_clean(res), indent=2) + "\n")
+    if as_json:
+        click.echo(json.dumps(_json_clean(res), indent=2))
+        return
+    click.echo(f"{res['n_runs']} runs; agreement with the paper's constants {res['agreement_paper']:.1%}, "
+               f"with the refitted ones {res['agreement_fitted']:.1%}")
+    for n, e in res["constants"].items():
+        tag = " (fixed)" if e.get("fixed") else f"  95 % CI [{e['ci95'][0]:.4g}, {e['ci95'][1]:.4g}]"
+        click.echo(f"  {n:9s} {e['estimate']:.4g}{tag}   paper {e['paper']:g}")
+    for n, e in res["widths"].items():
+        ci = "fixed" if e.get("fixed") else f"95 % CI [{e['ci95'][0]:.3g}, {e['ci95'][1]:.3g}]"
+        click.echo(f"  {n:9s} {e['estimate']:.3g}  {ci}  (border width, "
+                   f"{'decades of Bi' if n == 'w_Bi' else 'decades of S'})")
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()

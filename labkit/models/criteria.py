@@ -49,19 +49,19 @@ C_SIC = 1.35    # eqn:SIC
 C_OFFSET = 0.1  # eqn:BiRC, eqn:BiIC (the 10 of eqn:genericstress)
 
 
-def _inverse_threshold(x):
-    """``(x - 0.1)^-1`` where ``x > 0.1``, else ``inf`` (READINGS 6)."""
+def _inverse_threshold(x, offset=C_OFFSET):
+    """``(x - offset)^-1`` where ``x > offset``, else ``inf`` (READINGS 6; offset 0.1)."""
     x = np.asarray(x, dtype=float)
     with np.errstate(divide="ignore"):
-        return np.where(x > C_OFFSET, 1.0 / np.where(x > C_OFFSET, x - C_OFFSET, 1.0), np.inf)
+        return np.where(x > offset, 1.0 / np.where(x > offset, x - offset, 1.0), np.inf)
 
 
-def _x_rc(S, delta_wet):
-    return -C_RC * np.asarray(e_hat(delta_wet)) * np.asarray(eps_dry(S, delta_wet)) * S ** (31 / 8) / np.sqrt(delta_wet)
+def _x_rc(S, delta_wet, c_rc=C_RC):
+    return -c_rc * np.asarray(e_hat(delta_wet)) * np.asarray(eps_dry(S, delta_wet)) * S ** (31 / 8) / np.sqrt(delta_wet)
 
 
-def _x_ic(S, delta_wet, f):
-    return (-C_IC * np.asarray(e_hat(delta_wet)) * f ** (65 / 31) * S**12
+def _x_ic(S, delta_wet, f, c_ic=C_IC):
+    return (-c_ic * np.asarray(e_hat(delta_wet)) * f ** (65 / 31) * S**12
             * np.asarray(eps_dry(S, delta_wet)) / delta_wet ** (48 / 31))
 
 
@@ -95,12 +95,16 @@ def bi_ic(S, delta_wet, f):
     return scalar_or_array(_inverse_threshold(_x_ic(S, d, f)))  # eqn:BiIC; READINGS 6
 
 
-def _regime_codes(S, Bi, delta_wet, f):
+def _regime_codes(S, Bi, delta_wet, f, constants=None):
+    """Regime codes (0 NC, 1 RC, 2 IC) and the borders; ``constants`` may replace
+    ``C_RC, C_IC, C_SIC, C_OFFSET`` (a dict with those keys), for refits to DEM sweeps."""
+    c = {"C_RC": C_RC, "C_IC": C_IC, "C_SIC": C_SIC, "C_OFFSET": C_OFFSET, **(constants or {})}
     S, Bi, d, f = np.broadcast_arrays(check_S(S), check_Bi(Bi), check_delta_wet(delta_wet), check_f(f))
     snc = np.asarray(s_nc(d))
-    sic = np.asarray(s_ic(d, f))
-    brc = np.asarray(bi_rc(S, d))
-    bic = np.asarray(bi_ic(S, d, f))
+    with np.errstate(divide="ignore"):
+        sic = c["C_SIC"] * d ** (4 / 31) / f ** (8 / 31)                         # eqn:SIC
+    brc = _inverse_threshold(_x_rc(S, d, c["C_RC"]), c["C_OFFSET"])             # eqn:BiRC
+    bic = _inverse_threshold(_x_ic(S, d, f, c["C_IC"]), c["C_OFFSET"])          # eqn:BiIC
     code = np.where(Bi <= bic, 1, 2)              # RC if Bi <= Bi_IC, else IC
     code = np.where(Bi <= brc, 0, code)           # NC if Bi <= Bi_RC
     code = np.where(S >= sic, 2, code)            # IC if S >= S_IC

@@ -9,7 +9,7 @@ import numpy as np
 
 from labkit.models import criteria
 
-__all__ = ["REGIME_COLORS", "state_diagram", "state_diagram_3d", "save_figure"]
+__all__ = ["REGIME_COLORS", "state_diagram", "state_diagram_3d", "dem_state_diagrams", "save_figure"]
 
 REGIME_COLORS = {"NC": "#3b6fb6", "RC": "#3a9a4a", "IC": "#c8453a"}
 
@@ -83,6 +83,35 @@ def state_diagram(
     handles += [Patch(color=REGIME_COLORS[r], alpha=0.35) for r in criteria.REGIMES]
     labels += list(criteria.REGIMES)
     ax.legend(handles, labels, fontsize=7, loc="lower right", framealpha=0.9)
+    return fig
+
+
+def dem_state_diagrams(df, *, max_panels: int = 6):
+    """Fig. 4-style panels of DEM regimes over the criteria, one per ``(delta_wet, f)`` of a sweep.
+
+    ``df``: sweep results (``labkit.sweep``). Each run is a disk in its DEM regime's colour; a
+    black cross marks a run whose regime differs from ``predict_regime``. The shading and the
+    borders are the paper's criteria at that panel's ``delta_wet`` and ``f``.
+    """
+    import matplotlib.pyplot as plt
+
+    d = df[(df.status == "ok") & df.regime.isin(criteria.REGIMES)].copy()
+    d["f_r"] = d.f.round(6)
+    groups = list(d.groupby(["delta_wet", "f_r"]))[:max_panels]
+    n = max(1, len(groups))
+    fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 4.2), constrained_layout=True, squeeze=False)
+    for ax, ((dw, fv), g) in zip(axes[0], groups, strict=False):
+        s_rng = (max(1.0, g.S.min() - 0.05), g.S.max() + 0.05)
+        b_rng = (g.Bi.min() / 2, g.Bi.max() * 2)
+        state_diagram(dw, fv, S_range=s_rng, Bi_range=b_rng, ax=ax, n=200)
+        for r in criteria.REGIMES:
+            h = g[g.regime == r]
+            ax.scatter(h.S, h.Bi, s=36, c=REGIME_COLORS[r], edgecolors="k", linewidths=0.6, zorder=5,
+                       label=f"DEM {r} ({len(h)})")
+        bad = g[g.regime != g.predicted]
+        ax.scatter(bad.S, bad.Bi, s=60, marker="x", c="k", zorder=6, label=f"differs ({len(bad)})")
+        ax.set_title(f"delta_wet = {dw:g}, f = {fv:.3g}: {1 - len(bad) / len(g):.0%} of {len(g)} agree", fontsize=9)
+        ax.legend(fontsize=6, loc="lower right")
     return fig
 
 

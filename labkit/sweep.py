@@ -1,0 +1,322 @@
+"""Parameter sweeps of the DEM on Dask, stored as a resumable Parquet dataset.
+
+A sweep is a list of runs, each a dict of DEM inputs (``S, Bi, delta_wet, F_fr,
+M, H`` and the other options of :func:`labkit.models.dem.simulate.simulate`).
+Every run is keyed by a hash of its inputs (`run_key`). Results go to
+``OUT/results.parquet/``, a Parquet dataset (a folder of part files that
+``pandas.read_parquet`` reads as one table), one row per run:
+
+* each part file is written to a hidden temporary name and renamed, so a part is
+  whole or absent (Parquet readers skip names starting with ``.``);
+* re-running a sweep reads the keys already stored and submits only the others,
+  so an interrupted sweep resumes where it stopped (`run_sweep`);
+* a run that raises is stored with ``status = "failed"`` and its error, and the
+  sweep goes on; ``retry_failed=True`` runs those again.
+
+Scheduling is Dask's: an embedded ``distributed.LocalCluster`` (one process per
+worker, one thread each, as the numba kernels hold the GIL-free loops of one run),
+or an existing cluster at ``scheduler``. A worker that dies mid-run has its tasks
+rescheduled by Dask on the others; a task that keeps killing workers ends as
+``KilledWorker`` and is stored as failed. Results are written once per key, by the
+client, so each run appears exactly once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from labkit.errors import ParameterError
+
+__all__ = ["AXES", "parse_axis", "build_runs", "run_key", "run_one", "ResultStore", "run_sweep", "agreement",
+           "RESULT_COLUMNS"]
+
+#: Swept axes, with the friction given either as ``f`` or as ``F_fr`` (with ``M`` and ``H``).
+AXES = ("S", "Bi", "delta_wet", "f", "F_fr", "M", "H")
+#: Axes sampled log-uniformly when given as a range (they span decades).
+LOG_AXES = ("Bi", "f", "F_fr")
+#: DEM options a sweep may set for every run, with their defaults.
+DEM_OPTIONS = {"polydispersity": 0.0, "seed": 0, "transport": "paper", "max_steps": 200_000}
+#: Columns of ``results.parquet`` (more may follow).
+RESULT_COLUMNS = ["key", "S", "Bi", "delta_wet", "f", "F_fr", "M", "H", "polydispersity", "seed", "transport",
+                  "regime", "predicted", "n_broken", "n_bonds", "tau_end", "status", "error", "wall_s",
+                  "finished_at", "labkit_version"]
+
+
+def parse_axis(name: str, text: str | float | int):
+    """``"1.2,1.4"`` -> ``[1.2, 1.4]`` (grid); ``"0.3:20"`` -> ``("range", 0.3, 20.0)``; ``"0.22"`` -> ``[0.22]``."""
+    s = str(text).strip()
+    try:
+        if ":" in s:
+            lo, hi = (float(v) for v in s.split(":"))
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError
+            return ("range", lo, hi)
+        vals = [float(v) for v in s.split(",") if v.strip()]
+        if not vals or not all(math.isfinite(v) for v in vals):
+            raise ValueError
+        return vals
+    except ValueError:
+        raise ParameterError(f"--{name.replace('_', '-')} {s!r}: give a list of numbers (1.2,1.4) or a range "
+                             "LO:HI with LO < HI (used with --samples).") from None
+
+
+def build_runs(axes: dict, *, samples: int | None = None, seed: int = 0, sampling: str = "lhs",
+               options: dict | None = None) -> list[dict]:
+    """The runs of a sweep: the grid of the list axes, times ``samples`` points over the range axes.
+
+    ``axes`` maps names of `AXES` to a list (grid) or ``("range", lo, hi)``. Give the friction as
+    ``f`` or as ``F_fr`` (``f = sqrt(M) F_fr / H``, ``eqn:f``); ``M`` defaults to 187, ``H`` to 1.
+    Ranges are sampled by a Latin hypercube (``sampling="lhs"``, scipy.stats.qmc) or uniformly at
+    random (``"random"``), log-uniformly for Bi, f and F_fr. Every value is checked.
+    """
+    from labkit.params import check_Bi, check_delta_wet, check_f, check_S
+
+    unknown = set(axes) - set(AXES)
+    if unknown:
+        raise ParameterError(f"unknown sweep axes {sorted(unknown)}; allowed: {', '.join(AXES)}.")
+    axes = dict(axes)
+    if "f" in axes and "F_fr" in axes:
+        raise ParameterError("give the friction as --f or as --F-fr, not both.")
+    for req in ("S", "Bi", "delta_wet"):
+        if req not in axes:
+            raise ParameterError(f"a sweep needs --{req.replace('_', '-')} (a list or a range).")
+    axes.setdefault("M", [187])
+    axes.setdefault("H", [1.0])
+    if "f" not in axes:
+        axes.setdefault("F_fr", [0.0])
+    ranges = {k: v for k, v in axes.items() if isinstance(v, tuple)}
+    grids = {k: v for k, v in axes.items() if not isinstance(v, tuple)}
+    if "M" in ranges:
+        raise ParameterError("--M must be a list of integers, not a range.")
+    if ranges and not samples:
+        raise ParameterError(f"ranges ({', '.join(ranges)}) need --samples N (N >= 1).")
+    if samples and not ranges:
+        raise ParameterError("--samples needs at least one range LO:HI.")
+    if sampling not in ("lhs", "random"):
+        raise ParameterError(f"sampling must be 'lhs' or 'random', got {sampling!r}.")
+    pts = [{}]
+    if ranges:
+        from scipy.stats import qmc
+
+        names = sorted(ranges)
+        u = (qmc.LatinHypercube(d=len(names), seed=seed).random(samples) if sampling == "lhs"
+             else np.random.default_rng(seed).random((samples, len(names))))
+        pts = []
+        for row in u:
+            p = {}
+            for name, x in zip(names, row, strict=True):
+                _, lo, hi = ranges[name]
+                if name in LOG_AXES and lo > 0:
+                    p[name] = float(np.exp(np.log(lo) + x * (np.log(hi) - np.log(lo))))
+                else:
+                    p[name] = float(lo + x * (hi - lo))
+            pts.append(p)
+    gnames = sorted(grids)
+    opts = {**DEM_OPTIONS, **(options or {})}
+    runs = []
+    for combo in itertools.product(*(grids[g] for g in gnames)):
+        for p in pts:
+            r = {**dict(zip(gnames, combo, strict=True)), **p}
+            M = int(r["M"])
+            if M != r["M"] or M < 7:
+                raise ParameterError(f"M must be an integer >= 7 (a hexagonal disk), got {r['M']}.")
+            H = float(r["H"])
+            if not H > 0:
+                raise ParameterError(f"H (monolayers) must be > 0, got {H}.")
+            if "f" in r:
+                f = float(check_f(r.pop("f")))
+                F_fr = f * H / math.sqrt(M)                              # eqn:f inverted
+            else:
+                F_fr = float(r.pop("F_fr"))
+                if not F_fr >= 0:
+                    raise ParameterError(f"F_fr must be >= 0, got {F_fr}.")
+            run = {"S": float(check_S(r["S"])), "Bi": float(check_Bi(r["Bi"])),
+                   "delta_wet": float(check_delta_wet(r["delta_wet"])), "F_fr": F_fr, "M": M, "H": H, **opts}
+            runs.append(run)
+    return runs
+
+
+def run_key(run: dict) -> str:
+    """A hash of a run's inputs (16 hex digits): the same inputs give the same key."""
+    canon = json.dumps({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in sorted(run.items())},
+                       sort_keys=True)
+    return hashlib.sha256(canon.encode()).hexdigest()[:16]
+
+
+def run_one(run: dict) -> dict:
+    """One DEM run as a result row (never raises: an error is recorded in ``status`` and ``error``)."""
+    from labkit import __version__
+    from labkit.models.criteria import predict_regime
+    from labkit.models.dem.simulate import simulate
+
+    t0 = time.perf_counter()
+    f = math.sqrt(run["M"]) * run["F_fr"] / run["H"]                       # eqn:f
+    row = {"key": run_key(run), **run, "f": f, "regime": None, "predicted": None, "n_broken": -1, "n_bonds": -1,
+           "tau_end": float("nan"), "status": "ok", "error": "", "labkit_version": __version__}
+    try:
+        kw = {k: run[k] for k in ("M", "F_fr", "H", "polydispersity", "seed", "transport", "max_steps")}
+        res = simulate(run["S"], run["Bi"], run["delta_wet"], n_frames=2, **kw)
+        row.update(regime=res.regime, n_broken=int(res.n_broken), n_bonds=int(res.n_bonds),
+                   tau_end=float(res.tau_end), f=float(res.f))
+        if run["transport"] == "paper":
+            row["predicted"] = str(predict_regime(run["S"], run["Bi"], run["delta_wet"], res.f))
+    except Exception as e:  # recorded, not raised: one bad run must not stop a sweep
+        row.update(status="failed", error=f"{type(e).__name__}: {e}"[:2000],
+                   traceback=traceback.format_exc()[-4000:])
+    row["wall_s"] = time.perf_counter() - t0
+    row["finished_at"] = time.time()
+    return row
+
+
+class ResultStore:
+    """The Parquet dataset ``OUT/results.parquet/``: append parts atomically, read the latest row per key."""
+
+    def __init__(self, out):
+        self.path = Path(out) / "results.parquet"
+        if self.path.exists() and not self.path.is_dir():
+            raise ParameterError(f"{self.path} exists and is not a folder (a Parquet dataset); choose another "
+                                 "-o folder.")
+
+    def load(self):
+        import pandas as pd
+
+        parts = sorted(p for p in self.path.glob("part-*.parquet")) if self.path.is_dir() else []
+        if not parts:
+            return pd.DataFrame(columns=RESULT_COLUMNS)
+        df = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
+        return df.sort_values("finished_at", kind="stable").drop_duplicates("key", keep="last").reset_index(drop=True)
+
+    def append(self, rows: list[dict]) -> None:
+        import pandas as pd
+
+        from labkit._atomic import atomic_path
+
+        if not rows:
+            return
+        df = pd.DataFrame(rows)
+        for c in RESULT_COLUMNS:
+            if c not in df:
+                df[c] = None
+        df = df[RESULT_COLUMNS + [c for c in df.columns if c not in RESULT_COLUMNS]]
+        for c in ("regime", "predicted", "error", "transport", "status", "labkit_version", "traceback"):
+            if c in df:
+                df[c] = df[c].astype("string")
+        self.path.mkdir(parents=True, exist_ok=True)
+        name = f"part-{time.time_ns():020d}-{rows[0]['key']}.parquet"
+        with atomic_path(self.path / name) as tmp:
+            df.to_parquet(tmp, index=False)
+
+
+def _client(workers, scheduler):
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    import logging
+
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                           silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None = None, retry_failed: bool = False,
+              flush_every: int = 20, flush_s: float = 10.0, progress: bool | None = None, client=None):
+    """Run what is not yet stored of ``runs`` on Dask and return the sweep's rows (a DataFrame).
+
+    ``workers``: processes of the embedded local cluster; ``scheduler``: the address of an existing
+    Dask scheduler instead (``tcp://host:8786``); ``client``: an existing ``distributed.Client``.
+    Finished rows are flushed to a new part every ``flush_every`` runs or ``flush_s`` seconds, and on
+    interruption.
+    """
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    if not runs:
+        raise ParameterError("the sweep has no runs.")
+    if not (scheduler or client) and not (isinstance(workers, int) and workers >= 1):
+        raise ParameterError(f"--workers must be an integer >= 1, got {workers}.")
+    store = ResultStore(out)
+    keys = [run_key(r) for r in runs]
+    if len(set(keys)) != len(keys):
+        raise ParameterError("the sweep lists the same run twice; remove duplicate values from the axes.")
+    have = store.load()
+    skip = set(have.key[(have.status == "ok") | (not retry_failed)]) if len(have) else set()
+    todo = [(k, r) for k, r in zip(keys, runs, strict=True) if k not in skip]
+    bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc="runs", unit="run",
+               disable=None if progress is None else not progress, dynamic_ncols=True)
+    pending, n_done, n_failed, t0 = [], 0, 0, time.perf_counter()
+    own = None
+    try:
+        if todo:
+            if client is None:
+                client, own = _client(workers, scheduler)
+            futs = client.map(run_one, [r for _, r in todo], key=[f"labkit-run-{k}" for k, _ in todo], pure=False)
+            by_key = dict(zip(futs, todo, strict=True))
+            last = time.perf_counter()
+            seen = set()
+            for fut in as_completed(futs):
+                k, r = by_key[fut]
+                try:
+                    row = fut.result()
+                except Exception as e:  # e.g. KilledWorker: the run killed workers repeatedly
+                    row = {"key": k, **r, "f": math.sqrt(r["M"]) * r["F_fr"] / r["H"], "status": "failed",
+                           "error": f"{type(e).__name__}: {e}"[:2000], "wall_s": float("nan"),
+                           "finished_at": time.time()}
+                if k in seen:
+                    continue
+                seen.add(k)
+                pending.append(row)
+                n_done += 1
+                n_failed += row["status"] != "ok"
+                rate = n_done / max(time.perf_counter() - t0, 1e-9) * 60
+                bar.set_postfix_str(f"done {n_done}, failed {n_failed}, {rate:.1f} runs/min")
+                bar.update(1)
+                if len(pending) >= flush_every or time.perf_counter() - last > flush_s:
+                    store.append(pending)
+                    pending, last = [], time.perf_counter()
+    finally:
+        store.append(pending)
+        bar.close()
+        if own is not None:
+            client.close()
+            own.close()
+    df = store.load()
+    return df[df.key.isin(set(keys))].reset_index(drop=True)
+
+
+def agreement(df, *, near_bi_decades: float = 0.2, near_s_fraction: float = 0.02) -> dict:
+    """Share of runs whose DEM regime equals ``predict_regime``, overall and away from the borders.
+
+    A run is *near a border* if its Bi is within ``near_bi_decades`` (log10; 0.2 is a factor 1.6) of
+    Bi_RC or Bi_IC, or its S within ``near_s_fraction`` (2 %) of S_NC or S_IC. Only ``status == "ok"``
+    runs with the paper's transport count.
+    """
+    from labkit.models.criteria import _regime_codes
+
+    d = df[(df.status == "ok") & df.predicted.notna()]
+    if d.empty:
+        return {"n": 0, "agree": None, "n_far": 0, "agree_far": None}
+    _, b = _regime_codes(d.S.to_numpy(float), d.Bi.to_numpy(float), d.delta_wet.to_numpy(float),
+                         d.f.to_numpy(float))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lb = np.log10(d.Bi.to_numpy(float))
+        near = np.zeros(len(d), bool)
+        for k in ("Bi_RC", "Bi_IC"):
+            near |= np.isfinite(b[k]) & (np.abs(lb - np.log10(b[k])) < near_bi_decades)
+        for k in ("S_NC", "S_IC"):
+            near |= np.isfinite(b[k]) & (np.abs(d.S.to_numpy(float) / b[k] - 1) < near_s_fraction)
+    same = (d.regime.astype(str) == d.predicted.astype(str)).to_numpy()
+    far = ~near
+    return {"n": len(d), "agree": float(same.mean()), "n_far": int(far.sum()),
+            "agree_far": float(same[far].mean()) if far.any() else None,
+            "near_bi_decades": near_bi_decades, "near_s_fraction": near_s_fraction,
+            "confusion": {f"{a}->{p}": int(((d.regime == a) & (d.predicted == p)).sum())
+                          for a in ("NC", "RC", "IC") for p in ("NC", "RC", "IC")}}
