@@ -7,7 +7,8 @@ Every run is keyed by a hash of its inputs (`run_key`). Results go to
 ``pandas.read_parquet`` reads as one table), one row per run:
 
 * each part file is written to a hidden temporary name and renamed, so a part is
-  whole or absent (Parquet readers skip names starting with ``.``);
+  whole or absent (Parquet readers skip names starting with ``.``); at the end
+  of a sweep the parts are compacted into one;
 * re-running a sweep reads the keys already stored and submits only the others,
   so an interrupted sweep resumes where it stopped (`run_sweep`);
 * a run that raises is stored with ``status = "failed"`` and its error, and the
@@ -210,9 +211,26 @@ class ResultStore:
             if c in df:
                 df[c] = df[c].astype("string")
         self.path.mkdir(parents=True, exist_ok=True)
-        name = f"part-{time.time_ns():020d}-{rows[0]['key']}.parquet"
+        name = f"part-{time.time_ns():020d}-{len(rows):06d}.parquet"
         with atomic_path(self.path / name) as tmp:
             df.to_parquet(tmp, index=False)
+
+
+    def compact(self) -> None:
+        """Rewrite the dataset as one part (latest row per key), then remove the old parts.
+
+        The new part is complete on disk before any old one is removed; a crash in between leaves
+        duplicates that `load` resolves by key.
+        """
+        parts = sorted(self.path.glob("part-*.parquet")) if self.path.is_dir() else []
+        if len(parts) < 2:
+            return
+        df = self.load()
+        self.append(df.to_dict("records"))
+        newest = sorted(self.path.glob("part-*.parquet"))[-1]
+        for p in parts:
+            if p != newest:
+                p.unlink()
 
 
 def _client(workers, scheduler):
@@ -288,6 +306,7 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
         if own is not None:
             client.close()
             own.close()
+    store.compact()
     df = store.load()
     return df[df.key.isin(set(keys))].reset_index(drop=True)
 

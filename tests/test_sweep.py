@@ -83,6 +83,7 @@ def test_interrupted_sweep_resumes_without_redoing_runs(tmp_path):
     for k, t in t_first.items():                                     # not run again
         assert df.set_index("key").loc[k, "finished_at"] == t
     assert len(_raw_rows(tmp_path)) == len(runs)                     # stored once each
+    assert len(list((tmp_path / "results.parquet").glob("part-*.parquet"))) == 1   # compacted at the end
     again = run_sweep(runs, tmp_path, workers=1, progress=False)     # nothing left to do
     assert len(_raw_rows(tmp_path)) == len(runs) and len(again) == len(runs)
 
