@@ -91,8 +91,16 @@ def _describe(pred, source: str) -> str:
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON object. " + _INF_NOTE)
 @click.option("--plot", type=click.Path(dir_okay=False), help="Write the state diagram with the point (PNG/PDF/SVG).")
 @click.option("--plot-3d", type=click.Path(dir_okay=False), help="Write the 3-D diagram of Fig. 5a with the point.")
+@click.option("--mc", "mc", type=int, default=None,
+              help="Monte Carlo samples over the protocol's uncertainties (default: the protocol's, 2000; 0: off).")
+@click.option("--analysis", "analysis_dir", type=click.Path(exists=True, file_okay=False),
+              help="A labkit analyze folder: its measured wet packing radius replaces the protocol's.")
+@click.option("--target", type=click.Choice(["NC", "RC", "IC"]), help="Inverse question: the regime wanted.")
+@click.option("--solve", type=click.Choice(["packing_radius_um", "h_um_s", "Bi"]),
+              help="With --target: the input to scan for it (the others at the protocol's values).")
+@click.option("--range", "solve_range", nargs=2, type=float, help="With --solve: the range to scan, LO HI.")
 def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, F_fr, monolayers,
-            as_json, plot, plot_3d):
+            as_json, plot, plot_3d, mc, analysis_dir, target, solve, solve_range):
     """Predict the crack regime (NC, RC or IC) before an experiment.
 
     Give the four state variables (--S --Bi --delta-wet --f), or a --protocol
@@ -107,11 +115,21 @@ def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, 
     derived = None
     if protocol is not None and material is not None:
         raise ParameterError("give either --protocol or --material, not both.")
+    proto = None
+    measured_R = None
+    if analysis_dir is not None:
+        if protocol is None:
+            raise ParameterError("--analysis needs --protocol (the material and drying of that experiment).")
+        measured_R = _analysis_radius_um(analysis_dir)
+    if (target is None) != (solve is None):
+        raise ParameterError("--target and --solve go together: the regime wanted and the input to scan.")
+    if (target or mc) and protocol is None:
+        raise ParameterError("--mc, --target and --solve need --protocol (the inputs and their uncertainties).")
     if protocol is not None:
         from labkit.protocol import load_protocol
 
         proto = load_protocol(protocol)
-        derived = proto.state()
+        derived = proto.state(measured_R)
         source = f"protocol {protocol}"
     elif material is not None:
         if packing_radius_um is None:
@@ -140,6 +158,16 @@ def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, 
             "with --packing-radius-um and --h-um-s."
         )
     pred = criteria.predict(S, Bi, delta_wet, f)
+    mc_res = solve_res = None
+    if proto is not None:
+        from labkit import uncertainty
+
+        n_mc = proto.uncertainty.samples if mc is None else mc
+        if n_mc:
+            mc_res = uncertainty.predict_mc(proto, n=n_mc, packing_radius_um=measured_R)
+        if target is not None:
+            lo, hi = solve_range if solve_range else (None, None)
+            solve_res = uncertainty.solve_for(proto, target, solve, lo=lo, hi=hi, packing_radius_um=measured_R)
 
     if plot or plot_3d:
         import matplotlib
@@ -170,13 +198,57 @@ def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, 
         if derived is not None:
             out["inputs"] = {k: _finite_or_none(v) for k, v in derived.to_dict().items()}
             out["source"] = source
-        click.echo(json.dumps(out, indent=2, allow_nan=False))
+        if mc_res is not None:
+            out["monte_carlo"] = {k: v for k, v in mc_res.items() if k != "point"}
+        if solve_res is not None:
+            out["solve"] = {k: v for k, v in solve_res.items() if k not in ("grid", "regime")}
+        click.echo(json.dumps(_json_clean(out), indent=2, allow_nan=False))
     else:
         click.echo(_describe(pred, source))
+        if mc_res is not None:
+            click.echo("\n" + _describe_mc(mc_res))
+        if solve_res is not None:
+            click.echo("\n" + _describe_solve(solve_res))
         if plot:
             click.echo(f"\n  state diagram written to {plot}")
         if plot_3d:
             click.echo(f"  3-D diagram written to {plot_3d}")
+
+
+def _analysis_radius_um(analysis_dir):
+    """The wet packing radius (um) that ``labkit analyze`` wrote to ANALYSIS/summary.json."""
+    from pathlib import Path
+
+    p = Path(analysis_dir) / "summary.json"
+    try:
+        R = json.loads(p.read_text())["packing_radius_wet_um"]
+    except (OSError, ValueError, KeyError) as exc:
+        raise ParameterError(f"{p} is not a labkit analyze summary ({exc}); run labkit analyze -o "
+                             f"{analysis_dir} first.") from None
+    if R is None or not R > 0:
+        raise ParameterError(f"{p} holds no measured packing radius; check the analysis.")
+    return float(R)
+
+
+def _describe_mc(r) -> str:
+    P = r["P"]
+    lines = [f"Monte Carlo over the measured spreads ({r['n']} draws, seed {r['seed']}):",
+             f"  P(NC) = {P['NC']:.2f}   P(RC) = {P['RC']:.2f}   P(IC) = {P['IC']:.2f}",
+             "  95 % ranges: " + ", ".join(f"{k} {v[0]:.3g}-{v[2]:.3g}" for k, v in r["state_ci95"].items())]
+    if r["sensitivity"]:
+        lines.append(f"  inputs that matter most (P of the point's regime, {r['point']['regime']}, "
+                     "if that input alone were exact):")
+        for e in r["sensitivity"]:
+            lines.append(f"    {e['input']:<18} {e['value']:.3g} +- {e['std']:.2g}:  P -> {e['P_point_fixed']:.2f} "
+                         f"({e['gain']:+.2f}); rank correlation with the regime {e['spearman']:+.2f}")
+    return "\n".join(lines)
+
+
+def _describe_solve(r) -> str:
+    iv = r["intervals"]
+    span = "; ".join(f"{a:.4g} to {b:.4g}" for a, b in iv) if iv else "nowhere"
+    return (f"Inverse: the protocol is {r['target']} for {r['variable']} from {span} "
+            f"(scanned {r['range'][0]:.4g} to {r['range'][1]:.4g}, other inputs at their values).")
 
 
 def _write_timeseries_csv(path, series: dict) -> None:

@@ -1,0 +1,180 @@
+"""Regime predictions with uncertainty (Monte Carlo over a protocol's inputs) and inverse design.
+
+`predict_mc` draws every uncertain input of a protocol (``{value, std}`` in the YAML,
+or a preset's measured spread) and maps each draw to the state variables and the
+regime (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``, ``eqn:BiIC`` through
+:func:`labkit.models.criteria.predict_regime`). Positive quantities are drawn
+log-normally with the given mean and standard deviation (so a D_wet of
+(8.6 +- 6.2) x 1e-7 cm^2/s never goes negative); ``S`` as ``1 + X`` with ``X``
+log-normal (mean ``S - 1``), and ``delta_wet`` log-normally and redrawn above 2.
+It reports P(NC), P(RC), P(IC) and, for each uncertain input, how much the
+probability of the nominal regime rises when that input alone is fixed at its
+value (the inputs that matter most come first), with Spearman's rank correlation
+between the input and the regime (NC < RC < IC).
+
+`solve_for` answers the inverse question: over a range of the packing radius or
+of the drying rate, where does the nominal protocol fall in a chosen regime.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from labkit.errors import ParameterError
+from labkit.models import criteria
+from labkit.params import biot_number, friction_parameter, monolayer_bead_count
+
+__all__ = ["draw", "state_from_inputs", "predict_mc", "solve_for", "SOLVABLE"]
+
+#: Inputs `solve_for` can scan, with default ranges.
+SOLVABLE = {"packing_radius_um": (50.0, 5.0e4), "h_um_s": (1e-3, 1e2), "Bi": (1e-3, 1e4)}
+
+
+def _lognormal(rng, mean, std, n):
+    if std <= 0:
+        return np.full(n, float(mean))
+    s2 = np.log1p((std / mean) ** 2)
+    return rng.lognormal(np.log(mean) - s2 / 2, np.sqrt(s2), n)
+
+
+def draw(inputs: dict, n: int, seed: int = 0, fixed: tuple = ()) -> dict:
+    """``n`` draws of each input ``name: (value, std)``; names in ``fixed`` stay at their value."""
+    import zlib
+
+    out = {}
+    for name in sorted(inputs):
+        # one stream per input (seeded by the name): fixing one input leaves the others' draws as they were
+        rng = np.random.default_rng([int(seed), zlib.crc32(name.encode())])
+        v, sd = inputs[name]
+        sd = 0.0 if name in fixed else sd
+        if name == "S":
+            x = 1.0 + _lognormal(rng, v - 1.0, sd, n)
+        elif name == "delta_wet":
+            x = _lognormal(rng, v, sd, n)
+            for _ in range(100):                                     # redraw the few above 2
+                bad = x >= 2.0
+                if not bad.any():
+                    break
+                x[bad] = _lognormal(rng, v, sd, int(bad.sum()))
+            x = np.minimum(x, 1.999)
+        elif v == 0:
+            x = np.zeros(n) if sd == 0 else np.abs(rng.normal(0.0, sd, n))
+        else:
+            x = _lognormal(rng, v, sd, n)
+        out[name] = x
+    return out
+
+
+def state_from_inputs(x: dict, proto) -> dict:
+    """State variables ``S, Bi, delta_wet, f`` (arrays) from drawn inputs (see `draw`)."""
+    S, d = x["S"], x["delta_wet"]
+    if "Bi" in x:
+        Bi = x["Bi"]
+    else:
+        h = x["h_um_s"] if "h_um_s" in x else proto.drying.air_flow.calibration.h_at(x["flow_ml_min"])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            Bi = np.asarray(biot_number(h, x["packing_radius_um"], x["D_wet_cm2_s"], S, d), float)
+        # the DEM Biot number is undefined where eps_dry >= 0 (S barely above 1: the precompression
+        # relaxes faster than the radius shrinks, docs/physics.md); such draws lie below S_NC, NC
+        # whatever Bi is, and get Bi = 0
+        Bi = np.where(np.isfinite(Bi) & (Bi >= 0), Bi, 0.0)
+    M = (np.full_like(S, proto.geometry.M) if proto.geometry.M is not None
+         else monolayer_bead_count(x["packing_radius_um"], x["R_wet_um"]))
+    f = friction_parameter(M, x["F_fr_hat"], proto.geometry.monolayers)            # eqn:f
+    return {"S": np.asarray(S, float), "Bi": np.asarray(Bi, float), "delta_wet": np.asarray(d, float),
+            "f": np.asarray(f, float)}
+
+
+def _probs(regimes):
+    return {r: float(np.mean(regimes == r)) for r in criteria.REGIMES}
+
+
+def predict_mc(proto, *, n: int | None = None, seed: int | None = None, packing_radius_um: float | None = None):
+    """Monte Carlo regime probabilities of a protocol (see the module docstring); a dict."""
+    n = proto.uncertainty.samples if n is None else int(n)
+    seed = proto.uncertainty.seed if seed is None else int(seed)
+    if not 100 <= n <= 1_000_000:
+        raise ParameterError(f"Monte Carlo samples must be 100 to 1e6, got {n}.")
+    inputs = proto.uncertain_inputs(packing_radius_um)
+    st = proto.state(packing_radius_um)
+    point = criteria.predict(st.S, st.Bi, st.delta_wet, st.f)
+    x = draw(inputs, n, seed)
+    s = state_from_inputs(x, proto)
+    reg = np.asarray(criteria.predict_regime(s["S"], s["Bi"], s["delta_wet"], s["f"]))
+    P = _probs(reg)
+    code = np.array([criteria.REGIMES.index(r) for r in reg])
+    from scipy.stats import spearmanr
+
+    sens = []
+    for name, (v, sd) in inputs.items():
+        if sd <= 0:
+            continue
+        xf = draw(inputs, n, seed, fixed=(name,))
+        sf = state_from_inputs(xf, proto)
+        rf = np.asarray(criteria.predict_regime(sf["S"], sf["Bi"], sf["delta_wet"], sf["f"]))
+        with np.errstate(invalid="ignore"):
+            rho = spearmanr(x[name], code).statistic if np.ptp(code) > 0 else 0.0
+        sens.append({"input": name, "value": v, "std": sd, "P_point_fixed": _probs(rf)[point.regime],
+                     "gain": _probs(rf)[point.regime] - P[point.regime],
+                     "spearman": float(0.0 if not np.isfinite(rho) else rho)})
+    sens.sort(key=lambda e: -e["gain"])
+    q = {k: [float(v) for v in np.percentile(s[k], [2.5, 50, 97.5])] for k in ("S", "Bi", "delta_wet", "f")}
+    return {"point": point.to_dict(), "n": n, "seed": seed, "P": P, "sensitivity": sens,
+            "state_ci95": q, "inputs": {k: {"value": v, "std": sd} for k, (v, sd) in inputs.items()}}
+
+
+def solve_for(proto, target: str, variable: str, *, lo: float | None = None, hi: float | None = None,
+              n_grid: int = 400, packing_radius_um: float | None = None, mc: int = 0, seed: int = 0):
+    """Where, over ``variable`` in ``[lo, hi]`` (log grid), the nominal protocol is in ``target``.
+
+    ``variable``: ``packing_radius_um``, ``h_um_s`` (the protocol must give h or an air flow) or
+    ``Bi``. Returns ``{"intervals": [[a, b], ...], "grid": ..., "regime": ...}``; with ``mc > 0``
+    also ``P_target`` along the grid (``mc`` Monte Carlo draws per point) and its best value.
+    """
+    if target not in criteria.REGIMES:
+        raise ParameterError(f"target regime must be one of {', '.join(criteria.REGIMES)}, got {target!r}.")
+    if variable not in SOLVABLE:
+        raise ParameterError(f"can solve for {', '.join(SOLVABLE)}, not {variable!r}.")
+    dlo, dhi = SOLVABLE[variable]
+    lo, hi = float(lo or dlo), float(hi or dhi)
+    if not 0 < lo < hi:
+        raise ParameterError(f"the range of {variable} must satisfy 0 < lo < hi, got {lo}, {hi}.")
+    if variable == "h_um_s" and proto.drying.h_um_s is None and proto.drying.air_flow is None:
+        raise ParameterError("solving for h_um_s needs a protocol that gives drying.h_um_s (or air_flow), not Bi.")
+    inputs = proto.uncertain_inputs(packing_radius_um)
+    if variable == "packing_radius_um":                              # a packing is more than one bead
+        lo = max(lo, 1.5 * inputs["R_wet_um"][0])
+        if not lo < hi:
+            raise ParameterError(f"the packing radius range must exceed 1.5 bead radii ({lo:g} um).")
+    grid = np.geomspace(lo, hi, n_grid)
+    nominal = {k: np.full(n_grid, v) for k, (v, _) in inputs.items()}
+    if variable == "h_um_s":
+        nominal.pop("flow_ml_min", None)
+    if variable == "Bi":
+        for k in ("h_um_s", "flow_ml_min"):
+            nominal.pop(k, None)
+    nominal[variable] = grid
+    s = state_from_inputs(nominal, proto)
+    reg = np.asarray(criteria.predict_regime(s["S"], s["Bi"], s["delta_wet"], s["f"]))
+    hit = reg == target
+    intervals, start = [], None
+    for i, h in enumerate(hit):
+        if h and start is None:
+            start = i
+        if start is not None and (not h or i == n_grid - 1):
+            end = i if h else i - 1
+            intervals.append([float(grid[start]), float(grid[end])])
+            start = None
+    out = {"target": target, "variable": variable, "range": [lo, hi], "intervals": intervals,
+           "grid": grid.tolist(), "regime": reg.tolist()}
+    if mc:
+        P = np.empty(n_grid)
+        for i, g in enumerate(grid):
+            x = draw({**{k: v for k, v in inputs.items() if not (variable in ("h_um_s", "Bi")
+                                                                  and k in ("h_um_s", "flow_ml_min", "Bi"))},
+                      variable: (g, 0.0)}, int(mc), seed)
+            si = state_from_inputs(x, proto)
+            P[i] = np.mean(np.asarray(criteria.predict_regime(si["S"], si["Bi"], si["delta_wet"], si["f"])) == target)
+        k = int(np.argmax(P))
+        out.update(P_target=P.tolist(), best={"value": float(grid[k]), "P_target": float(P[k])})
+    return out
