@@ -9,7 +9,7 @@ import sys
 import click
 
 from labkit import __version__
-from labkit.errors import LabkitError, ParameterError
+from labkit.errors import InputFileError, LabkitError, ParameterError
 
 _INF_NOTE = "Infinite borders (no such border at this point) are null in --json output."
 
@@ -378,13 +378,13 @@ def _write_png(path, rgb, *, inputs=()):
 @click.option("--protocol", type=click.Path(dir_okay=False),
               help="Protocol YAML: the material (S, delta_wet, D_wet) for the Biot estimates.")
 @click.option("--channel", default=None, help="Colour frames: channel index, or 'grey' (default: luminance).")
-@click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default="auto", show_default=True,
+@click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default=None,
               help="bright: packing brighter than the background (fluorescence); dark: photographs.")
-@click.option("--ring", type=float, default=0.9, show_default=True, help="Crack ring radius over R.")
-@click.option("--split", type=float, default=0.9, show_default=True, help="Inner/outer split of the gradient, over R.")
-@click.option("--close-px", type=int, default=2, show_default=True,
-              help="Gaps narrower than about 2 close_px + 1 px (between beads) are not cracks.")
-@click.option("--min-crack-deg", type=float, default=1.0, show_default=True, help="Narrowest crack counted, degrees.")
+@click.option("--ring", type=float, default=None, help="Crack ring radius over R [protocol's, else 0.9].")
+@click.option("--split", type=float, default=None, help="Inner/outer split of the gradient, over R [0.9].")
+@click.option("--close-px", type=int, default=None,
+              help="Gaps narrower than about 2 close_px + 1 px (between beads) are not cracks [2].")
+@click.option("--min-crack-deg", type=float, default=None, help="Narrowest crack counted, degrees [1.0].")
 @click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
 @click.option("--overlays", "n_overlays", type=int, default=12, show_default=True,
               help="Number of annotated frames written (evenly spaced).")
@@ -415,6 +415,24 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
     src = Path(stack)
     if (out / "summary.json").exists() and not overwrite:
         raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
+    # settings: the command line's, else the protocol's (analysis, imaging), else the defaults
+    proto = None
+    if protocol:
+        from labkit.protocol import load_protocol
+
+        proto = load_protocol(protocol)
+    a_set = proto.analysis if proto else None
+    im = proto.imaging if proto else None
+    polarity = polarity or (a_set.polarity if a_set else "auto")
+    ring = ring if ring is not None else (a_set.ring if a_set else 0.9)
+    split = split if split is not None else (a_set.split if a_set else 0.9)
+    close_px = close_px if close_px is not None else (a_set.close_px if a_set else 2)
+    min_crack_deg = min_crack_deg if min_crack_deg is not None else (a_set.min_crack_deg if a_set else 1.0)
+    if im is not None:
+        pixel_size_um = pixel_size_um if pixel_size_um is not None else im.pixel_size_um
+        interval_s = interval_s if interval_s is not None else im.interval_s
+        if channel is None and im.channel is not None:
+            channel = str(im.channel)
     for name, v, lo, hi in (("--ring", ring, 0, 1), ("--split", split, 0, 1)):
         if not lo < v < hi:
             raise ParameterError(f"{name} must lie in (0, 1) as a fraction of the packing radius, got {v}.")
@@ -468,10 +486,8 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
     if not dt:
         notes.append("no frame interval in the metadata or --interval: times are frame numbers")
     if px and dt:
-        if protocol:
-            from labkit.protocol import load_protocol
-
-            mat = load_protocol(protocol).material_resolved()
+        if proto is not None:
+            mat = proto.material_resolved()
         else:
             from labkit.params import get_material
 
@@ -638,6 +654,103 @@ def precompression(bridge_lengths_um, bead_radius_um, as_json):
         click.echo(json.dumps({"delta_wet": {"mean": mean, "std": std}, "n": len(vals)}))
     else:
         click.echo(f"delta_wet = {mean:.4g} +- {std:.2g} (n = {len(vals)})")
+
+
+@main.command()
+@click.argument("analysis_dir", type=click.Path(exists=True, file_okay=False))
+@click.option("--protocol", type=click.Path(exists=True, dir_okay=False), required=True,
+              help="The protocol of the experiment (material, drying, friction).")
+@click.option("--beads", "beads_dir", type=click.Path(exists=True, file_okay=False),
+              help="A labkit beads folder with the bead property measurement.")
+@click.option("--mc", "mc", type=int, default=None, help="Monte Carlo samples (default: the protocol's; 0: off).")
+@click.option("--no-dem", is_flag=True, help="Skip the DEM run at the experiment's inputs.")
+@click.option("--no-pdf", is_flag=True, help="Write only the HTML.")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder OUT/.")
+@click.option("--overwrite", is_flag=True, help="Replace an earlier report in OUT/.")
+def report(analysis_dir, protocol, beads_dir, mc, no_dem, no_pdf, out, overwrite):
+    """Lab report of an analysed experiment: OUT/report.html (self-contained) and OUT/report.pdf.
+
+    Predicted regime (with Monte Carlo probabilities) against the observed one, the DEM at the same
+    inputs, model overlays (Fig. 2, 3a, 5b-c), the frame montage, methods and provenance.
+    """
+    from pathlib import Path
+
+    from labkit.report.html import build_report
+
+    out = Path(out)
+    if (out / "report.html").exists() and not overwrite:
+        raise ParameterError(f"{out}/report.html exists: choose another -o folder or pass --overwrite.")
+    if mc is not None and mc != 0 and not 100 <= mc <= 1_000_000:
+        raise ParameterError(f"--mc must be 0 (off) or 100 to 1e6 samples, got {mc}.")
+    res = build_report(analysis_dir, protocol, out, beads_dir=beads_dir, dem=not no_dem, mc_samples=mc,
+                       pdf=not no_pdf, progress=lambda m: click.echo(f"  {m} ...", err=True))
+    v = res["verdict"]
+    pdf = f" and {res['pdf']} ({res['pdf_engine']})" if res["pdf"] else ""
+    click.echo(f"predicted {v['predicted']}, observed {v['observed']}"
+               + (f", DEM {v['dem']}" if v["dem"] else "") + f"; wrote {res['html']}{pdf}")
+
+
+@main.command()
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), default="labkit_demo", show_default=True,
+              help="Output folder.")
+@click.option("--regime", type=click.Choice(["nc", "rc", "ic"]), default="rc", show_default=True,
+              help="Which bundled drying time-lapse to analyse.")
+@click.option("--overwrite", is_flag=True, help="Replace an earlier demo in OUT/.")
+@click.pass_context
+def demo(ctx, out, regime, overwrite):
+    """The main job end to end on the bundled sample_data/: beads -> analyze -> predict -> simulate -> report.
+
+    Writes OUT/beads/, OUT/analysis/, OUT/prediction.json and OUT/state_diagram.png, OUT/dem/ and
+    OUT/report/report.html (+ report.pdf).
+    """
+    import time as _time
+    from pathlib import Path
+
+    from labkit._atomic import write_text
+
+    data = _sample_data_dir()
+    out = Path(out)
+    if (out / "report" / "report.html").exists() and not overwrite:
+        raise ParameterError(f"{out}/report/report.html exists: choose another -o folder or pass --overwrite.")
+    proto = data / "protocol.yaml"
+    t0 = _time.perf_counter()
+    click.echo(f"[1/5] bead sizing and swelling fits: {data / 'swelling.tif'}", err=True)
+    ctx.invoke(beads, stack=str(data / "swelling.tif"), pixel_size_um=None, interval_s=None,
+               radius_range=(40.0, 110.0), polarity="auto", edge="auto", flatten_um=None, channel=None,
+               direction="auto", out=str(out / "beads"), overwrite=True)
+    click.echo(f"[2/5] drying time-lapse: {data / (regime + '.tif')}", err=True)
+    ctx.invoke(analyze, stack=str(data / f"{regime}.tif"), pixel_size_um=None, interval_s=None, protocol=str(proto),
+               channel=None, polarity=None, ring=None, split=None, close_px=None, min_crack_deg=None, workers=2,
+               n_overlays=12, out=str(out / "analysis"), overwrite=True)
+    click.echo("[3/5] prediction with uncertainty", err=True)
+    from labkit import uncertainty
+    from labkit.protocol import load_protocol
+
+    p = load_protocol(proto)
+    R = _analysis_radius_um(out / "analysis")
+    mc = uncertainty.predict_mc(p, packing_radius_um=R)
+    write_text(out / "prediction.json", json.dumps(_json_clean(mc), indent=1) + "\n")
+    click.echo("[4/5] DEM at the protocol's state (S, Bi, delta_wet, f)", err=True)
+    st = p.state(R)
+    ctx.invoke(simulate, S=st.S, Bi=st.Bi, delta_wet=st.delta_wet, M=round(st.M), F_fr=st.F_fr_hat, H=st.H,
+               polydispersity=0.0, seed=0, transport="paper", n_frames=30, out=str(out / "dem"), movie=False,
+               as_json=False, overwrite=True)
+    click.echo("[5/5] report", err=True)
+    ctx.invoke(report, analysis_dir=str(out / "analysis"), protocol=str(proto), beads_dir=str(out / "beads"),
+               mc=None, no_dem=False, no_pdf=False, out=str(out / "report"), overwrite=True)
+    click.echo(f"demo done in {_time.perf_counter() - t0:.0f} s: open {out / 'report' / 'report.html'}")
+
+
+def _sample_data_dir():
+    """The bundled sample_data/ folder (beside the package in a clone, or the installed copy)."""
+    from pathlib import Path
+
+    for cand in (Path(__file__).resolve().parents[1] / "sample_data", Path(sys.prefix) / "share" / "labkit" /
+                 "sample_data", Path.cwd() / "sample_data"):
+        if (cand / "protocol.yaml").is_file() and (cand / "swelling.tif").is_file():
+            return cand
+    raise InputFileError("the bundled sample_data/ folder was not found: run labkit demo from a clone of the "
+                         "repository (or install it from one).")
 
 
 _AXIS_HELP = "a list 1.2,1.4 (grid) or a range LO:HI (with --samples)"

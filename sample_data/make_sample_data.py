@@ -10,6 +10,10 @@ beads brightening as they shrink, blur, shot and read noise, a background
 gradient and a slow drift. Calibration in the ImageJ metadata: a bead of
 R_wet = 67 um is 9 px (7.44 um/px); the frame interval follows the DEM time
 with D_wet = 8.6e-7 cm^2/s. Writes sample_data/{nc,rc,ic}.tif and truth.json.
+
+Also a bead swelling stack, ``swelling.tif`` (8 Sephadex-like beads, R_wet 55-80 um,
+S 1.2-1.4, D_wet 0.5-1.2 x 1e-6 cm^2/s, 51 frames every 4 s at 4 um/px), with its
+truth in ``swelling_truth.csv``, for ``labkit beads``.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import tifffile
 
 from labkit.models.dem.simulate import simulate
 from labkit.synth import render_dem_frames
+from labkit.synth.swelling import swelling_stack
 
 HERE = Path(__file__).resolve().parent
 RUNS = {"nc": dict(Bi=0.3, F_fr=0.003), "rc": dict(Bi=20.0, F_fr=0.003), "ic": dict(Bi=20.0, F_fr=0.05)}
@@ -57,7 +62,22 @@ def main():
                        "center_y": [t["center_y"] for t in tr]}
         print(f"{name}: {r.regime}, {len(frames)} frames over {t_s[-1]:.0f} s")
     (HERE / "truth.json").write_text(json.dumps(truth, indent=1) + "\n")
+    write_swelling()
+
+
+def write_swelling():
+    times = np.arange(51) * 4.0
+    frames, truth = swelling_stack(8, shape=(256, 256), times_s=times, pixel_size_um=4.0, R_wet_um=(55.0, 80.0),
+                                   S=(1.2, 1.4), D_um2_s=(50.0, 120.0), t0_s=(8.0, 20.0), seed=5, photons=200,
+                                   read_noise=0.01)
+    stack = np.clip(np.stack(frames) * 200, 0, 255).astype(np.uint8)
+    tifffile.imwrite(HERE / "swelling.tif", stack, imagej=True, compression="zlib",
+                     resolution=(1 / 4.0, 1 / 4.0), metadata={"unit": "um", "finterval": 4.0, "axes": "TYX"})
+    truth.to_csv(HERE / "swelling_truth.csv", index=False)
+    print(f"swelling: {len(truth)} beads, {len(frames)} frames")
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    write_swelling() if "--swelling-only" in sys.argv else main()

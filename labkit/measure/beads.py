@@ -288,6 +288,8 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     if not refine:
         return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
                              "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False})
+    if polarity not in ("auto", "bright", "dark"):
+        raise ParameterError(f"polarity must be 'auto', 'bright' or 'dark', got {polarity!r}.")
     if edge not in ("auto", "plateau", "rim"):
         raise ParameterError(f"edge must be 'auto', 'plateau' or 'rim', got {edge!r}.")
     ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge)

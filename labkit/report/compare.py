@@ -1,0 +1,155 @@
+"""Model predictions for an analysed experiment, and the figures that overlay them (Fig. 2, 3a, 5b-c).
+
+Times. The DEM's time is ``tau = D_wet t / R_pack^2`` (the paper's, with ``R_pack``
+the wet packing radius); a measured time ``t`` maps onto it with the protocol's
+``D_wet`` and the measured ``R_pack``. The continuum curves are the DEM's
+continuum limit (docs/physics.md section 10): the Bessel series and the numerical
+model at ``Bi_c = K Bi`` and ``tau_c = c_D tau`` (`params.biot_dem_to_continuum`,
+`params.tau_dem_to_continuum`), plotted against the same ``tau``.
+
+The DEM's prediction of what the microscope sees (crack angle, intensity
+gradient) comes from rendering its saved frames as a fluorescence stack
+(`synth.render_dem_frames`: brightness ``1 / V_hat``) and measuring them with the
+same code as the experiment (`measure.timelapse.measure_frame`). Its outline radius is what
+a microscope sees: the outer edge of the edge beads. The DEM's own ``packing_radius``
+uses their contact radius (``R - d_self / 2``) and falls more slowly; both are drawn.
+
+The observed regime of an experiment (`observed_regime`): NC if no crack wider than
+the analysis' minimum opened; RC if the cracks closed again (the total angle fell
+below a tenth of its maximum, `measure.cracks.crack_events`); IC if they stayed open.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["observed_regime", "dem_prediction", "continuum_prediction", "fig_radius", "fig_cracks",
+           "fig_state", "DEM_MAX_BEADS"]
+
+#: Largest DEM packing a report runs (M = 400 takes about 10 s); larger packings keep their f.
+DEM_MAX_BEADS = 400
+
+
+def observed_regime(summary: dict) -> tuple[str, str]:
+    """``(regime, reason)`` from a ``labkit analyze`` summary (see the module docstring)."""
+    ev = summary.get("crack_events") or {}
+    if not ev.get("max_angle_deg"):
+        return "NC", "no crack opened at the analysis ring"
+    if ev.get("closure_time_s") is not None:
+        return "RC", (f"cracks opened (up to {ev['max_angle_deg']:.1f} deg) and closed by "
+                      f"t = {ev['closure_time_s']:.0f} s")
+    return "IC", f"cracks opened (up to {ev['max_angle_deg']:.1f} deg) and stayed open"
+
+
+def dem_prediction(state, *, seed: int = 0, n_frames: int = 24, render_shape=(220, 220), px_per_R=8.0,
+                   analysis_options=None):
+    """Run the DEM at a protocol's state and measure its rendered frames; a dict of arrays.
+
+    ``state``: :class:`labkit.params.StateVariables`. Packings above `DEM_MAX_BEADS` beads run at that
+    size with the same ``f`` (``F_fr = f H / sqrt(M)``).
+    """
+    from labkit.measure.timelapse import AnalysisOptions, measure_frame
+    from labkit.models.dem.simulate import simulate
+    from labkit.synth import render_dem_frames
+
+    M = int(min(max(round(state.M), 7), DEM_MAX_BEADS))
+    F_fr = state.f * state.H / math.sqrt(M)                             # eqn:f at the DEM's size
+    r = simulate(state.S, state.Bi, state.delta_wet, M=M, F_fr=F_fr, H=state.H, seed=seed, n_frames=n_frames)
+    ts = r.timeseries
+    frames = r.frames
+    side = int(2.4 * math.sqrt(M) * px_per_R) + 20
+    shape = (max(render_shape[0], side), max(render_shape[1], side))
+    imgs, _ = render_dem_frames(frames, S=state.S, shape=shape, px_per_R=px_per_R, photons=300, read_noise=0.01,
+                                seed=seed + 7)
+    opts = analysis_options or AnalysisOptions()
+    meas = [measure_frame(im, k, opts) for k, im in enumerate(imgs)]
+    return {"regime": r.regime, "M": M, "F_fr": F_fr, "n_broken": r.n_broken, "n_bonds": r.n_bonds,
+            "wall_s": r.wall_s, "tau": np.asarray(ts["tau"]), "packing_radius": np.asarray(ts["packing_radius"]),
+            "frame_tau": np.array([f["tau"] for f in frames]),
+            "crack_angle_deg": np.array([m.crack_angle_deg for m in meas], float),
+            "intensity_gradient": np.array([m.intensity_gradient for m in meas], float),
+            "radius_measured": np.array([m.radius_px for m in meas], float) / meas[0].radius_px,
+            "classification": r.classification}
+
+
+def continuum_prediction(state, tau):
+    """Packing radius over its wet value of the DEM's continuum limit at the paper's ``tau``."""
+    from labkit.models.fullcontinuum import fig3a_curves
+    from labkit.params import biot_dem_to_continuum, tau_dem_to_continuum
+
+    Bi_c = float(biot_dem_to_continuum(state.Bi, state.S, state.delta_wet))
+    tau_c = np.asarray(tau_dem_to_continuum(np.asarray(tau, float), state.delta_wet))
+    cur = fig3a_curves(np.maximum(tau_c, 1e-6), Bi=Bi_c, S=state.S, delta_wet=state.delta_wet, n_cells=120)
+    return {"tau": np.asarray(tau, float), "Bi_c": Bi_c, **{k: cur[k] for k in ("series", "gold", "purple")}}
+
+
+def _tau_of(time_s, D_wet_cm2_s, R_pack_um):
+    return np.asarray(time_s, float) * D_wet_cm2_s * 1e8 / R_pack_um**2   # cm^2 -> um^2
+
+
+def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None):
+    """Fig. 3a overlay: measured R(t)/R_wet against tau with the continuum curves and the DEM curve."""
+    import matplotlib.pyplot as plt
+
+    R0 = summary["packing_radius_wet_um"]
+    tau = _tau_of(ts["time_s"], D_wet_cm2_s, R0)
+    fig, ax = plt.subplots(figsize=(5.6, 4.0), constrained_layout=True)
+    grid = np.geomspace(max(tau[tau > 0].min() / 3, 1e-4), max(tau.max(), 1e-3) * 1.5, 120) if (tau > 0).any() \
+        else np.geomspace(1e-4, 1, 120)
+    cp = continuum_prediction(state, grid)
+    ax.plot(grid, cp["series"], "--", color="#3b6fb6", label=f"continuum series (Bi_c = {cp['Bi_c']:.3g})")
+    ax.plot(grid, cp["gold"], color="#d4a017", label="numerical, D ~ V^-7/4")
+    ax.plot(grid, cp["purple"], color="#7b3fa0", label="numerical, nonlinear strain")
+    if dem is not None:
+        ax.plot(dem["tau"], dem["packing_radius"], color="0.6", lw=1.0,
+                label="DEM, edge beads' contact radius (the model's definition)")
+        ax.plot(dem["frame_tau"], dem["radius_measured"], "s-", ms=3, color="k", lw=1.2,
+                label=f"DEM rendered and measured (M = {dem['M']}, {dem['regime']})")
+    ax.plot(tau, np.asarray(ts["radius_um"], float) / R0, "o", ms=4, mfc="none", mec="#c8453a", label="measured")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$\tau = D_\mathrm{wet} t / R_\mathrm{pack}^2$")
+    ax.set_ylabel(r"$R / R_\mathrm{wet}$")
+    ax.set_title("Packing radius (cf. Fig. 3a)", fontsize=10)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None):
+    """Fig. 2 overlay: crack angle and intensity gradient against time, measured and the DEM's."""
+    import matplotlib.pyplot as plt
+
+    R0 = summary["packing_radius_wet_um"]
+    t = np.asarray(ts["time_s"], float)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.6, 5.0), sharex=True, constrained_layout=True)
+    a1.plot(t, ts["crack_angle_deg"], "o-", ms=3, color="#c8453a", label="measured")
+    a2.plot(t, ts["intensity_gradient"], "o-", ms=3, color="#c8453a", label="measured")
+    if dem is not None:
+        td = dem["frame_tau"] * R0**2 / (D_wet_cm2_s * 1e8)
+        a1.plot(td, dem["crack_angle_deg"], "s--", ms=3, color="k",
+                label=f"DEM, rendered and measured ({dem['regime']})")
+        a2.plot(td, dem["intensity_gradient"], "s--", ms=3, color="k", label="DEM, rendered and measured")
+    a1.set_ylabel("total crack angle at the ring (deg)")
+    a2.set_ylabel("intensity gradient (edge / centre - 1)")
+    a2.set_xlabel("time (s)")
+    a1.set_title("Cracks and fluorescence gradient (cf. Fig. 2)", fontsize=10)
+    a1.legend(fontsize=7)
+    a2.legend(fontsize=7)
+    return fig
+
+
+def fig_state(pred, observed: str, mc=None):
+    """Fig. 5b-c: the experiment on the state diagram, predicted against observed regime."""
+    from labkit.report.diagrams import REGIME_COLORS, state_diagram
+
+    fig = state_diagram(pred.delta_wet, pred.f, S_range=(1.0, max(2.0, 1.1 * pred.S)),
+                        Bi_range=(min(1e-2, pred.Bi / 3) if pred.Bi > 0 else 1e-2, max(1e3, 3 * pred.Bi)),
+                        point={"S": pred.S, "Bi": max(pred.Bi, 1e-12), "label": f"predicted {pred.regime}"})
+    ax = fig.axes[0]
+    ax.plot(pred.S, max(pred.Bi, 1e-12), "o", ms=22, mfc="none", mec=REGIME_COLORS.get(observed, "k"), mew=3,
+            label=f"observed {observed}")
+    sub = "" if mc is None else "  P(NC, RC, IC) = " + ", ".join(f"{mc['P'][r]:.2f}" for r in ("NC", "RC", "IC"))
+    ax.set_title(f"predicted {pred.regime}, observed {observed}{sub}", fontsize=9)
+    ax.legend(fontsize=7, loc="lower right")
+    return fig
