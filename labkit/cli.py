@@ -753,6 +753,121 @@ def _sample_data_dir():
                          "repository (or install it from one).")
 
 
+@main.command()
+@click.option("--profile", type=click.Choice(["periphery", "interior", "hole"]), default="periphery",
+              show_default=True,
+              help="periphery: drying at the rim; interior: only through a hole over the centre (rim sealed); "
+                   "hole: both.")
+@click.option("--hole-radius", type=float, default=0.25, show_default=True, help="Hole radius over R_pack.")
+@click.option("--hole-bi", type=float, default=None,
+              help="Sink rate under the hole, in D/R^2 (default 2 Bi_c / a^2: as much water as the rim).")
+@click.option("--slit-length", type=float, default=0.2, show_default=True, help="Slit length over R_pack.")
+@click.option("--slits", "n_slits", type=int, default=1, show_default=True, help="Number of equally spaced slits.")
+@click.option("--S", "S", type=float, default=1.3, show_default=True, help="Shrink ratio.")
+@click.option("--delta-wet", type=float, default=0.35, show_default=True, help="Wet precompression.")
+@click.option("--Bi", "Bi", type=float, default=30.7, show_default=True,
+              help="Biot number (the paper's; converted to the continuum's, docs/physics.md 10).")
+@click.option("--Bi-continuum", "Bi_c", type=float, default=None, help="Or the continuum Biot number h R / D directly.")
+@click.option("--tau-max", type=float, default=3.0, show_default=True, help="Last time, tau = D t / R^2.")
+@click.option("--steps", type=int, default=40, show_default=True, help="Time steps (log-spaced from 1e-4).")
+@click.option("--mesh", "n_mesh", type=int, default=20, show_default=True, help="Mesh rings (finer: more).")
+@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder OUT/.")
+@click.option("--overwrite", is_flag=True, help="Replace an earlier run in OUT/.")
+def control(profile, hole_radius, hole_bi, slit_length, n_slits, S, delta_wet, Bi, Bi_c, tau_max, steps, n_mesh,
+            out, overwrite):
+    """Finite elements on a pre-cracked disk: does a drying profile open or close the cracks (sec:control)?
+
+    Writes OUT/summary.json (profile, opening: the signed crack-mouth opening over R_pack at its
+    largest magnitude, + opening, - closing), OUT/opening.csv, OUT/opening.png and OUT/fields.png.
+    """
+    from pathlib import Path
+
+    import numpy as np
+    import pandas as pd
+    from tqdm import tqdm
+
+    from labkit._atomic import write_text
+    from labkit.models import fem, profiles
+    from labkit.params import biot_dem_to_continuum, check_delta_wet, check_S, eps_dry
+
+    out = Path(out)
+    if (out / "summary.json").exists() and not overwrite:
+        raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
+    check_S(S)
+    check_delta_wet(delta_wet)
+    if not 1 <= n_slits <= 12:
+        raise ParameterError(f"--slits must be 1 to 12, got {n_slits}.")
+    if not 2 <= steps <= 2000 or not tau_max > 1e-4:
+        raise ParameterError(f"--steps must be 2 to 2000 and --tau-max > 1e-4, got {steps}, {tau_max}.")
+    if not 4 <= n_mesh <= 80:
+        raise ParameterError(f"--mesh must be 4 to 80 rings, got {n_mesh}.")
+    if profile != "periphery" and not 0 < hole_radius < 1 - slit_length:
+        raise ParameterError(f"--hole-radius must lie in (0, 1 - slit length) = (0, {1 - slit_length:g}), "
+                             f"got {hole_radius}.")
+    bi_c = float(Bi_c) if Bi_c is not None else float(biot_dem_to_continuum(Bi, S, delta_wet))
+    e = float(eps_dry(S, delta_wet))
+    if not e < 0:
+        raise ParameterError(f"eps_dry(S={S}, delta_wet={delta_wet}) = {e:.3g} >= 0: the packing does not shrink "
+                             "past its precompression (S below about 1.09); nothing can crack.")
+    taus = np.geomspace(1e-4, tau_max, steps)
+    slits = tuple(fem.Slit(360.0 * k / n_slits, slit_length) for k in range(n_slits))
+    psi = profiles.make_profile(profile, Bi=bi_c, hole_radius=hole_radius, Bi_hole=hole_bi, taus=taus)
+    disk = fem.PrecrackedDisk(slits, n=n_mesh)
+    bar = tqdm(total=steps, desc="time steps", unit="step", disable=None, file=sys.stderr)
+    try:
+        res = fem.run(disk, psi, taus, eps_dry=e, progress=lambda k: bar.update(1))
+    finally:
+        bar.close()
+    op = res["opening"]
+    mean_op = op.mean(axis=1)
+    k = int(np.argmax(np.abs(mean_op)))
+    summary = {"labkit_version": __version__, "profile": profile, "opening": float(mean_op[k]),
+               "tau_at_opening": float(taus[k]), "opens": bool(mean_op[k] > 0),
+               "opening_per_slit": [float(v) for v in op[k]], "max_opening": float(mean_op.max()),
+               "min_opening": float(mean_op.min()), "rim_hoop_stress_max": float(res["rim_hoop_max"].max()),
+               "rim_hoop_stress_min": float(res["rim_hoop_min"].min()), "S": S, "delta_wet": delta_wet,
+               "Bi": None if Bi_c is not None else Bi, "Bi_continuum": bi_c, "eps_dry": e,
+               "slit_length": slit_length, "slits": n_slits, "hole_radius": None if profile == "periphery" else
+               hole_radius, "hole_bi": None if profile == "periphery" else float(psi.q), "mesh_rings": n_mesh,
+               "dofs": int(disk.basis.N), "units": "openings over R_pack; stresses over the effective modulus"}
+    out.mkdir(parents=True, exist_ok=True)
+    df = pd.DataFrame({"tau": taus, "opening_mean": mean_op,
+                       **{f"opening_slit{j}": op[:, j] for j in range(op.shape[1])},
+                       "rim_hoop_stress_max": res["rim_hoop_max"], "rim_hoop_stress_min": res["rim_hoop_min"]})
+    _write_csv(out / "opening.csv", df)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from labkit.report.diagrams import save_figure
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.6, 5.0), sharex=True, constrained_layout=True)
+    a1.plot(taus, mean_op, "o-", ms=3)
+    a1.axhline(0, color="k", lw=0.8)
+    a1.set_ylabel("crack-mouth opening / R_pack\n(+ opens, - closes)")
+    a1.set_title(f"{profile} drying, Bi_c = {bi_c:.3g}, {n_slits} slit(s) of {slit_length:g} R", fontsize=9)
+    a2.plot(taus, res["rim_hoop_max"], label="max")
+    a2.plot(taus, res["rim_hoop_min"], label="min")
+    a2.axhline(0, color="k", lw=0.8)
+    a2.set_ylabel("rim hoop stress / E\n(away from the slits)")
+    a2.set_xlabel(r"$\tau = D t / R^2$")
+    a2.set_xscale("log")
+    a2.legend(fontsize=7)
+    save_figure(fig, out / "opening.png")
+
+    def psi_k(r, t):
+        return psi(r, t, taus[k])
+
+    u = disk.solve(psi_k, eps_dry=e)
+    save_figure(fem.field_figure(disk, u, psi_k, eps_dry=e,
+                                 title=f"{profile} drying at tau = {taus[k]:.3g}: opening {mean_op[k]:+.3g} R"),
+                out / "fields.png")
+    write_text(out / "summary.json", json.dumps(_json_clean(summary), indent=2) + "\n")
+    click.echo(f"{profile}: the slit {'opens' if mean_op[k] > 0 else 'closes'} (mouth opening {mean_op[k]:+.3g} "
+               f"R_pack at tau = {taus[k]:.3g}); outputs in {out}/")
+
+
 _AXIS_HELP = "a list 1.2,1.4 (grid) or a range LO:HI (with --samples)"
 
 

@@ -221,6 +221,8 @@ def simulate(
     n_frames: int = 60,
     max_steps: int = 200_000,
     max_relax_iter: int = 200_000,
+    hole_radius: float = 0.0,
+    hole_rate: float = 0.0,
     progress=None,
 ) -> DEMResult:
     """Dry a packing of shrinking beads and classify its cracking (NC, RC or IC).
@@ -254,6 +256,12 @@ def simulate(
         Relaxation tolerance over the bond-breaking force (1 %).
     n_frames : int
         Number of states saved in ``frames`` (about evenly spaced in psi_mean).
+    hole_radius, hole_rate : float
+        Interior drying through a hole in the top surface (sec:control): beads whose wet centre
+        lies within ``hole_radius`` (over the wet packing radius) of the centre also evaporate
+        as ``d psi / d tau_c = -hole_rate psi`` (``hole_rate`` in the continuum's units ``D/R^2``,
+        the sink of :mod:`labkit.models.profiles`; with ``transport="paper"`` scaled by ``c_D``).
+        ``Bi = 0`` seals the periphery.
     progress : callable, optional
         Called as ``progress(fraction_dried)`` after each step.
     """
@@ -304,6 +312,16 @@ def simulate(
         r_i = np.hypot(*(pos - pos.mean(axis=0)).T)
         edge_corr = np.where(edge, 1.0 / (1.0 + Bi * np.maximum(rho - r_i, 0.0) / rho), 1.0)
     f_param = float(friction_parameter(M, F_fr, H))
+    hole_radius = float(checked("hole_radius", hole_radius, lo=0.0, hi=1.0, hi_open=True,
+                                fix="The hole radius is a fraction of the wet packing radius, in [0, 1)."))
+    hole_rate = float(checked("hole_rate", hole_rate, lo=0.0, fix="The hole's sink rate is >= 0 (units D/R^2)."))
+    hole_k = np.zeros(M)
+    if hole_radius > 0 and hole_rate > 0:
+        from labkit.params import dem_diffusivity_factor
+
+        c_D = float(dem_diffusivity_factor(d_w)) if transport == "paper" else 1.0
+        under = np.hypot(*(pos - pos.mean(axis=0)).T) < hole_radius * rho
+        hole_k = np.where(under, hole_rate * c_D * w, 0.0)            # w dv/dtau = -k (v - v_dry)
 
     rate = np.empty(M)
     g = np.empty(len(bonds))
@@ -365,7 +383,7 @@ def simulate(
             graph = sparse.csr_matrix((np.ones(int(live.sum())), (bi[live], bj[live])), shape=(M, M))
             _, comp = connected_components(graph, directed=False)
         drains = np.zeros(comp.max() + 1, bool)
-        drains[comp[omega > 0]] = True
+        drains[comp[(omega > 0) | (hole_k > 0)]] = True                  # open to the air: rim or hole
         stranded = ~drains[comp]
         if np.all(psi[~stranded] < dry_tol):
             break
@@ -374,6 +392,7 @@ def simulate(
         else:
             g[:] = np.where(intact == 1, g_cont, 0.0)
             k[:] = evap_coef / float(np.sum(omega[edge])) * Bi * omega * edge_corr  # eqn:bc
+        k += hole_k
         kernels.rates(v, w, bonds, g, k, v_dry, rate)
         with np.errstate(divide="ignore"):
             # dR/R = dv/(3v): at most max_radius_change per step (sec:algorithm step 1)

@@ -1,0 +1,313 @@
+"""Finite elements on a pre-cracked disk: plane-stress elasticity with the shrinkage eigenstrain (sec:control).
+
+The constitutive law is ``eqn:elasticity1``,
+
+    eps = ((1 + nu) sigma - nu tr(sigma) I) / E + eps_s I,
+
+in plane stress with ``nu = 1/3`` (READINGS 5; Materials and Methods take ``nu =
+1/3``), solved for the displacement with P2 triangles (scikit-fem) on the unit
+disk (lengths over the wet packing radius, stresses over the effective modulus
+E). The eigenstrain is ``eps_s = eps_dry (1 - psi)`` (``eqn:shrinkagestrain``)
+for any water content field ``psi(r, theta, tau)`` (`labkit.models.profiles`).
+
+Slits are radial cuts from the rim inward, ``(angle_deg, length)`` with the
+length over the packing radius; their two faces are free (duplicated nodes). The
+crack-mouth opening is the jump of the tangential displacement across the slit at
+the rim, ``(u_upper - u_lower) . e_theta``: positive when the slit opens,
+negative when its faces are pushed together (linear elasticity lets them
+overlap; the sign says which way the drying profile drives the crack). Rigid
+motions are removed by pinning the centre and one tangential displacement, which
+changes no stress and no opening.
+
+The mesh is a graded polar triangulation: rings of radius ``i / n`` (plus each
+slit tip), ring ``i`` with about ``2 pi i`` nodes, every slit angle a node on
+every ring, neighbouring rings zipped together.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from labkit.errors import ParameterError
+
+__all__ = ["NU", "Slit", "disk_mesh", "PrecrackedDisk"]
+
+#: Poisson's ratio of the continuum model (Materials and Methods).
+NU = 1.0 / 3.0
+
+
+@dataclass(frozen=True)
+class Slit:
+    """A radial slit from the rim at ``angle_deg`` (degrees) inward over ``length`` (of the packing radius)."""
+
+    angle_deg: float
+    length: float
+
+    def __post_init__(self):
+        if not 0 < self.length < 0.95:
+            raise ParameterError(f"slit length must lie in (0, 0.95) packing radii, got {self.length}.")
+
+
+def _wrap(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def disk_mesh(n: int = 16, slits: tuple[Slit, ...] = ()):
+    """A ``skfem.MeshTri`` of the unit disk with free slit faces; ``n`` rings (about ``3 n^2`` triangles)."""
+    from skfem import MeshTri
+
+    if int(n) != n or n < 3:
+        raise ParameterError(f"mesh rings n must be an integer >= 3, got {n}.")
+    radii = list(np.arange(1, n + 1) / n)
+    for s in slits:                                                   # a ring through each slit tip
+        tip = 1.0 - s.length
+        k = int(np.argmin(np.abs(np.array(radii) - tip)))
+        if abs(radii[k] - tip) < 0.3 / n and radii[k] != 1.0:
+            radii[k] = tip
+        else:
+            radii.append(tip)
+    radii = np.array(sorted(set(radii)))
+    slit_ang = sorted({float(np.mod(np.deg2rad(s.angle_deg), 2 * np.pi)) for s in slits} | {0.0})
+    pts = [(0.0, 0.0)]
+    rings = []
+    for r in radii:
+        m = max(6, round(2 * np.pi * r * n))
+        ang = np.arange(m) * 2 * np.pi / m
+        keep = np.all(np.abs(_wrap(ang[:, None] - np.array(slit_ang)[None, :])) > 0.35 * 2 * np.pi / m, axis=1)
+        ang = np.sort(np.concatenate([ang[keep], slit_ang]))
+        idx = np.arange(len(pts), len(pts) + len(ang))
+        pts.extend(zip(r * np.cos(ang), r * np.sin(ang), strict=True))
+        rings.append((ang, idx))
+    tris = []
+    a0, i0 = rings[0]
+    for k in range(len(a0)):                                          # centre fan
+        tris.append((0, i0[k], i0[(k + 1) % len(a0)]))
+    for (A, ia), (B, ib) in itertools.pairwise(rings):  # zip neighbouring rings
+        na, nb = len(A), len(B)
+        Ae, Be = np.append(A, 2 * np.pi), np.append(B, 2 * np.pi)
+        i = j = 0
+        while i < na or j < nb:
+            if j == nb or (i < na and Ae[i + 1] <= Be[j + 1]):
+                tris.append((ia[i], ia[(i + 1) % na], ib[j % nb]))
+                i += 1
+            else:
+                tris.append((ia[i % na], ib[(j + 1) % nb], ib[j]))
+                j += 1
+    p = np.array(pts).T
+    t = np.array(tris).T
+    # counter-clockwise orientation
+    x, y = p[:, t]
+    area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
+    t[:, area < 0] = t[[0, 2, 1]][:, area < 0]
+    # free slit faces: duplicate the nodes on each slit (tip excluded) for the elements below it
+    r_all, th_all = np.hypot(*p), np.mod(np.arctan2(p[1], p[0]), 2 * np.pi)
+    for s in slits:
+        th = float(np.mod(np.deg2rad(s.angle_deg), 2 * np.pi))
+        on = np.flatnonzero((np.abs(_wrap(th_all - th)) < 1e-9) & (r_all > 1.0 - s.length + 1e-9))
+        dup = np.arange(p.shape[1], p.shape[1] + on.size)
+        p = np.hstack([p, p[:, on]])
+        r_all, th_all = np.append(r_all, r_all[on]), np.append(th_all, th_all[on])
+        cx, cy = p[0, t].mean(axis=0), p[1, t].mean(axis=0)
+        below = _wrap(np.arctan2(cy, cx) - th) < 0
+        remap = dict(zip(on.tolist(), dup.tolist(), strict=True))
+        for e in np.flatnonzero(below & np.isin(t, on).any(axis=0)):
+            t[:, e] = [remap.get(int(v), int(v)) for v in t[:, e]]
+    return MeshTri(np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(t))
+
+
+@dataclass
+class PrecrackedDisk:
+    """A disk with slits: assemble once, then `solve` for any water content field.
+
+    ``n``: mesh rings (16 gives about 800 triangles, 3300 unknowns; 32 four times as many).
+    """
+
+    slits: tuple[Slit, ...] = ()
+    n: int = 16
+    nu: float = NU
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        from scipy.sparse.linalg import splu
+        from skfem import Basis, BilinearForm, ElementTriP2, ElementVector, asm
+        from skfem.helpers import ddot, sym_grad, trace
+
+        self.slits = tuple(self.slits)
+        self.mesh = disk_mesh(self.n, self.slits)
+        self.basis = Basis(self.mesh, ElementVector(ElementTriP2()), intorder=6)
+        nu = self.nu
+        self.mu = 1.0 / (2 * (1 + nu))                                # E = 1
+        self.lam = nu / (1 - nu**2)                                   # plane stress
+
+        @BilinearForm
+        def a(u, v, w):
+            return 2 * self.mu * ddot(sym_grad(u), sym_grad(v)) + self.lam * trace(sym_grad(u)) * trace(sym_grad(v))
+
+        K = asm(a, self.basis).tocsc()
+        p = self.mesh.p
+        c = int(np.argmin(np.hypot(*p)))                              # the centre node
+        nd = self.basis.nodal_dofs
+        # pin the centre, and the y displacement of a node on the positive x axis inside every slit tip
+        # (angle 0 is a node on every ring): its tangential displacement, which removes rotations
+        r_in = 0.5 * min([1.0] + [1.0 - s.length for s in self.slits])
+        on_axis = np.flatnonzero((np.abs(p[1]) < 1e-12) & (p[0] > 1e-12))
+        q = int(on_axis[np.argmin(np.abs(p[0, on_axis] - r_in))])
+        self.fixed = np.array([nd[0, c], nd[1, c], nd[1, q]])
+        free = np.setdiff1d(np.arange(self.basis.N), self.fixed)
+        self.free = free
+        self.lu = splu(K[free][:, free].tocsc())
+        # the crack mouths: the two copies of the rim node on each slit
+        self.mouths = []
+        for s in self.slits:
+            th = np.deg2rad(s.angle_deg)
+            d = np.hypot(p[0] - np.cos(th), p[1] - np.sin(th))
+            pair = np.flatnonzero(d < 1e-9)
+            if pair.size != 2:
+                raise RuntimeError("slit mouth nodes not found; the mesh is inconsistent")
+            # the copy used by the elements above the slit is the original (lower index)
+            self.mouths.append((int(pair.min()), int(pair.max()), th))
+
+    def solve(self, psi, *, eps_dry: float = -0.15):
+        """Displacement (dof vector) for the water content ``psi(r, theta)`` (a callable on arrays).
+
+        ``eps_dry``: the dry shrinkage strain (``eqn:edry``); the eigenstrain is ``eps_dry (1 - psi)``.
+        """
+        from skfem import LinearForm, asm
+        from skfem.helpers import div
+
+        @LinearForm
+        def rhs(v, w):
+            x, y = w.x
+            es = eps_dry * (1.0 - psi(np.hypot(x, y), np.arctan2(y, x)))   # eqn:shrinkagestrain
+            return (2 * self.mu + 2 * self.lam) * es * div(v)            # C : (eps_s I) . grad v
+
+        f = asm(rhs, self.basis)
+        u = np.zeros(self.basis.N)
+        u[self.free] = self.lu.solve(f[self.free])
+        return u
+
+    def openings(self, u):
+        """Crack-mouth openings (over the packing radius), one per slit: + opening, - closing."""
+        nd = self.basis.nodal_dofs
+        out = []
+        for upper, lower, th in self.mouths:
+            du = u[nd[:, upper]] - u[nd[:, lower]]
+            out.append(float(du @ np.array([-np.sin(th), np.cos(th)])))
+        return np.array(out)
+
+    def nodal(self, u):
+        """Vertex displacements ``(2, n_vertices)``."""
+        return u[self.basis.nodal_dofs]
+
+    def stress(self, u, psi, *, eps_dry: float = -0.15):
+        """Stress over E at the vertices: ``sigma_xx, sigma_yy, sigma_xy, sigma_rr, sigma_tt`` (P1 projection)."""
+        from skfem import Basis, ElementTriP1
+
+        b1 = Basis(self.mesh, ElementTriP1(), intorder=6)
+        du = self.basis.interpolate(u).grad                           # (2, 2, nelem, nqp)
+        x, y = self.basis.mapping.F(self.basis.X)
+        es = eps_dry * (1.0 - psi(np.hypot(x, y), np.arctan2(y, x)))
+        exx, eyy = du[0, 0] - es, du[1, 1] - es
+        exy = 0.5 * (du[0, 1] + du[1, 0])
+        tr = exx + eyy
+        sxx = 2 * self.mu * exx + self.lam * tr
+        syy = 2 * self.mu * eyy + self.lam * tr
+        sxy = 2 * self.mu * exy
+        qb = self.basis
+        proj = {}
+        for name, fld in (("sigma_xx", sxx), ("sigma_yy", syy), ("sigma_xy", sxy)):
+            proj[name] = _project(qb, b1, fld)
+        px, py = self.mesh.p
+        th = np.arctan2(py, px)
+        c, s = np.cos(th), np.sin(th)
+        proj["sigma_rr"] = c * c * proj["sigma_xx"] + s * s * proj["sigma_yy"] + 2 * s * c * proj["sigma_xy"]
+        proj["sigma_tt"] = s * s * proj["sigma_xx"] + c * c * proj["sigma_yy"] - 2 * s * c * proj["sigma_xy"]
+        return proj
+
+
+def _project(src_basis, b1, values):
+    """L2 projection onto P1 of a field given at the quadrature points of ``src_basis``."""
+    from scipy.sparse.linalg import spsolve
+    from skfem import BilinearForm, LinearForm, asm
+
+    if b1.X.shape != src_basis.X.shape:
+        raise RuntimeError("quadrature rules differ")
+
+    @BilinearForm
+    def mass(u, v, w):
+        return u * v
+
+    @LinearForm
+    def load(v, w):
+        return w["f"] * v
+
+    M = asm(mass, b1)
+    rhs = asm(load, b1, f=values)
+    return spsolve(M.tocsc(), rhs)
+
+
+def hoop_edge_indices(mesh):
+    """Vertices on the rim (r = 1) in order of angle."""
+    r = np.hypot(*mesh.p)
+    idx = np.flatnonzero(np.abs(r - 1.0) < 1e-9)
+    return idx[np.argsort(np.arctan2(mesh.p[1, idx], mesh.p[0, idx]))]
+
+
+
+def run(disk: PrecrackedDisk, psi, taus, *, eps_dry: float, progress=None) -> dict:
+    """Follow the slits' openings over time for ``psi(r, theta, tau)``; a dict of arrays.
+
+    ``opening``: ``(len(taus), n_slits)``; ``rim_hoop_max`` and ``rim_hoop_min``: the largest and
+    smallest hoop stress over E on the rim at least 30 degrees from every slit.
+    """
+    taus = np.asarray(taus, float)
+    rim = hoop_edge_indices(disk.mesh)
+    th = np.arctan2(disk.mesh.p[1, rim], disk.mesh.p[0, rim])
+    far = np.ones(rim.size, bool)
+    for s in disk.slits:
+        far &= np.abs(_wrap(th - np.deg2rad(s.angle_deg))) > np.deg2rad(30)
+    ops, smax, smin = [], [], []
+    for k, tau in enumerate(taus):
+        def f(r, t, _tau=tau):
+            return psi(r, t, _tau)
+        u = disk.solve(f, eps_dry=eps_dry)
+        ops.append(disk.openings(u))
+        st = disk.stress(u, f, eps_dry=eps_dry)["sigma_tt"][rim[far]]
+        smax.append(float(st.max()))
+        smin.append(float(st.min()))
+        if progress:
+            progress(k + 1)
+    return {"tau": taus, "opening": np.array(ops).reshape(len(taus), len(disk.slits)),
+            "rim_hoop_max": np.array(smax), "rim_hoop_min": np.array(smin)}
+
+
+def field_figure(disk: PrecrackedDisk, u, psi, *, eps_dry: float, title: str = "", scale: float | None = None):
+    """Fig. 6a style: the deformed disk (displacements magnified) coloured by the hoop stress over E."""
+    import matplotlib.pyplot as plt
+    from matplotlib.tri import Triangulation
+
+    st = disk.stress(u, psi, eps_dry=eps_dry)
+    un = disk.nodal(u)
+    p = disk.mesh.p
+    mag = float(np.abs(un).max()) or 1.0
+    k = (0.08 / mag) if scale is None else scale
+    t = disk.mesh.t[:3]
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 4.2), constrained_layout=True)
+    r = np.hypot(*p)
+    tri0 = Triangulation(p[0], p[1], t.T)
+    pc = axes[0].tripcolor(tri0, psi(r, np.arctan2(p[1], p[0])), shading="gouraud", cmap="Blues", vmin=0, vmax=1)
+    fig.colorbar(pc, ax=axes[0], label="water content psi")
+    axes[0].set_title("water content", fontsize=9)
+    tri = Triangulation(p[0] + k * un[0], p[1] + k * un[1], t.T)
+    v = float(np.abs(st["sigma_tt"]).max()) or 1.0
+    pc = axes[1].tripcolor(tri, st["sigma_tt"], shading="gouraud", cmap="RdBu_r", vmin=-v, vmax=v)
+    fig.colorbar(pc, ax=axes[1], label=r"hoop stress $\sigma_{\theta\theta}/\mathcal{E}$ (tension > 0)")
+    axes[1].set_title(f"deformed (displacement x {k:.3g}), hoop stress", fontsize=9)
+    for ax in axes:
+        ax.set_aspect("equal")
+        ax.axis("off")
+    fig.suptitle(title, fontsize=10)
+    return fig
