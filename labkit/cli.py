@@ -236,11 +236,12 @@ def _describe_mc(r) -> str:
              f"  P(NC) = {P['NC']:.2f}   P(RC) = {P['RC']:.2f}   P(IC) = {P['IC']:.2f}",
              "  95 % ranges: " + ", ".join(f"{k} {v[0]:.3g}-{v[2]:.3g}" for k, v in r["state_ci95"].items())]
     if r["sensitivity"]:
-        lines.append(f"  inputs that matter most (P of the point's regime, {r['point']['regime']}, "
-                     "if that input alone were exact):")
+        lines.append("  inputs that matter most (if that input alone were exact: share of draws whose regime "
+                     f"changes; P({r['point']['regime']}), the point's regime):")
         for e in r["sensitivity"]:
-            lines.append(f"    {e['input']:<18} {e['value']:.3g} +- {e['std']:.2g}:  P -> {e['P_point_fixed']:.2f} "
-                         f"({e['gain']:+.2f}); rank correlation with the regime {e['spearman']:+.2f}")
+            lines.append(f"    {e['input']:<18} {e['value']:.3g} +- {e['std']:.2g}:  {e['changed']:.0%} change; "
+                         f"P -> {e['P_point_fixed']:.2f} ({e['gain']:+.2f}); rank correlation {e['spearman']:+.2f}")
+    lines += [f"  note: {n}" for n in r.get("notes", [])]
     return "\n".join(lines)
 
 
@@ -471,7 +472,7 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
                           "intensity": (r.profile[b] if r.profile is not None else np.nan)}
                          for r in results for b in range(nb)])
     summary = {
-        "labkit_version": __version__, "input": str(src), "n_frames": n,
+        "labkit_version": __version__, "input": str(src.resolve()), "n_frames": n,
         "calibration": {"pixel_size_um": px, "interval_s": dt, "source": st.calibration_source,
                         "units": ("um" if px else "px") + " and " + ("s" if dt else "frames")},
         "options": opts.to_dict(),
@@ -606,7 +607,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
         return {"mean": float(good[col].mean()), "std": float(good[col].std(ddof=1))} if len(good) > 1 else \
             {"mean": float(good[col].mean()) if len(good) else None, "std": None}
 
-    summary = {"labkit_version": __version__, "input": str(stack), "n_frames": len(st), "n_beads": len(bt),
+    summary = {"labkit_version": __version__, "input": str(Path(stack).resolve()), "n_frames": len(st),
+               "n_beads": len(bt),
                "n_good": len(good), "pixel_size_um": px, "interval_s": dt, "radius_range_um": [lo, hi],
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
                "flatten_um": flatten_um, "warnings": warnings}
@@ -797,18 +799,28 @@ def control(profile, hole_radius, hole_bi, slit_length, n_slits, S, delta_wet, B
     check_delta_wet(delta_wet)
     if not 1 <= n_slits <= 12:
         raise ParameterError(f"--slits must be 1 to 12, got {n_slits}.")
-    if not 2 <= steps <= 2000 or not tau_max > 1e-4:
-        raise ParameterError(f"--steps must be 2 to 2000 and --tau-max > 1e-4, got {steps}, {tau_max}.")
+    import math as _m
+
+    if not 2 <= steps <= 2000 or not (_m.isfinite(tau_max) and tau_max > 1e-4):
+        raise ParameterError(f"--steps must be 2 to 2000 and --tau-max finite and > 1e-4, got {steps}, {tau_max}.")
+    for name, v in (("--Bi", Bi), ("--Bi-continuum", Bi_c), ("--hole-bi", hole_bi)):
+        if v is not None and not (_m.isfinite(v) and v >= 0):
+            raise ParameterError(f"{name} must be a finite number >= 0, got {v}.")
     if not 4 <= n_mesh <= 80:
         raise ParameterError(f"--mesh must be 4 to 80 rings, got {n_mesh}.")
     if profile != "periphery" and not 0 < hole_radius < 1 - slit_length:
         raise ParameterError(f"--hole-radius must lie in (0, 1 - slit length) = (0, {1 - slit_length:g}), "
                              f"got {hole_radius}.")
-    bi_c = float(Bi_c) if Bi_c is not None else float(biot_dem_to_continuum(Bi, S, delta_wet))
     e = float(eps_dry(S, delta_wet))
     if not e < 0:
-        raise ParameterError(f"eps_dry(S={S}, delta_wet={delta_wet}) = {e:.3g} >= 0: the packing does not shrink "
-                             "past its precompression (S below about 1.09); nothing can crack.")
+        raise ParameterError(f"eps_dry(S={S}, delta_wet={delta_wet}) = {e:.3g} >= 0: the beads do not shrink past "
+                             "their precompression (raise S or lower delta_wet); nothing can crack.")
+    bi_c = float(Bi_c) if Bi_c is not None else float(biot_dem_to_continuum(Bi, S, delta_wet))
+    if profile == "periphery" and not bi_c > 0:
+        raise ParameterError("periphery drying needs Bi > 0 (the rim's mass-transfer coefficient).")
+    if profile == "hole" and not bi_c > 0:
+        raise ParameterError("--profile hole keeps the rim open and needs Bi > 0; use --profile interior for a "
+                             "sealed rim.")
     taus = np.geomspace(1e-4, tau_max, steps)
     slits = tuple(fem.Slit(360.0 * k / n_slits, slit_length) for k in range(n_slits))
     psi = profiles.make_profile(profile, Bi=bi_c, hole_radius=hole_radius, Bi_hole=hole_bi, taus=taus)
@@ -899,7 +911,7 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
     from pathlib import Path
 
     from labkit._atomic import write_text
-    from labkit.sweep import agreement, build_runs, parse_axis, run_sweep
+    from labkit.sweep import agreement, build_runs, check_runs, parse_axis, run_sweep
 
     axes = {"S": parse_axis("S", S), "Bi": parse_axis("Bi", Bi), "delta_wet": parse_axis("delta_wet", delta_wet),
             "M": parse_axis("M", M), "H": parse_axis("H", H)}
@@ -911,12 +923,22 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
         raise ParameterError(f"--samples must be at least 1, got {samples}.")
     runs = build_runs(axes, samples=samples, seed=seed, sampling=sampling,
                       options={"polydispersity": polydispersity, "seed": seed, "transport": transport})
+    check_runs(runs)
+    if scheduler is None and workers < 1:
+        raise ParameterError(f"--workers must be at least 1, got {workers}.")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     spec = {"labkit_version": __version__, "axes": {k: list(v) for k, v in axes.items()}, "samples": samples,
             "sampling": sampling, "seed": seed, "polydispersity": polydispersity, "transport": transport,
-            "n_runs": len(runs)}
-    write_text(out / "sweep.json", json.dumps(_json_clean(spec), indent=2) + "\n")
+            "n_runs": len(runs), "command": " ".join(sys.argv)}
+    history = []
+    if (out / "sweep.json").is_file():                                   # every command run into OUT, in order
+        try:
+            old = json.loads((out / "sweep.json").read_text())
+            history = old.get("history", [old])
+        except ValueError:
+            history = []
+    write_text(out / "sweep.json", json.dumps(_json_clean({**spec, "history": [*history, spec]}), indent=2) + "\n")
     click.echo(f"{len(runs)} runs; results in {out}/results.parquet", err=True)
     df = run_sweep(runs, out, workers=workers, scheduler=scheduler, retry_failed=retry_failed)
     ag = agreement(df)
@@ -944,13 +966,16 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
 @click.option("--objective", type=click.Choice(["agreement", "likelihood"]), default="agreement", show_default=True,
               help="agreement: fewest disagreeing runs (smoothed); likelihood: soft borders with fitted widths.")
 @click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--name", "out_name", default="fit_criteria.json", show_default=True,
+              help="File written in SWEEP_DIR (keep several fits side by side).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-def fit_criteria_cmd(sweep_dir, n_boot, fix, objective, seed, as_json):
+def fit_criteria_cmd(sweep_dir, n_boot, fix, objective, seed, out_name, as_json):
     """Refit the criteria constants (2.22, 0.192, 1.35, 0.1) to a sweep, with 95 % bootstrap intervals.
 
     The default objective is the share of runs whose DEM regime the criteria get wrong (smoothed).
 
-    Writes SWEEP/fit_criteria.json.
+    Writes SWEEP/fit_criteria.json (or --name). The intervals come from local refits of bootstrap
+    resamples: approximate.
     """
     from pathlib import Path
 
@@ -983,7 +1008,9 @@ def fit_criteria_cmd(sweep_dir, n_boot, fix, objective, seed, as_json):
         bar.close()
     res["sweep"] = str(sweep_dir)
     res["labkit_version"] = __version__
-    write_text(Path(sweep_dir) / "fit_criteria.json", json.dumps(_json_clean(res), indent=2) + "\n")
+    if "/" in out_name or not out_name.endswith(".json"):
+        raise ParameterError(f"--name must be a file name ending in .json, got {out_name!r}.")
+    write_text(Path(sweep_dir) / out_name, json.dumps(_json_clean(res), indent=2) + "\n")
     if as_json:
         click.echo(json.dumps(_json_clean(res), indent=2))
         return

@@ -121,8 +121,10 @@ class AirFlowCalibration(_Strict):
     def h_at(self, flow):
         x = np.log(np.asarray(self.flow_ml_min))
         f = np.log(np.asarray(flow, dtype=float))
-        if np.any((f < x[0] - 1e-12) | (f > x[-1] + 1e-12)):
-            raise ParameterError(f"drying.air_flow.flow_ml_min {np.exp(f)} lies outside the calibration "
+        bad = (f < x[0] - 1e-12) | (f > x[-1] + 1e-12)
+        if np.any(bad):
+            worst = float(np.exp(np.atleast_1d(f)[np.atleast_1d(bad)][0]))
+            raise ParameterError(f"drying.air_flow.flow_ml_min {worst:g} lies outside the calibration "
                                  f"({self.flow_ml_min[0]:g}-{self.flow_ml_min[-1]:g} ml/min); extend the calibration.")
         return np.exp(np.interp(f, x, np.log(np.asarray(self.h_um_s))))
 

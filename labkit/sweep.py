@@ -36,7 +36,8 @@ import numpy as np
 
 from labkit.errors import ParameterError
 
-__all__ = ["AXES", "parse_axis", "build_runs", "run_key", "run_one", "ResultStore", "run_sweep", "agreement",
+__all__ = ["AXES", "parse_axis", "build_runs", "check_runs", "run_key",
+           "run_one", "ResultStore", "run_sweep", "agreement",
            "RESULT_COLUMNS"]
 
 #: Swept axes, with the friction given either as ``f`` or as ``F_fr`` (with ``M`` and ``H``).
@@ -145,6 +146,16 @@ def build_runs(axes: dict, *, samples: int | None = None, seed: int = 0, samplin
     return runs
 
 
+def check_runs(runs: list[dict]) -> list[str]:
+    """The runs' keys; a clear error for an empty sweep or a run listed twice."""
+    if not runs:
+        raise ParameterError("the sweep has no runs.")
+    keys = [run_key(r) for r in runs]
+    if len(set(keys)) != len(keys):
+        raise ParameterError("the sweep lists the same run twice; remove duplicate values from the axes.")
+    return keys
+
+
 def run_key(run: dict) -> str:
     """A hash of a run's inputs (16 hex digits): the same inputs give the same key."""
     canon = json.dumps({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in sorted(run.items())},
@@ -237,7 +248,11 @@ def _client(workers, scheduler):
     from distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler), None
+        try:
+            return Client(scheduler, timeout="20s"), None
+        except (OSError, TimeoutError) as exc:
+            raise ParameterError(f"cannot reach the Dask scheduler at {scheduler!r} ({type(exc).__name__}); check the "
+                                 "address (tcp://host:port) and that the cluster is running.") from None
     import logging
 
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
@@ -257,14 +272,10 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
     from distributed import as_completed
     from tqdm import tqdm
 
-    if not runs:
-        raise ParameterError("the sweep has no runs.")
+    keys = check_runs(runs)
     if not (scheduler or client) and not (isinstance(workers, int) and workers >= 1):
         raise ParameterError(f"--workers must be an integer >= 1, got {workers}.")
     store = ResultStore(out)
-    keys = [run_key(r) for r in runs]
-    if len(set(keys)) != len(keys):
-        raise ParameterError("the sweep lists the same run twice; remove duplicate values from the axes.")
     have = store.load()
     skip = set(have.key[(have.status == "ok") | (not retry_failed)]) if len(have) else set()
     todo = [(k, r) for k, r in zip(keys, runs, strict=True) if k not in skip]

@@ -7,10 +7,12 @@ regime (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``, ``eqn:BiIC`` through
 log-normally with the given mean and standard deviation (so a D_wet of
 (8.6 +- 6.2) x 1e-7 cm^2/s never goes negative); ``S`` as ``1 + X`` with ``X``
 log-normal (mean ``S - 1``), and ``delta_wet`` log-normally and redrawn above 2.
-It reports P(NC), P(RC), P(IC) and, for each uncertain input, how much the
-probability of the nominal regime rises when that input alone is fixed at its
-value (the inputs that matter most come first), with Spearman's rank correlation
-between the input and the regime (NC < RC < IC).
+It reports P(NC), P(RC), P(IC) and, for each uncertain input, the share of draws
+whose regime changes when that input alone is held at its value (each input has
+its own random stream, so the other inputs' draws stay the same; the inputs that
+matter most come first), the total-variation change of (P_NC, P_RC, P_IC), the
+probability of the nominal regime with that input exact, and Spearman's rank
+correlation between the input and the regime (NC < RC < IC).
 
 `solve_for` answers the inverse question: over a range of the packing radius or
 of the drying rate, where does the nominal protocol fall in a chosen regime.
@@ -71,7 +73,11 @@ def state_from_inputs(x: dict, proto) -> dict:
     if "Bi" in x:
         Bi = x["Bi"]
     else:
-        h = x["h_um_s"] if "h_um_s" in x else proto.drying.air_flow.calibration.h_at(x["flow_ml_min"])
+        if "h_um_s" in x:
+            h = x["h_um_s"]
+        else:                                                        # draws beyond the calibration: its ends
+            cal = proto.drying.air_flow.calibration
+            h = cal.h_at(np.clip(x["flow_ml_min"], cal.flow_ml_min[0], cal.flow_ml_min[-1]))
         with np.errstate(invalid="ignore", divide="ignore"):
             Bi = np.asarray(biot_number(h, x["packing_radius_um"], x["D_wet_cm2_s"], S, d), float)
         # the DEM Biot number is undefined where eps_dry >= 0 (S barely above 1: the precompression
@@ -114,12 +120,21 @@ def predict_mc(proto, *, n: int | None = None, seed: int | None = None, packing_
         rf = np.asarray(criteria.predict_regime(sf["S"], sf["Bi"], sf["delta_wet"], sf["f"]))
         with np.errstate(invalid="ignore"):
             rho = spearmanr(x[name], code).statistic if np.ptp(code) > 0 else 0.0
-        sens.append({"input": name, "value": v, "std": sd, "P_point_fixed": _probs(rf)[point.regime],
-                     "gain": _probs(rf)[point.regime] - P[point.regime],
+        Pf = _probs(rf)
+        sens.append({"input": name, "value": v, "std": sd,
+                     "changed": float(np.mean(rf != reg)),                 # same draws of the others
+                     "total_variation": 0.5 * sum(abs(Pf[r] - P[r]) for r in criteria.REGIMES),
+                     "P_point_fixed": Pf[point.regime], "gain": Pf[point.regime] - P[point.regime],
                      "spearman": float(0.0 if not np.isfinite(rho) else rho)})
-    sens.sort(key=lambda e: -e["gain"])
+    sens.sort(key=lambda e: -e["changed"])
     q = {k: [float(v) for v in np.percentile(s[k], [2.5, 50, 97.5])] for k in ("S", "Bi", "delta_wet", "f")}
-    return {"point": point.to_dict(), "n": n, "seed": seed, "P": P, "sensitivity": sens,
+    notes = []
+    if "flow_ml_min" in x:
+        cal = proto.drying.air_flow.calibration
+        out_of = float(np.mean((x["flow_ml_min"] < cal.flow_ml_min[0]) | (x["flow_ml_min"] > cal.flow_ml_min[-1])))
+        if out_of > 0:
+            notes.append(f"{out_of:.1%} of the air-flow draws lie outside the calibration and were taken at its ends")
+    return {"point": point.to_dict(), "n": n, "seed": seed, "P": P, "sensitivity": sens, "notes": notes,
             "state_ci95": q, "inputs": {k: {"value": v, "std": sd} for k, (v, sd) in inputs.items()}}
 
 
@@ -136,7 +151,7 @@ def solve_for(proto, target: str, variable: str, *, lo: float | None = None, hi:
     if variable not in SOLVABLE:
         raise ParameterError(f"can solve for {', '.join(SOLVABLE)}, not {variable!r}.")
     dlo, dhi = SOLVABLE[variable]
-    lo, hi = float(lo or dlo), float(hi or dhi)
+    lo, hi = float(dlo if lo is None else lo), float(dhi if hi is None else hi)
     if not 0 < lo < hi:
         raise ParameterError(f"the range of {variable} must satisfy 0 < lo < hi, got {lo}, {hi}.")
     if variable == "h_um_s" and proto.drying.h_um_s is None and proto.drying.air_flow is None:

@@ -100,10 +100,18 @@ def test_sweep_survives_a_killed_worker(tmp_path):
         pids = list(client.run(os.getpid).values())
         killed = []
 
-        def killer():
-            time.sleep(1.5)
-            os.kill(pids[0], signal.SIGKILL)
-            killed.append(pids[0])
+        addr = {v: k for k, v in client.run(os.getpid).items()}[pids[0]]
+
+        def killer():  # kill the first worker while it is running a sweep task
+            t_end = time.time() + 60
+            while time.time() < t_end:
+                busy = client.processing(workers=[addr]).get(addr, ())
+                if any(str(k).startswith("labkit-run-") for k in busy):
+                    time.sleep(0.2)
+                    os.kill(pids[0], signal.SIGKILL)
+                    killed.append(pids[0])
+                    return
+                time.sleep(0.05)
 
         th = threading.Thread(target=killer)
         th.start()
@@ -189,3 +197,14 @@ def test_store_ignores_half_written_parts(tmp_path):
     (store.path / ".part-tmp.parquet").write_bytes(b"PAR1 truncated")  # a temporary left by a crash
     df = pd.read_parquet(store.path)                                   # readers skip hidden files
     assert list(df.key) == ["a"] and list(store.load().key) == ["a"]
+
+
+def test_bad_sweep_command_keeps_the_earlier_spec(tmp_path):
+    out = tmp_path / "SW"
+    ok = CliRunner().invoke(main, ["sweep", "--S", "1.2", "--Bi", "0.3", "--delta-wet", "0.22", "--M", "37",
+                                   "--workers", "1", "-o", str(out)])
+    assert ok.exit_code == 0, ok.output
+    before = (out / "sweep.json").read_text()
+    bad = CliRunner().invoke(main, ["sweep", "--S", "1.2,1.2", "--Bi", "0.3", "--delta-wet", "0.22", "-o", str(out)])
+    assert bad.exit_code == 2 and "twice" in bad.output
+    assert (out / "sweep.json").read_text() == before

@@ -118,3 +118,17 @@ def test_predict_cli_with_uncertainty_and_inverse():
     assert out["solve"]["intervals"] and out["solve"]["intervals"][0][1] < 0.9   # slower drying gives NC
     bad = CliRunner().invoke(main, ["predict", "--protocol", proto, "--target", "NC"])
     assert bad.exit_code == 2 and "--solve" in bad.output
+
+
+def test_air_flow_draws_beyond_the_calibration_are_clipped_and_reported(tmp_path):
+    text = (PROTOCOLS / "sephadex_g50f_airflow_cell.yaml").read_text().replace("{value: 200, std: 10}",
+                                                                              "{value: 780, std: 20}")
+    r = predict_mc(_proto(tmp_path, text), n=2000)
+    assert sum(r["P"].values()) == pytest.approx(1.0)
+    assert r["notes"] and "outside the calibration" in r["notes"][0]
+
+
+def test_sensitivity_ranks_by_the_share_of_changed_regimes():
+    r = predict_mc(load_protocol(PROTOCOLS / "sephadex_g50f_disk.yaml"), n=2000)
+    ch = [e["changed"] for e in r["sensitivity"]]
+    assert ch == sorted(ch, reverse=True) and r["sensitivity"][0]["input"] == "S"

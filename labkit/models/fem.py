@@ -261,14 +261,18 @@ def run(disk: PrecrackedDisk, psi, taus, *, eps_dry: float, progress=None) -> di
     """Follow the slits' openings over time for ``psi(r, theta, tau)``; a dict of arrays.
 
     ``opening``: ``(len(taus), n_slits)``; ``rim_hoop_max`` and ``rim_hoop_min``: the largest and
-    smallest hoop stress over E on the rim at least 30 degrees from every slit.
+    smallest hoop stress over E on the rim at least 30 degrees from every slit (a third of the
+    smallest spacing when slits are closer than 90 degrees).
     """
     taus = np.asarray(taus, float)
     rim = hoop_edge_indices(disk.mesh)
     th = np.arctan2(disk.mesh.p[1, rim], disk.mesh.p[0, rim])
     far = np.ones(rim.size, bool)
+    ang = sorted(np.mod([s.angle_deg for s in disk.slits], 360.0))
+    gaps = np.diff([*ang, ang[0] + 360.0]) if ang else [360.0]
+    excl = np.deg2rad(min(30.0, float(min(gaps)) / 3.0))             # 30 deg, less between close slits
     for s in disk.slits:
-        far &= np.abs(_wrap(th - np.deg2rad(s.angle_deg))) > np.deg2rad(30)
+        far &= np.abs(_wrap(th - np.deg2rad(s.angle_deg))) > excl
     ops, smax, smin = [], [], []
     for k, tau in enumerate(taus):
         def f(r, t, _tau=tau):

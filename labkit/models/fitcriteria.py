@@ -99,7 +99,8 @@ def fit_criteria(df, *, n_boot: int = 100, seed: int = 0, fix: dict | None = Non
     instead of dominating. ``"likelihood"`` maximises the likelihood of the soft tree with the two
     widths fitted too; it reads disagreements as noise around the borders, which widens them.
     The global stage is differential evolution over `BOUNDS` (log scale), polished by Nelder-Mead;
-    each bootstrap refit (``n_boot`` resamples of the runs) starts from the estimate.
+    each bootstrap refit (``n_boot`` resamples of the runs) is a local search started from the
+    estimate, so the intervals are approximate: they miss other minima of a loss with plateaus.
     ``progress``: called with the number of bootstrap refits done.
     """
     from scipy.optimize import differential_evolution, minimize
@@ -107,12 +108,18 @@ def fit_criteria(df, *, n_boot: int = 100, seed: int = 0, fix: dict | None = Non
     if objective not in ("agreement", "likelihood"):
         raise ParameterError(f"objective must be 'agreement' or 'likelihood', got {objective!r}.")
     d = df[(df.status == "ok") & df.regime.isin(criteria.REGIMES)]
+    if "transport" in d:                                              # the constants belong to the paper's Bi
+        d = d[d.transport.astype(str) == "paper"]
     if len(d) < 10:
         raise ParameterError(f"fit-criteria needs at least 10 finished runs with a regime, got {len(d)}.")
     fix = dict(fix or {})
     bad = set(fix) - set(PAPER)
     if bad:
         raise ParameterError(f"cannot fix {sorted(bad)}; fixable constants: {', '.join(PAPER)}.")
+    for k, v in fix.items():
+        lo, hi = BOUNDS[k]
+        if not lo <= v <= hi:
+            raise ParameterError(f"--fix {k}={v}: must lie in [{lo:g}, {hi:g}] (the paper's value is {PAPER[k]:g}).")
     S, Bi, dw, f = (d[c].to_numpy(float) for c in ("S", "Bi", "delta_wet", "f"))
     code = d.regime.map({r: i for i, r in enumerate(criteria.REGIMES)}).to_numpy(int)
     names = list(PAPER) + (["w_Bi", "w_S"] if objective == "likelihood" else [])

@@ -94,13 +94,17 @@ def make_profile(kind: str, *, Bi: float, hole_radius: float = 0.25, Bi_hole: fl
     """
     if kind not in PROFILES:
         raise ParameterError(f"profile must be one of {', '.join(PROFILES)}, got {kind!r}.")
-    if not Bi > 0:
-        raise ParameterError(f"Bi must be > 0, got {Bi}.")
+    if not (np.isfinite(Bi) and Bi >= 0) or (kind != "interior" and not Bi > 0):
+        raise ParameterError(f"Bi must be finite and > 0 (>= 0 for interior drying), got {Bi}.")
     if kind == "periphery":
         return periphery(Bi)
     if not 0 < hole_radius < 1:
         raise ParameterError(f"hole radius must lie in (0, 1) packing radii, got {hole_radius}.")
+    if Bi_hole is None and kind == "interior" and not Bi > 0:
+        raise ParameterError("interior drying with Bi = 0 needs the hole's sink rate (Bi_hole, --hole-bi).")
     q = 2.0 * Bi / hole_radius**2 if Bi_hole is None else float(Bi_hole)
+    if not (np.isfinite(q) and q > 0):
+        raise ParameterError(f"the hole's sink rate must be finite and > 0, got {q}.")
     if taus is None:
         taus = np.concatenate([[0.0], np.geomspace(1e-4, 5.0, 200)])
     taus = np.unique(np.concatenate([[0.0], np.asarray(taus, float)]))

@@ -90,17 +90,29 @@ def dem_state_diagrams(df, *, max_panels: int = 6):
     """Fig. 4-style panels of DEM regimes over the criteria, one per ``(delta_wet, f)`` of a sweep.
 
     ``df``: sweep results (``labkit.sweep``). Each run is a disk in its DEM regime's colour; a
-    black cross marks a run whose regime differs from ``predict_regime``. The shading and the
-    borders are the paper's criteria at that panel's ``delta_wet`` and ``f``.
+    black cross marks a run whose regime differs from ``predict_regime`` (at its own inputs). The
+    shading and the borders are the paper's criteria at that panel's ``delta_wet`` and ``f``. A
+    sweep with more distinct ``(delta_wet, f)`` than ``max_panels`` (sampled axes) is binned: up to
+    ``max_panels`` log-quantile bins of ``f`` (and of ``delta_wet`` when it varies too), each panel
+    drawing the borders at its bin's median; no run is left out.
     """
     import matplotlib.pyplot as plt
+    import pandas as pd
 
     d = df[(df.status == "ok") & df.regime.isin(criteria.REGIMES)].copy()
-    d["f_r"] = d.f.round(6)
-    groups = list(d.groupby(["delta_wet", "f_r"]))[:max_panels]
+    d["dw_key"] = d.delta_wet.round(6)
+    d["f_key"] = d.f.round(6)
+    binned = d.groupby(["dw_key", "f_key"]).ngroups > max_panels
+    if binned:
+        n_dw = min(2, d.dw_key.nunique())
+        n_f = max(1, max_panels // n_dw)
+        d["dw_key"] = pd.qcut(d.delta_wet.rank(method="first"), n_dw, labels=False) if n_dw > 1 else 0
+        d["f_key"] = pd.qcut(np.log10(d.f.clip(lower=1e-6)).rank(method="first"), min(n_f, len(d)), labels=False)
+    groups = list(d.groupby(["dw_key", "f_key"]))
     n = max(1, len(groups))
-    fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 4.2), constrained_layout=True, squeeze=False)
-    for ax, ((dw, fv), g) in zip(axes[0], groups, strict=False):
+    fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 4.4), constrained_layout=True, squeeze=False)
+    for ax, (_, g) in zip(axes[0], groups, strict=False):
+        dw, fv = float(g.delta_wet.median()), float(g.f.median())
         s_rng = (max(1.0, g.S.min() - 0.05), g.S.max() + 0.05)
         b_rng = (g.Bi.min() / 2, g.Bi.max() * 2)
         state_diagram(dw, fv, S_range=s_rng, Bi_range=b_rng, ax=ax, n=200)
@@ -110,8 +122,10 @@ def dem_state_diagrams(df, *, max_panels: int = 6):
                        label=f"DEM {r} ({len(h)})")
         bad = g[g.regime != g.predicted]
         ax.scatter(bad.S, bad.Bi, s=60, marker="x", c="k", zorder=6, label=f"differs ({len(bad)})")
-        ax.set_title(f"delta_wet = {dw:g}, f = {fv:.3g}: {1 - len(bad) / len(g):.0%} of {len(g)} agree", fontsize=9)
-        ax.legend(fontsize=6, loc="lower right")
+        what = (f"f {g.f.min():.3g}-{g.f.max():.3g}, delta_wet {g.delta_wet.min():.3g}-{g.delta_wet.max():.3g} "
+                f"(borders at the medians)" if binned else f"delta_wet = {dw:g}, f = {fv:.3g}")
+        ax.set_title(f"{what}: {1 - len(bad) / len(g):.0%} of {len(g)} agree", fontsize=8)
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0), framealpha=0.9)
     return fig
 
 

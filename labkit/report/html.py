@@ -94,9 +94,14 @@ def _read_analysis(analysis_dir):
         raise InputFileError(f"{d} is not a labkit analyze folder (summary.json, timeseries.csv): {exc}; run "
                              f"labkit analyze STACK -o {d} first.") from None
     need = {"time_s", "radius_um", "crack_angle_deg", "intensity_gradient"}
-    if not need <= set(ts.columns) or not summary.get("packing_radius_wet_um"):
-        raise InputFileError(f"{d}/timeseries.csv lacks {sorted(need - set(ts.columns))} or the summary lacks a "
-                             "calibrated packing radius: analyse with the pixel size and frame interval known.")
+    cal = summary.get("calibration") if isinstance(summary, dict) else None
+    if (not need <= set(ts.columns) or not isinstance(cal, dict) or not cal.get("pixel_size_um")
+            or not cal.get("interval_s") or not summary.get("packing_radius_wet_um")):
+        raise InputFileError(f"{d}: the analysis lacks {sorted(need - set(ts.columns)) or 'its calibration'} or a "
+                             "measured packing radius; run labkit analyze with the pixel size and frame interval "
+                             "known (--pixel-size, --interval).")
+    if not isinstance(summary.get("crack_events"), dict):
+        summary["crack_events"] = {}
     return summary, ts
 
 
@@ -132,6 +137,9 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
             beads = json.loads((Path(beads_dir) / "summary.json").read_text())
         except (OSError, ValueError) as exc:
             raise InputFileError(f"{beads_dir} is not a labkit beads folder (summary.json): {exc}.") from None
+        if "R_wet_um" not in beads or not (Path(beads_dir) / "beads.csv").is_file():
+            raise InputFileError(f"{beads_dir} is not a labkit beads folder (no R_wet_um in summary.json, or no "
+                                 "beads.csv); give the -o folder of labkit beads.")
     R_pack = float(summary["packing_radius_wet_um"])
     state = proto.state(R_pack)
     pred = criteria.predict(state.S, state.Bi, state.delta_wet, state.f)
@@ -227,7 +235,7 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     files = [(str(protocol_path), "protocol"), (str(Path(analysis_dir) / "summary.json"), "analysis summary"),
              (str(Path(analysis_dir) / "timeseries.csv"), "analysis time series")]
     if summary.get("input"):
-        files.append((summary["input"], "time-lapse (analysed)"))
+        files.append((summary["input"], "time-lapse (analysed)"))     # absolute since labkit 0.1 analyze
     if beads_dir is not None:
         files += [(str(Path(beads_dir) / "summary.json"), "bead summary"),
                   (str(Path(beads_dir) / "beads.csv"), "bead fits")]

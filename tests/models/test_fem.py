@@ -135,3 +135,11 @@ def test_dem_dries_through_a_hole():
     assert sealed.timeseries["evaporated"][-1] > 0
     with pytest.raises(ParameterError, match="hole_radius"):
         simulate(1.3, 5.0, 0.35, M=37, hole_radius=1.5, hole_rate=1.0)
+
+
+def test_control_cli_many_slits_and_bad_numbers(tmp_path):
+    r = CliRunner().invoke(main, ["control", "--slits", "7", "--steps", "4", "--mesh", "8", "-o", str(tmp_path / "a")])
+    assert r.exit_code == 0, r.output                                   # close slits: a narrower exclusion
+    for args in (["--tau-max", "inf"], ["--profile", "hole", "--hole-bi", "inf"]):
+        bad = CliRunner().invoke(main, ["control", *args, "-o", str(tmp_path / "b")])
+        assert bad.exit_code == 2 and "finite" in bad.output

@@ -94,7 +94,16 @@ def test_pdf_without_chromium_falls_back_to_matplotlib(analysed, tmp_path, monke
     assert pdf[:5] == b"%PDF-" and pdf.count(b"/Type /Page") >= 4   # text page(s) and one page per figure
 
 
-def test_report_bad_input_is_one_line_and_writes_nothing(tmp_path):
+def test_report_bad_input_is_one_line_and_writes_nothing(tmp_path, analysed):
+    broken = tmp_path / "broken"                                   # a summary without its calibration
+    broken.mkdir()
+    summ = json.loads((analysed / "summary.json").read_text())
+    del summ["calibration"]
+    (broken / "summary.json").write_text(json.dumps(summ))
+    (broken / "timeseries.csv").write_text((analysed / "timeseries.csv").read_text())
+    r = CliRunner().invoke(main, ["report", str(broken), "--protocol", str(DATA / "protocol.yaml"), "-o",
+                                  str(tmp_path / "OUT")])
+    assert r.exit_code == 2 and "calibration" in r.output and len(r.output.strip().splitlines()) == 1
     empty = tmp_path / "empty"
     empty.mkdir()
     r = CliRunner().invoke(main, ["report", str(empty), "--protocol", str(DATA / "protocol.yaml"), "-o",
