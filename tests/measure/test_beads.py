@@ -1,5 +1,6 @@
 """Rings, radius-range warnings and the real images of ``../shared/real_data`` (labkit.measure.beads)."""
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,10 @@ from scipy.spatial import cKDTree
 from labkit.measure.beads import detect_beads, hough_candidates, radius_range_warnings, refine_circles, track_beads
 from labkit.synth import render_beads
 
-REAL = Path(__file__).resolve().parents[3] / "shared" / "real_data"
+# ../shared/real_data beside the clone (or $LABKIT_REAL_DATA): not in the repository
+REAL = next((p for p in (Path(os.environ.get("LABKIT_REAL_DATA", "/nonexistent")),
+                         Path(__file__).resolve().parents[3] / "shared" / "real_data",
+                         Path("/work/shared/real_data")) if p.is_dir()), Path("/nonexistent"))
 
 
 def _ring_patch(rim_px, photons, seed=1):
