@@ -285,8 +285,12 @@ def _write_timeseries_csv(path, series: dict) -> None:
 @click.option("--movie", is_flag=True, help="Also write RUN/montage.png and RUN/movie.gif (beads coloured by V_hat).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--overwrite", is_flag=True, help="Replace the outputs of an earlier run in RUN/.")
+@click.option("--hole-radius", type=float, default=0.0, show_default=True,
+              help="Interior drying through a hole over the centre: its radius over R_pack (0: none).")
+@click.option("--hole-rate", type=float, default=0.0, show_default=True,
+              help="The hole's sink rate, d psi / d tau_c = -rate psi, in D/R^2 (docs/control.md).")
 def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_frames, out, movie, as_json,
-             overwrite):
+             overwrite, hole_radius, hole_rate):
     """Dry a packing in the discrete-element model and classify its cracking.
 
     Writes RUN/summary.json, RUN/timeseries.csv and RUN/trajectory.npz.
@@ -319,6 +323,7 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
 
     try:
         res = run_dem(S, Bi, delta_wet, M=M, F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,
+                      hole_radius=hole_radius, hole_rate=hole_rate,
                       transport=transport, n_frames=n_frames, progress=progress)
     finally:
         bar.close()
@@ -736,7 +741,7 @@ def demo(ctx, out, regime, overwrite):
     st = p.state(R)
     ctx.invoke(simulate, S=st.S, Bi=st.Bi, delta_wet=st.delta_wet, M=round(st.M), F_fr=st.F_fr_hat, H=st.H,
                polydispersity=0.0, seed=0, transport="paper", n_frames=30, out=str(out / "dem"), movie=False,
-               as_json=False, overwrite=True)
+               as_json=False, overwrite=True, hole_radius=0.0, hole_rate=0.0)
     click.echo("[5/5] report", err=True)
     ctx.invoke(report, analysis_dir=str(out / "analysis"), protocol=str(proto), beads_dir=str(out / "beads"),
                mc=None, no_dem=False, no_pdf=False, out=str(out / "report"), overwrite=True)

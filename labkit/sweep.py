@@ -8,7 +8,8 @@ Every run is keyed by a hash of its inputs (`run_key`). Results go to
 
 * each part file is written to a hidden temporary name and renamed, so a part is
   whole or absent (Parquet readers skip names starting with ``.``); at the end
-  of a sweep the parts are compacted into one;
+  of a sweep the parts are compacted into one; a lock file keeps a second sweep
+  from writing to the same folder at the same time;
 * re-running a sweep reads the keys already stored and submits only the others,
   so an interrupted sweep resumes where it stopped (`run_sweep`);
 * a run that raises is stored with ``status = "failed"`` and its error, and the
@@ -276,7 +277,19 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
     if not (scheduler or client) and not (isinstance(workers, int) and workers >= 1):
         raise ParameterError(f"--workers must be an integer >= 1, got {workers}.")
     store = ResultStore(out)
+    store.path.parent.mkdir(parents=True, exist_ok=True)
+    lock = _lock(store.path.parent)                                  # one sweep writes to OUT at a time
     have = store.load()
+    if len(have) and "labkit_version" in have:
+        from labkit import __version__
+
+        old = sorted({str(v) for v in have.labkit_version.dropna()} - {__version__})
+        if old:
+            import warnings
+
+            warnings.warn(f"{out}: {int(have.labkit_version.isin(old).sum())} stored runs come from labkit "
+                          f"{', '.join(old)} (this is {__version__}); they are reused as they are. Use a new "
+                          "folder to recompute them.", stacklevel=2)
     skip = set(have.key[(have.status == "ok") | (not retry_failed)]) if len(have) else set()
     todo = [(k, r) for k, r in zip(keys, runs, strict=True) if k not in skip]
     bar = tqdm(total=len(runs), initial=len(runs) - len(todo), desc="runs", unit="run",
@@ -317,9 +330,26 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
         if own is not None:
             client.close()
             own.close()
-    store.compact()
-    df = store.load()
+    try:
+        store.compact()
+        df = store.load()
+    finally:
+        lock.close()
     return df[df.key.isin(set(keys))].reset_index(drop=True)
+
+
+def _lock(folder):
+    """An exclusive lock on ``folder/.sweep.lock`` (released when the returned file is closed)."""
+    import fcntl
+
+    fh = open(Path(folder) / ".sweep.lock", "w")                      # held for the sweep's duration
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.close()
+        raise ParameterError(f"another labkit sweep is writing to {folder}; wait for it or use another -o "
+                             "folder.") from None
+    return fh
 
 
 def agreement(df, *, near_bi_decades: float = 0.2, near_s_fraction: float = 0.02) -> dict:

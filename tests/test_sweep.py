@@ -208,3 +208,15 @@ def test_bad_sweep_command_keeps_the_earlier_spec(tmp_path):
     bad = CliRunner().invoke(main, ["sweep", "--S", "1.2,1.2", "--Bi", "0.3", "--delta-wet", "0.22", "-o", str(out)])
     assert bad.exit_code == 2 and "twice" in bad.output
     assert (out / "sweep.json").read_text() == before
+
+
+def test_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
+    from labkit.sweep import _lock
+
+    held = _lock(tmp_path)                                           # as if another sweep were running
+    try:
+        with pytest.raises(ParameterError, match="another labkit sweep"):
+            run_sweep(_runs()[:1], tmp_path, workers=1, progress=False)
+    finally:
+        held.close()
+    assert len(run_sweep(_runs()[:1], tmp_path, workers=1, progress=False)) == 1   # free again

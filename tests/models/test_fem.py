@@ -143,3 +143,12 @@ def test_control_cli_many_slits_and_bad_numbers(tmp_path):
     for args in (["--tau-max", "inf"], ["--profile", "hole", "--hole-bi", "inf"]):
         bad = CliRunner().invoke(main, ["control", *args, "-o", str(tmp_path / "b")])
         assert bad.exit_code == 2 and "finite" in bad.output
+
+
+def test_simulate_cli_takes_the_hole(tmp_path):
+    r = CliRunner().invoke(main, ["simulate", "--S", "1.3", "--Bi", "0", "--delta-wet", "0.35", "--M", "37",
+                                  "--hole-radius", "0.3", "--hole-rate", "50", "-o", str(tmp_path / "h")])
+    assert r.exit_code == 0, r.output
+    s = json.loads((tmp_path / "h" / "summary.json").read_text())
+    assert s["inputs"]["hole_radius"] == 0.3 and s["inputs"]["hole_rate"] == 50.0
+    assert s["tau_end"] > 0 and s["regime"] in ("NC", "RC", "IC")      # sealed rim (Bi = 0): dried by the hole

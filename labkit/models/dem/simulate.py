@@ -437,6 +437,7 @@ def simulate(
     broken_tau = [b[0] for b in breaks]
     regime, info = classify(len(bonds), broken_tau, series["tau"], series["strain_energy"], pos, bonds)
     inputs = dict(S=S, Bi=Bi, delta_wet=d_w, M=M, F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,
+                  hole_radius=hole_radius, hole_rate=hole_rate,
                   transport=transport, dry_tol=dry_tol, max_radius_change=max_radius_change, gap_tol=gap_tol,
                   ftol=ftol, rho=rho, n_edge=int(edge.sum()),
                   edge_exposure=float(np.sum(omega0)) * float(np.mean(l_bond)) / (2 * math.pi * rho))
