@@ -9,28 +9,11 @@ import sys
 import click
 
 from labkit import __version__
+from labkit._json import finite_or_none as _finite_or_none
+from labkit._json import json_clean as _json_clean
 from labkit.errors import InputFileError, LabkitError, ParameterError
 
 _INF_NOTE = "Infinite borders (no such border at this point) are null in --json output."
-
-
-def _finite_or_none(x):
-    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
-
-
-def _json_clean(obj):
-    """Plain JSON: numpy scalars to Python, NaN and infinities to null (documented in --help)."""
-    import numpy as np
-
-    if isinstance(obj, dict):
-        return {str(k): _json_clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_clean(v) for v in obj]
-    if isinstance(obj, (np.generic,)):
-        obj = obj.item()
-    if isinstance(obj, float):
-        return _finite_or_none(obj)
-    return obj
 
 
 class _Group(click.Group):
@@ -671,10 +654,12 @@ def precompression(bridge_lengths_um, bead_radius_um, as_json):
               help="A labkit beads folder with the bead property measurement.")
 @click.option("--mc", "mc", type=int, default=None, help="Monte Carlo samples (default: the protocol's; 0: off).")
 @click.option("--no-dem", is_flag=True, help="Skip the DEM run at the experiment's inputs.")
+@click.option("--dem", "dem_dir", type=click.Path(exists=True, file_okay=False),
+              help="A labkit simulate folder at the experiment's state, used instead of a new DEM run.")
 @click.option("--no-pdf", is_flag=True, help="Write only the HTML.")
 @click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder OUT/.")
 @click.option("--overwrite", is_flag=True, help="Replace an earlier report in OUT/.")
-def report(analysis_dir, protocol, beads_dir, mc, no_dem, no_pdf, out, overwrite):
+def report(analysis_dir, protocol, beads_dir, mc, no_dem, dem_dir, no_pdf, out, overwrite):
     """Lab report of an analysed experiment: OUT/report.html (self-contained) and OUT/report.pdf.
 
     Predicted regime (with Monte Carlo probabilities) against the observed one, the DEM at the same
@@ -689,8 +674,10 @@ def report(analysis_dir, protocol, beads_dir, mc, no_dem, no_pdf, out, overwrite
         raise ParameterError(f"{out}/report.html exists: choose another -o folder or pass --overwrite.")
     if mc is not None and mc != 0 and not 100 <= mc <= 1_000_000:
         raise ParameterError(f"--mc must be 0 (off) or 100 to 1e6 samples, got {mc}.")
-    res = build_report(analysis_dir, protocol, out, beads_dir=beads_dir, dem=not no_dem, mc_samples=mc,
-                       pdf=not no_pdf, progress=lambda m: click.echo(f"  {m} ...", err=True))
+    if no_dem and dem_dir:
+        raise ParameterError("--no-dem and --dem exclude each other.")
+    res = build_report(analysis_dir, protocol, out, beads_dir=beads_dir, dem=not no_dem, dem_dir=dem_dir,
+                       mc_samples=mc, pdf=not no_pdf, progress=lambda m: click.echo(f"  {m} ...", err=True))
     v = res["verdict"]
     pdf = f" and {res['pdf']} ({res['pdf_engine']})" if res["pdf"] else ""
     click.echo(f"predicted {v['predicted']}, observed {v['observed']}"
@@ -744,7 +731,8 @@ def demo(ctx, out, regime, overwrite):
                as_json=False, overwrite=True, hole_radius=0.0, hole_rate=0.0)
     click.echo("[5/5] report", err=True)
     ctx.invoke(report, analysis_dir=str(out / "analysis"), protocol=str(proto), beads_dir=str(out / "beads"),
-               mc=None, no_dem=False, no_pdf=False, out=str(out / "report"), overwrite=True)
+               mc=None, no_dem=False, dem_dir=str(out / "dem"), no_pdf=False, out=str(out / "report"),
+               overwrite=True)
     click.echo(f"demo done in {_time.perf_counter() - t0:.0f} s: open {out / 'report' / 'report.html'}")
 
 

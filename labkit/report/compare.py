@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-__all__ = ["observed_regime", "dem_prediction", "continuum_prediction", "fig_radius", "fig_cracks",
+__all__ = ["observed_regime", "dem_prediction", "dem_from_run", "continuum_prediction", "fig_radius", "fig_cracks",
            "fig_state", "DEM_MAX_BEADS"]
 
 #: Largest DEM packing a report runs (M = 400 takes about 10 s); larger packings keep their f.
@@ -50,28 +50,68 @@ def dem_prediction(state, *, seed: int = 0, n_frames: int = 24, render_shape=(22
     ``state``: :class:`labkit.params.StateVariables`. Packings above `DEM_MAX_BEADS` beads run at that
     size with the same ``f`` (``F_fr = f H / sqrt(M)``).
     """
-    from labkit.measure.timelapse import AnalysisOptions, measure_frame
     from labkit.models.dem.simulate import simulate
-    from labkit.synth import render_dem_frames
 
     M = int(min(max(round(state.M), 7), DEM_MAX_BEADS))
     F_fr = state.f * state.H / math.sqrt(M)                             # eqn:f at the DEM's size
     r = simulate(state.S, state.Bi, state.delta_wet, M=M, F_fr=F_fr, H=state.H, seed=seed, n_frames=n_frames)
-    ts = r.timeseries
-    frames = r.frames
+    meas = _measure_frames(r.frames, state.S, M, seed=seed, px_per_R=px_per_R, render_shape=render_shape,
+                           analysis_options=analysis_options)
+    return {"regime": r.regime, "M": M, "F_fr": F_fr, "n_broken": r.n_broken, "n_bonds": r.n_bonds,
+            "wall_s": r.wall_s, "tau": np.asarray(r.timeseries["tau"]),
+            "packing_radius": np.asarray(r.timeseries["packing_radius"]), **meas, "classification": r.classification}
+
+
+def _measure_frames(frames, S, M, *, seed, px_per_R, render_shape, analysis_options):
+    """Render DEM frames as a fluorescence stack and measure them like an experiment."""
+    from labkit.measure.timelapse import AnalysisOptions, measure_frame
+    from labkit.synth import render_dem_frames
+
     side = int(2.4 * math.sqrt(M) * px_per_R) + 20
     shape = (max(render_shape[0], side), max(render_shape[1], side))
-    imgs, _ = render_dem_frames(frames, S=state.S, shape=shape, px_per_R=px_per_R, photons=300, read_noise=0.01,
+    imgs, _ = render_dem_frames(frames, S=S, shape=shape, px_per_R=px_per_R, photons=300, read_noise=0.01,
                                 seed=seed + 7)
     opts = analysis_options or AnalysisOptions()
     meas = [measure_frame(im, k, opts) for k, im in enumerate(imgs)]
-    return {"regime": r.regime, "M": M, "F_fr": F_fr, "n_broken": r.n_broken, "n_bonds": r.n_bonds,
-            "wall_s": r.wall_s, "tau": np.asarray(ts["tau"]), "packing_radius": np.asarray(ts["packing_radius"]),
-            "frame_tau": np.array([f["tau"] for f in frames]),
+    return {"frame_tau": np.array([f["tau"] for f in frames]),
             "crack_angle_deg": np.array([m.crack_angle_deg for m in meas], float),
             "intensity_gradient": np.array([m.intensity_gradient for m in meas], float),
-            "radius_measured": np.array([m.radius_px for m in meas], float) / meas[0].radius_px,
-            "classification": r.classification}
+            "radius_measured": np.array([m.radius_px for m in meas], float) / meas[0].radius_px}
+
+
+def dem_from_run(run_dir, state, *, analysis_options=None, px_per_R=8.0, render_shape=(220, 220), tol=1e-6):
+    """The same as `dem_prediction` from a ``labkit simulate`` folder (RUN/summary.json, timeseries.csv,
+    trajectory.npz) whose inputs must be the state's (S, Bi, delta_wet, f within ``tol`` relative)."""
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    from labkit.errors import InputFileError, ParameterError
+
+    d = Path(run_dir)
+    try:
+        summ = json.loads((d / "summary.json").read_text())
+        ts = pd.read_csv(d / "timeseries.csv")
+        tr = np.load(d / "trajectory.npz")
+        frames = [{"tau": float(t), "positions": p, "radii": r, "psi": q}
+                  for t, p, r, q in zip(tr["tau"], tr["positions"], tr["radii"], tr["psi"], strict=True)]
+    except (OSError, ValueError, KeyError) as exc:
+        raise InputFileError(f"{d} is not a labkit simulate folder (summary.json, timeseries.csv, trajectory.npz): "
+                             f"{exc}.") from None
+    inp = summ["inputs"]
+    mine = {"S": state.S, "Bi": state.Bi, "delta_wet": state.delta_wet, "f": state.f}
+    theirs = {"S": inp["S"], "Bi": inp["Bi"], "delta_wet": inp["delta_wet"], "f": summ["f"]}
+    off = [k for k in mine if abs(theirs[k] - mine[k]) > tol * max(abs(mine[k]), 1e-12)]
+    if off:
+        raise ParameterError(f"the DEM run in {d} has other inputs than the experiment ({', '.join(off)}: "
+                             + ", ".join(f"{k} {theirs[k]:.6g} vs {mine[k]:.6g}" for k in off)
+                             + "); run labkit simulate at the protocol's state or leave --dem out.")
+    meas = _measure_frames(frames, state.S, int(inp["M"]), seed=int(inp.get("seed", 0)), px_per_R=px_per_R,
+                           render_shape=render_shape, analysis_options=analysis_options)
+    return {"regime": summ["regime"], "M": int(inp["M"]), "F_fr": float(inp["F_fr"]), "n_broken": summ["n_broken"],
+            "n_bonds": summ["n_bonds"], "wall_s": summ["wall_s"], "tau": ts["tau"].to_numpy(float),
+            "packing_radius": ts["packing_radius"].to_numpy(float), **meas, "source": str(d)}
 
 
 def continuum_prediction(state, tau):

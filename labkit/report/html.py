@@ -113,9 +113,12 @@ def _fmt(x, spec=".4g"):
     return format(x, spec) if isinstance(x, (int, float)) else str(x)
 
 
-def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool = True, mc_samples: int | None = None,
-                 pdf: bool = True, progress=None) -> dict:
-    """Write ``out/report.html`` (and ``out/report.pdf``); returns the paths and the verdict."""
+def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool = True, dem_dir=None,
+                 mc_samples: int | None = None, pdf: bool = True, progress=None) -> dict:
+    """Write ``out/report.html`` (and ``out/report.pdf``); returns the paths and the verdict.
+
+    ``dem_dir``: a ``labkit simulate`` folder at the experiment's state to use instead of a new run.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -156,7 +159,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
         o = summary.get("options", {})
         aopt = AnalysisOptions(polarity="bright", close_px=int(o.get("close_px", 2)), ring=float(o.get("ring", 0.9)),
                                split=float(o.get("split", 0.9)), min_crack_deg=float(o.get("min_crack_deg", 1.0)))
-        dem_res = compare.dem_prediction(state, analysis_options=aopt)
+        dem_res = (compare.dem_from_run(dem_dir, state, analysis_options=aopt) if dem_dir is not None
+                   else compare.dem_prediction(state, analysis_options=aopt))
     step("figures")
     figs = []
 
@@ -236,6 +240,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
              (str(Path(analysis_dir) / "timeseries.csv"), "analysis time series")]
     if summary.get("input"):
         files.append((summary["input"], "time-lapse (analysed)"))     # absolute since labkit 0.1 analyze
+    if dem_res is not None and dem_dir is not None:
+        files += [(str(Path(dem_dir) / n), f"DEM run: {n}") for n in ("summary.json", "trajectory.npz")]
     if beads_dir is not None:
         files += [(str(Path(beads_dir) / "summary.json"), "bead summary"),
                   (str(Path(beads_dir) / "beads.csv"), "bead fits")]
@@ -246,7 +252,7 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
               "dem": None if dem_res is None else {k: v for k, v in dem_res.items()
                                                    if not isinstance(v, np.ndarray)},
               "analysis_options": summary.get("options")}
-    from labkit.cli import _json_clean
+    from labkit._json import json_clean as _json_clean
 
     verdict = {"predicted": pred.regime, "observed": observed, "observed_reason": reason,
                "agree": pred.regime == observed, "P": None if mc is None else mc["P"],

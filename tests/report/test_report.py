@@ -124,3 +124,21 @@ def test_demo_end_to_end(tmp_path):
     assert json.loads((out / "dem" / "summary.json").read_text())["regime"] == "RC"
     again = CliRunner().invoke(main, ["demo", "-o", str(out)])
     assert again.exit_code == 2 and "--overwrite" in again.output
+
+
+def test_report_reuses_a_matching_dem_run_and_refuses_another(analysed, tmp_path):
+    runner = CliRunner()
+    good = tmp_path / "dem"                                         # the sample protocol's state (M = 187)
+    r = runner.invoke(main, ["simulate", "--S", "1.4", "--Bi", "20", "--delta-wet", "0.22", "--M", "187", "--F-fr",
+                             "0.003", "--frames", "20", "-o", str(good)])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(main, ["report", str(analysed), "--protocol", str(DATA / "protocol.yaml"), "--dem", str(good),
+                             "--mc", "0", "--no-pdf", "-o", str(tmp_path / "rep")])
+    assert r.exit_code == 0, r.output
+    rep = json.loads((tmp_path / "rep" / "report.json").read_text())
+    assert rep["verdict"]["dem"] == "RC" and rep["dem"]["source"] == str(good)
+    other = tmp_path / "dem2"
+    runner.invoke(main, ["simulate", "--S", "1.3", "--Bi", "20", "--delta-wet", "0.22", "--M", "37", "-o", str(other)])
+    bad = runner.invoke(main, ["report", str(analysed), "--protocol", str(DATA / "protocol.yaml"), "--dem", str(other),
+                               "--mc", "0", "--no-pdf", "-o", str(tmp_path / "rep2")])
+    assert bad.exit_code == 2 and "other inputs" in bad.output
