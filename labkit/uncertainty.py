@@ -162,12 +162,10 @@ def solve_for(proto, target: str, variable: str, *, lo: float | None = None, hi:
         if not lo < hi:
             raise ParameterError(f"the packing radius range must exceed 1.5 bead radii ({lo:g} um).")
     grid = np.geomspace(lo, hi, n_grid)
-    nominal = {k: np.full(n_grid, v) for k, (v, _) in inputs.items()}
-    if variable == "h_um_s":
-        nominal.pop("flow_ml_min", None)
-    if variable == "Bi":
-        for k in ("h_um_s", "flow_ml_min"):
-            nominal.pop(k, None)
+    # the scanned drying input replaces the protocol's (h replaces an air flow; Bi replaces either)
+    replaced = {"h_um_s": ("flow_ml_min",), "Bi": ("h_um_s", "flow_ml_min")}.get(variable, ())
+    others = {k: v for k, v in inputs.items() if k not in replaced and k != variable}
+    nominal = {k: np.full(n_grid, v) for k, (v, _) in others.items()}
     nominal[variable] = grid
     s = state_from_inputs(nominal, proto)
     reg = np.asarray(criteria.predict_regime(s["S"], s["Bi"], s["delta_wet"], s["f"]))
@@ -185,9 +183,7 @@ def solve_for(proto, target: str, variable: str, *, lo: float | None = None, hi:
     if mc:
         P = np.empty(n_grid)
         for i, g in enumerate(grid):
-            x = draw({**{k: v for k, v in inputs.items() if not (variable in ("h_um_s", "Bi")
-                                                                  and k in ("h_um_s", "flow_ml_min", "Bi"))},
-                      variable: (g, 0.0)}, int(mc), seed)
+            x = draw({**others, variable: (g, 0.0)}, int(mc), seed)
             si = state_from_inputs(x, proto)
             P[i] = np.mean(np.asarray(criteria.predict_regime(si["S"], si["Bi"], si["delta_wet"], si["f"])) == target)
         k = int(np.argmax(P))

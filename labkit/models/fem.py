@@ -27,7 +27,7 @@ every ring, neighbouring rings zipped together.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -128,7 +128,6 @@ class PrecrackedDisk:
     slits: tuple[Slit, ...] = ()
     n: int = 16
     nu: float = NU
-    _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
         from scipy.sparse.linalg import splu
