@@ -32,7 +32,7 @@ def main():
 
     from distributed import Client, LocalCluster
 
-    from labkit.sweep import build_runs, run_one, run_sweep
+    from labkit.workflows.sweep import build_runs, run_one, run_sweep
 
     S = [1.2, 1.3, 1.4, 1.5]
     Bi = [0.3, 3.0, 30.0, 100.0]

@@ -12,7 +12,9 @@ packings", Soft Matter 15, 4689 (2019). Subpackages are imported on demand:
 * :mod:`labkit.measure` - packing outline, fluorescence, cracks, Biot number, beads, swelling;
 * :mod:`labkit.synth` - synthetic frames with known truth;
 * :mod:`labkit.protocol` - experiment protocols;
-* :mod:`labkit.report` - state diagrams, DEM pictures, overlays.
+* :mod:`labkit.plot` - state diagrams, DEM pictures, overlays;
+* :mod:`labkit.inference` - models fitted to measurements (Biot number);
+* :mod:`labkit.workflows` - the workflows behind each command, returning result objects.
 """
 
 from labkit.errors import InputFileError, LabkitError, ParameterError

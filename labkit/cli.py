@@ -156,7 +156,7 @@ def predict(S, Bi, delta_wet, f, protocol, material, packing_radius_um, h_um_s, 
         import matplotlib
 
         matplotlib.use("Agg")
-        from labkit.report import diagrams
+        from labkit.plot import diagrams
 
         inputs = (protocol,) if protocol else ()
         if plot:
@@ -330,8 +330,8 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
         import matplotlib
 
         matplotlib.use("Agg")
-        from labkit.report import dem_render
-        from labkit.report.diagrams import save_figure
+        from labkit.plot import dem_render
+        from labkit.plot.diagrams import save_figure
 
         title = f"S={S:g} Bi={Bi:g} delta_wet={delta_wet:g} M={M} F_fr={F_fr:g}: {res.regime}"
         save_figure(dem_render.montage(fr, S=S, title=title), out / "montage.png")
@@ -395,10 +395,10 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
 
     from labkit._atomic import write_text
     from labkit.io import open_stack
-    from labkit.measure.biot import biot_estimates
+    from labkit.inference.biot import biot_estimates
     from labkit.measure.cracks import crack_events
     from labkit.measure.timelapse import AnalysisOptions, measure_frame, measure_stack
-    from labkit.report.overlays import annotate, contact_sheet
+    from labkit.plot.overlays import annotate, contact_sheet
 
     out = Path(out)
     src = Path(stack)
@@ -606,8 +606,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     import matplotlib
 
     matplotlib.use("Agg")
-    from labkit.report.beads_plots import fits_figure, overlay
-    from labkit.report.diagrams import save_figure
+    from labkit.plot.beads_plots import fits_figure, overlay
+    from labkit.plot.diagrams import save_figure
 
     for name, i in (("overlay_first.png", 0), ("overlay_last.png", len(st) - 1)):
         _write_png(out / name, overlay(st[i], det[det.frame == i]), inputs=(stack,))
@@ -667,7 +667,7 @@ def report(analysis_dir, protocol, beads_dir, mc, no_dem, dem_dir, no_pdf, out, 
     """
     from pathlib import Path
 
-    from labkit.report.html import build_report
+    from labkit.workflows.report import build_report
 
     out = Path(out)
     if (out / "report.html").exists() and not overwrite:
@@ -845,7 +845,7 @@ def control(profile, hole_radius, hole_bi, slit_length, n_slits, S, delta_wet, B
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from labkit.report.diagrams import save_figure
+    from labkit.plot.diagrams import save_figure
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.6, 5.0), sharex=True, constrained_layout=True)
     a1.plot(taus, mean_op, "o-", ms=3)
@@ -904,7 +904,7 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
     from pathlib import Path
 
     from labkit._atomic import write_text
-    from labkit.sweep import agreement, build_runs, check_runs, parse_axis, run_sweep
+    from labkit.workflows.sweep import agreement, build_runs, check_runs, parse_axis, run_sweep
 
     axes = {"S": parse_axis("S", S), "Bi": parse_axis("Bi", Bi), "delta_wet": parse_axis("delta_wet", delta_wet),
             "M": parse_axis("M", M), "H": parse_axis("H", H)}
@@ -943,7 +943,7 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
         import matplotlib
 
         matplotlib.use("Agg")
-        from labkit.report.diagrams import dem_state_diagrams, save_figure
+        from labkit.plot.diagrams import dem_state_diagrams, save_figure
 
         save_figure(dem_state_diagrams(df), out / "state_diagram.png")
     far = "n/a" if ag["agree_far"] is None else f"{ag['agree_far']:.0%} of {ag['n_far']}"
@@ -976,7 +976,7 @@ def fit_criteria_cmd(sweep_dir, n_boot, fix, objective, seed, out_name, as_json)
 
     from labkit._atomic import write_text
     from labkit.models.fitcriteria import fit_criteria
-    from labkit.sweep import ResultStore
+    from labkit.workflows.sweep import ResultStore
 
     if n_boot < 0:
         raise ParameterError(f"--boot must be >= 0, got {n_boot}.")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from labkit.measure.biot import biot_estimates, shrink_velocity
+from labkit.inference.biot import biot_estimates, shrink_velocity
 from labkit.measure.cracks import crack_events, find_cracks
 from labkit.measure.fluorescence import intensity_gradient
 from labkit.measure.packing import segment_packing

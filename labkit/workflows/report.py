@@ -3,7 +3,7 @@
 `build_report` joins an analysis folder (``labkit analyze``), optionally a bead
 folder (``labkit beads``) and the protocol: the predicted regime (point estimate
 and Monte Carlo probabilities), the observed regime, the DEM at the same inputs,
-the overlays of `labkit.report.compare`, the analysis' frame montage, a methods
+the overlays of `labkit.plot.compare`, the analysis' frame montage, a methods
 section citing the paper's equations, and the provenance (versions, SHA-256 of
 every input file, every parameter, the command line).
 
@@ -128,7 +128,7 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     from labkit._atomic import atomic_path, write_text
     from labkit.models import criteria
     from labkit.protocol import load_protocol
-    from labkit.report import compare
+    from labkit.plot import compare
 
     step = progress or (lambda msg: None)
     out = Path(out)
@@ -257,7 +257,7 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     verdict = {"predicted": pred.regime, "observed": observed, "observed_reason": reason,
                "agree": pred.regime == observed, "P": None if mc is None else mc["P"],
                "dem": None if dem_res is None else dem_res["regime"], "controlling": pred.controlling}
-    env = Environment(loader=PackageLoader("labkit.report", "templates"), autoescape=select_autoescape(["j2"]))
+    env = Environment(loader=PackageLoader("labkit.workflows", "templates"), autoescape=select_autoescape(["j2"]))
     html = env.get_template("report.html.j2").render(
         title=f"labkit report: {proto.name or Path(analysis_dir).name}", protocol_name=proto.name,
         verdict=verdict, state_rows=state_rows, mc=mc, measurement_rows=mrows, figures=figs, methods=methods,

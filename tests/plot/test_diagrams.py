@@ -1,4 +1,4 @@
-"""Tests of the state-diagram figures (labkit.report.diagrams)."""
+"""Tests of the state-diagram figures (labkit.plot.diagrams)."""
 
 import matplotlib
 
@@ -7,7 +7,7 @@ matplotlib.use("Agg")
 import numpy as np
 
 from labkit.models import criteria
-from labkit.report import diagrams
+from labkit.plot import diagrams
 
 
 def test_state_diagram_shades_the_predicted_regimes(tmp_path):

@@ -89,7 +89,7 @@ def state_diagram(
 def dem_state_diagrams(df, *, max_panels: int = 6):
     """Fig. 4-style panels of DEM regimes over the criteria, one per ``(delta_wet, f)`` of a sweep.
 
-    ``df``: sweep results (``labkit.sweep``). Each run is a disk in its DEM regime's colour; a
+    ``df``: sweep results (``labkit.workflows.sweep``). Each run is a disk in its DEM regime's colour; a
     black cross marks a run whose regime differs from ``predict_regime`` (at its own inputs). The
     shading and the borders are the paper's criteria at that panel's ``delta_wet`` and ``f``. A
     sweep with more distinct ``(delta_wet, f)`` than ``max_panels`` (sampled axes) is binned: up to

@@ -1,4 +1,4 @@
-"""Sweeps on Dask (labkit.sweep), the criteria refit (labkit.models.fitcriteria) and their CLI."""
+"""Sweeps on Dask (labkit.workflows.sweep), the criteria refit (labkit.models.fitcriteria) and their CLI."""
 
 import json
 import math
@@ -16,7 +16,7 @@ from labkit.cli import main
 from labkit.errors import ParameterError
 from labkit.models import criteria
 from labkit.models.fitcriteria import PAPER, fit_criteria
-from labkit.sweep import ResultStore, agreement, build_runs, parse_axis, run_key, run_sweep
+from labkit.workflows.sweep import ResultStore, agreement, build_runs, parse_axis, run_key, run_sweep
 
 SMALL = {"M": [37], "delta_wet": [0.22]}                               # 0.3-1 s per DEM run
 
@@ -211,7 +211,7 @@ def test_bad_sweep_command_keeps_the_earlier_spec(tmp_path):
 
 
 def test_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
-    from labkit.sweep import _lock
+    from labkit.workflows.sweep import _lock
 
     held = _lock(tmp_path)                                           # as if another sweep were running
     try:

@@ -16,7 +16,7 @@ and, where it is defined there, as the continuum's:
 The shrink velocity is a robust (Theil-Sen) line through the early part of
 R(t), with its 95 % confidence interval.
 
-An exception to "measure knows nothing about models", named by the issue: the
+This module sits above :mod:`labkit.measure` and :mod:`labkit.models`: the
 fit needs the continuum model, imported inside :func:`biot_estimates`.
 """
 

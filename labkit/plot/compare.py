@@ -181,7 +181,7 @@ def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None):
 
 def fig_state(pred, observed: str, mc=None):
     """Fig. 5b-c: the experiment on the state diagram, predicted against observed regime."""
-    from labkit.report.diagrams import REGIME_COLORS, state_diagram
+    from labkit.plot.diagrams import REGIME_COLORS, state_diagram
 
     fig = state_diagram(pred.delta_wet, pred.f, S_range=(1.0, max(2.0, 1.1 * pred.S)),
                         Bi_range=(min(1e-2, pred.Bi / 3) if pred.Bi > 0 else 1e-2, max(1e3, 3 * pred.Bi)),

@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from labkit.cli import main
-from labkit.report import compare, html
+from labkit.plot import compare, html
 
 DATA = Path(__file__).resolve().parents[2] / "sample_data"
 
