@@ -41,3 +41,64 @@ def write_text(path: str | os.PathLike, text: str, *, inputs: tuple = ()) -> Non
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path, inputs=inputs) as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+def check_output_folder(out: str | os.PathLike, *, overwrite: bool = False, inputs: tuple = ()) -> Path:
+    """Refuse an output folder that cannot be written as a whole, before any computation.
+
+    The folder must not hold an input (it is replaced as a whole), must not be a
+    file, must be empty or absent unless ``overwrite``, and its parent must be
+    writable. Returns the folder as a Path.
+    """
+    from labkit.errors import InputFileError, ParameterError
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"the output folder {str(out)!r} is a file; give a folder path with -o.")
+    res = out.resolve()
+    for src in inputs:
+        if src is None:
+            continue
+        s = Path(src).resolve()
+        if s == res or res in s.parents:
+            raise ParameterError(f"the output folder {str(out)!r} holds the input {str(src)!r}; choose an output "
+                                 "folder outside the input's folder.")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        raise ParameterError(f"{out}/ already holds outputs: choose another output folder or pass --overwrite "
+                             "(overwrite=True), which replaces the folder as a whole.")
+    parent = res.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputFileError(f"cannot write into {str(parent)!r} (permission denied); choose another output folder.")
+    return out
+
+
+@contextlib.contextmanager
+def atomic_folder(out: str | os.PathLike, *, overwrite: bool = False, inputs: tuple = ()):
+    """Yield a temporary sibling folder; on success it replaces ``out`` as a whole, else it is removed.
+
+    An interrupted or failed write (Ctrl-C, a full disk, an exception) leaves the
+    earlier ``out`` intact, or no ``out`` at all: never a mix of old and new files.
+    """
+    import shutil
+
+    out = check_output_folder(out, overwrite=overwrite, inputs=inputs)
+    parent = out.resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)
+    try:
+        yield tmp
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
+            os.replace(out, old / "x")
+            os.replace(tmp, out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise

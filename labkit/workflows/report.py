@@ -127,8 +127,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     from labkit import uncertainty
     from labkit._atomic import atomic_path, write_text
     from labkit.models import criteria
-    from labkit.protocol import load_protocol
     from labkit.plot import compare
+    from labkit.protocol import load_protocol
 
     step = progress or (lambda msg: None)
     out = Path(out)

@@ -1,0 +1,55 @@
+"""``labkit analyze``: measure a drying time-lapse (calls :func:`labkit.analyze`)."""
+
+from __future__ import annotations
+
+import click
+
+from labkit.cli._options import calibration_options, channel_option, echo_notes, out_option, overwrite_option
+
+
+@click.command()
+@click.argument("stack", type=click.Path())
+@calibration_options
+@click.option("--protocol", type=click.Path(dir_okay=False),
+              help="Protocol YAML: the material (S, delta_wet, D_wet) for the Biot estimates.")
+@channel_option
+@click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default=None,
+              help="bright: packing brighter than the background (fluorescence); dark: photographs.")
+@click.option("--ring", type=float, default=None, help="Crack ring radius over R [protocol's, else 0.9].")
+@click.option("--split", type=float, default=None, help="Inner/outer split of the gradient, over R [0.9].")
+@click.option("--close-px", type=int, default=None,
+              help="Gaps narrower than about 2 close_px + 1 px (between beads) are not cracks [2].")
+@click.option("--min-crack-deg", type=float, default=None, help="Narrowest crack counted, degrees [1.0].")
+@click.option("--workers", type=click.IntRange(1, 64), default=2, show_default=True, help="Worker processes.")
+@click.option("--overlays", "n_overlays", type=click.IntRange(0, 1000), default=12, show_default=True,
+              help="Number of annotated frames written (evenly spaced).")
+@out_option
+@overwrite_option
+def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring, split, close_px, min_crack_deg,
+            workers, n_overlays, out, overwrite):
+    """Measure a drying packing in a time-lapse: outline, radius, intensity gradient, cracks, Biot number.
+
+    STACK is a TIFF/OME-TIFF, ND2, video or folder of images. Writes OUT/timeseries.csv,
+    OUT/cracks.csv, OUT/radial_profiles.csv, OUT/summary.json, OUT/overlays/ and
+    OUT/contact_sheet.png.
+    """
+    from labkit._atomic import check_output_folder
+    from labkit.cli._options import progress_bar
+    from labkit.workflows.analysis import analyze as run
+
+    check_output_folder(out, overwrite=overwrite, inputs=(stack,))
+    bar = progress_bar(None, "frames", "frame")
+    try:
+        a = run(stack, protocol=protocol, pixel_size_um=pixel_size_um, interval_s=interval_s, channel=channel,
+                polarity=polarity, ring=ring, split=split, close_px=close_px, min_crack_deg=min_crack_deg,
+                workers=workers, n_overlays=n_overlays, progress=bar.update)
+    finally:
+        bar.close()
+    a.write(out, overwrite=overwrite)
+    s = a.summary
+    px = s["calibration"]["pixel_size_um"]
+    click.echo(f"{s['n_frames']} frames analysed ({len(s['failed_frames'])} failed); R_wet = "
+               f"{s['packing_radius_wet_um'] or s['packing_radius_wet_px']:.4g} "
+               f"{'um' if px else 'px'}; max crack angle {s['crack_events']['max_angle_deg']:.3g} deg; "
+               f"outputs in {out}/")
+    echo_notes(s["notes"])

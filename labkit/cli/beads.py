@@ -1,0 +1,50 @@
+"""``labkit beads``: size and track swelling beads (calls :func:`labkit.size_beads`)."""
+
+from __future__ import annotations
+
+import click
+
+from labkit.cli._options import calibration_options, channel_option, echo_notes, out_option, overwrite_option
+
+
+@click.command()
+@click.argument("stack", type=click.Path())
+@calibration_options
+@click.option("--radius-range", nargs=2, type=float, required=True, help="Expected bead radii, um: MIN MAX.")
+@click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default="auto", show_default=True,
+              help="bright: fluorescent beads on dark; dark: brightfield beads on bright.")
+@click.option("--edge", type=click.Choice(["auto", "plateau", "rim"]), default="auto", show_default=True,
+              help="plateau: filled beads (half-level edge); rim: rings or bright-rimmed beads (outer flank); "
+                   "auto: per bead.")
+@click.option("--flatten", "flatten_um", type=float, default=None,
+              help="Subtract the background smoothed over this length (um) first, for uneven illumination "
+                   "(about 1.5x the largest radius).")
+@channel_option
+@click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
+@out_option
+@overwrite_option
+def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, direction, out,
+          overwrite):
+    """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
+
+    Writes OUT/detections.csv, OUT/beads.csv, OUT/summary.json, OUT/overlay_first.png,
+    OUT/overlay_last.png and OUT/fits.png.
+    """
+    from labkit._atomic import check_output_folder
+    from labkit.cli._options import agg, progress_bar
+    from labkit.workflows.beadsizing import size_beads
+
+    check_output_folder(out, overwrite=overwrite, inputs=(stack,))
+    agg()
+    bar = progress_bar(None, "frames", "frame")
+    try:
+        b = size_beads(stack, radius_range_um=radius_range, pixel_size_um=pixel_size_um, interval_s=interval_s,
+                       polarity=polarity, edge=edge, flatten_um=flatten_um, channel=channel, direction=direction,
+                       progress=bar.update)
+    finally:
+        bar.close()
+    echo_notes(b.summary["warnings"], prefix="warning")
+    b.write(out, overwrite=overwrite)
+    s = b.summary
+    click.echo(f"{s['n_beads']} beads tracked, {s['n_good']} good fits: R_wet = {s['R_wet_um']['mean']} um, "
+               f"S = {s['S']['mean']}, D_wet = {s['D_wet_cm2_s']['mean']} cm^2/s; outputs in {out}/")

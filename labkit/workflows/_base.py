@@ -1,0 +1,121 @@
+"""What every workflow result shares: writing a folder as a whole, tables, figures, stacks (private)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+__all__ = ["Result", "as_stack", "write_csv", "write_png", "write_json", "save_figure", "version"]
+
+
+def version() -> str:
+    from labkit import __version__
+
+    return __version__
+
+
+class Result:
+    """Mixin of the frozen workflow results: ``write(out, *, overwrite=False)`` as one transaction.
+
+    A subclass implements ``_write_into(folder)`` (the files, written into a
+    fresh temporary folder) and ``_inputs()`` (the paths it read, which the
+    output folder must not hold).
+    """
+
+    def _inputs(self) -> tuple:
+        return ()
+
+    def _write_into(self, folder: Path) -> None:  # pragma: no cover - every result defines it
+        raise NotImplementedError
+
+    def write(self, out, *, overwrite: bool = False) -> Path:
+        """Write the result's files into the folder ``out``, replacing it as a whole.
+
+        Parameters
+        ----------
+        out : str or Path
+            The output folder. It is written into a temporary sibling folder
+            and swapped in at the end, so an interruption leaves the earlier
+            folder (or none), never a mix.
+        overwrite : bool
+            Replace an existing, non-empty folder.
+
+        Returns
+        -------
+        Path
+            ``out``.
+
+        Raises
+        ------
+        ParameterError
+            ``out`` holds outputs and ``overwrite`` is False, is a file, or
+            holds one of the inputs.
+        """
+        from labkit._atomic import atomic_folder
+
+        with atomic_folder(out, overwrite=overwrite, inputs=self._inputs()) as tmp:
+            self._write_into(tmp)
+        return Path(out)
+
+
+def write_csv(path, df) -> None:
+    """Write a DataFrame without its index (the folder is already temporary)."""
+    df.to_csv(path, index=False)
+
+
+def write_json(path, obj) -> None:
+    """Strict JSON (NaN and inf as null), indented."""
+    from labkit._json import json_clean
+
+    Path(path).write_text(json.dumps(json_clean(obj), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+
+
+def write_png(path, rgb) -> None:
+    """An RGB uint8 picture as PNG (encoded in memory: a non-UTF-8 folder name cannot crash OpenCV)."""
+    import cv2
+
+    from labkit.errors import InputFileError
+
+    ok, buf = cv2.imencode(".png", rgb[..., ::-1])
+    if not ok:
+        raise InputFileError(f"cannot encode the picture for {path}")
+    Path(path).write_bytes(buf.tobytes())
+
+
+def save_figure(fig, path) -> None:
+    """Save a matplotlib figure and close it."""
+    from labkit.plot.diagrams import save_figure as _save
+
+    _save(fig, path)
+
+
+def as_stack(stack, *, channel=None, pixel_size_um=None, interval_s=None):
+    """A :class:`labkit.io.Stack` from a path or a ``(T, Y, X)`` array; returns ``(stack, path or None)``."""
+    import numpy as np
+
+    from labkit.errors import ParameterError
+    from labkit.io import open_stack
+    from labkit.io.stack import Stack
+
+    if isinstance(stack, Stack):
+        return stack, Path(stack.source) if Path(stack.source).exists() else None
+    if isinstance(stack, str | os.PathLike):
+        return open_stack(stack, channel=channel, pixel_size_um=pixel_size_um, interval_s=interval_s), Path(stack)
+    a = np.asarray(stack)
+    if a.ndim == 2:
+        a = a[None]
+    if a.ndim != 3 or min(a.shape) < 1 or not np.issubdtype(a.dtype, np.number):
+        raise ParameterError(f"stack must be a path or a numeric (T, Y, X) array, got shape {a.shape} of "
+                             f"{a.dtype}; give a file path or stack frames on the first axis.")
+    frames = np.ascontiguousarray(a, dtype=np.float32)
+    st = Stack("<array>", frames.shape[0], frames.shape[1:], lambda i: frames[i])
+    src = {"pixel_size_um": None, "interval_s": None}
+    for name, v in (("pixel_size_um", pixel_size_um), ("interval_s", interval_s)):
+        if v is not None:
+            if not (np.isfinite(v) and v > 0):
+                raise ParameterError(f"{name} must be a finite number > 0, got {v!r}.")
+            setattr(st, name, float(v))
+            src[name] = "given"
+    st.calibration_source = src
+    return st, None

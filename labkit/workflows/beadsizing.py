@@ -1,0 +1,163 @@
+"""``labkit.size_beads``: size and track swelling beads and fit each one (what ``labkit beads`` does)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from labkit.workflows._base import Result, as_stack, save_figure, version, write_csv, write_json, write_png
+
+__all__ = ["BeadAnalysis", "size_beads"]
+
+
+@dataclass(frozen=True)
+class BeadAnalysis(Result):
+    """Bead detections, tracks and per-bead swelling fits, in physical units.
+
+    Attributes
+    ----------
+    detections : pandas.DataFrame
+        One row per bead and frame: ``frame``, ``time_s``, ``particle``,
+        ``x_px``, ``y_px``, ``radius_px``, ``radius_um``.
+    beads : pandas.DataFrame
+        One row per tracked bead: ``R_dry_um``, ``R_wet_um``, ``S``,
+        ``D_wet_cm2_s``, ``t0_s``, fit quality and ``good``.
+    summary : dict
+        Means and spreads of R_wet, S and D_wet over the good fits, counts,
+        calibration and warnings (``summary.json``).
+    """
+
+    detections: object
+    beads: object
+    summary: dict
+    source: Path | None = None
+    _stack: object = field(default=None, repr=False, compare=False)
+
+    def _inputs(self):
+        return (self.source,) if self.source is not None else ()
+
+    def overlay(self, frame: int):
+        """Frame ``frame`` with its detected circles and particle numbers, an ``(H, W, 3)`` uint8 RGB array."""
+        from labkit.plot.beads_plots import overlay
+
+        det = self.detections
+        return overlay(self._stack[int(frame)], det[det.frame == int(frame)])
+
+    def plot_fits(self):
+        """Radius against time for each bead with its fitted swelling curve, a matplotlib Figure."""
+        from labkit.plot.beads_plots import fits_figure
+
+        return fits_figure(self.detections, self.beads)
+
+    def _write_into(self, folder: Path) -> None:
+        write_csv(folder / "detections.csv", self.detections)
+        write_csv(folder / "beads.csv", self.beads)
+        n = self.summary["n_frames"]
+        for name, i in (("overlay_first.png", 0), ("overlay_last.png", n - 1)):
+            write_png(folder / name, self.overlay(i))
+        save_figure(self.plot_fits(), folder / "fits.png")
+        write_json(folder / "summary.json", self.summary)
+
+
+def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
+               flatten_um=None, channel=None, direction="auto", progress=None) -> BeadAnalysis:
+    """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
+
+    Parameters
+    ----------
+    stack : str, Path or (T, Y, X) array
+        A time-lapse of beads swelling in water (or drying).
+    radius_range_um : (float, float)
+        Expected bead radii, um: ``(min, max)``.
+    pixel_size_um, interval_s : float, optional
+        Calibration, overriding the file's metadata; required where it has none.
+    polarity : {"auto", "bright", "dark"}
+        bright: fluorescent beads on dark; dark: brightfield beads on bright.
+    edge : {"auto", "plateau", "rim"}
+        plateau: filled beads (half-level edge); rim: rings or bright-rimmed
+        beads (outer flank); auto: per bead.
+    flatten_um : float, optional
+        Subtract the background smoothed over this length (um) first.
+    channel : int or "grey", optional
+        The channel of colour frames.
+    direction : {"auto", "swelling", "drying"}
+        The direction of the size change fitted.
+    progress : callable, optional
+        Called with 1 after each frame.
+
+    Returns
+    -------
+    BeadAnalysis
+
+    Raises
+    ------
+    ParameterError
+        No calibration, a bad radius range, or no bead found.
+
+    Examples
+    --------
+    >>> import labkit
+    >>> import numpy as np
+    >>> from labkit.synth.swelling import swelling_stack
+    >>> frames, truth = swelling_stack(3, shape=(160, 200), times_s=np.arange(0, 40, 2.0), seed=1)
+    >>> b = labkit.size_beads(frames, radius_range_um=(20, 60), pixel_size_um=2.0, interval_s=2.0)
+    >>> b.summary["n_good"]
+    3
+    """
+    import pandas as pd
+
+    from labkit.errors import ParameterError
+    from labkit.measure.beads import detect_beads, radius_range_warnings, track_beads
+    from labkit.measure.swelling import fit_swelling
+
+    if flatten_um is not None and not flatten_um > 0:
+        raise ParameterError(f"flatten_um must be a length > 0 um, got {flatten_um}; omit it to not flatten.")
+    ch = None if channel in (None, "grey") else int(channel)
+    st, src = as_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s)
+    if not st.pixel_size_um or not st.interval_s:
+        raise ParameterError("size_beads needs pixel_size_um (um/px) and interval_s (s/frame) when the file's "
+                             "metadata lacks them (--pixel-size, --interval).")
+    px, dt = st.pixel_size_um, st.interval_s
+    lo, hi = radius_range_um
+    if not 0 < lo < hi:
+        raise ParameterError(f"radius_range_um must be (min, max) with 0 < min < max (um), got {lo} {hi}.")
+    rng_px = (lo / px, hi / px)
+    rows = []
+    for i in range(len(st)):
+        df = detect_beads(st[i], radius_range_px=rng_px, polarity=polarity, edge=edge,
+                          flatten_px=None if flatten_um is None else flatten_um / px)
+        df["frame"] = i
+        rows.append(df)
+        if progress:
+            progress(1)
+    det = pd.concat(rows, ignore_index=True)
+    name = str(src) if src is not None else "the stack"
+    if det.empty:
+        raise ParameterError(f"no beads found in {name} with radii {lo}-{hi} um; check radius_range_um "
+                             "(--radius-range) and pixel_size_um (--pixel-size).")
+    warnings = radius_range_warnings(det, rng_px)
+    det = track_beads(det, search_range_px=0.5 * rng_px[0])
+    det["time_s"] = det["frame"] * dt
+    det["radius_um"] = det["radius_px"] * px
+    det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um"]].sort_values(
+        ["particle", "frame"])
+    fits = []
+    for pid, g in det.groupby("particle"):
+        f = fit_swelling(g["time_s"].to_numpy(), g["radius_um"].to_numpy(), direction=direction)
+        first = g.iloc[0]
+        fits.append({"particle": int(pid), "x_px": first.x_px, "y_px": first.y_px, "R_dry_um": f["R_dry_um"],
+                     "R_wet_um": f["R_wet_um"], "S": f["S"], "D_wet_cm2_s": f["D_wet_cm2_s"], "t0_s": f["t0_s"],
+                     "rmse_um": f["rmse_um"], "n_frames": f["n_frames"], "good": f["good"], "reason": f["reason"]})
+    bt = pd.DataFrame(fits)
+    good = bt[bt.good]
+
+    def ms(col):
+        return {"mean": float(good[col].mean()), "std": float(good[col].std(ddof=1))} if len(good) > 1 else \
+            {"mean": float(good[col].mean()) if len(good) else None, "std": None}
+
+    summary = {"labkit_version": version(), "input": str(src.resolve()) if src is not None else "<array>",
+               "n_frames": len(st), "n_beads": len(bt),
+               "n_good": len(good), "pixel_size_um": px, "interval_s": dt, "radius_range_um": [lo, hi],
+               "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
+               "flatten_um": flatten_um, "warnings": warnings}
+    return BeadAnalysis(det, bt, summary, src, st)
