@@ -47,9 +47,9 @@ def main():
 
 
 def _register():
-    from labkit.cli import _legacy, analyze, beads
+    from labkit.cli import _legacy, analyze, beads, control, simulate
 
-    for cmd in (analyze.analyze, beads.beads, *_legacy.COMMANDS):
+    for cmd in (analyze.analyze, beads.beads, simulate.simulate, control.control, *_legacy.COMMANDS):
         main.add_command(cmd)
 
 

@@ -218,114 +218,6 @@ def _describe_solve(r) -> str:
             f"(scanned {r['range'][0]:.4g} to {r['range'][1]:.4g}, other inputs at their values).")
 
 
-def _write_timeseries_csv(path, series: dict) -> None:
-    import io
-
-    import numpy as np
-
-    from labkit._atomic import write_text
-
-    keys = list(series)
-    buf = io.StringIO()
-    np.savetxt(buf, np.column_stack([np.asarray(series[k], dtype=float) for k in keys]), delimiter=",",
-               header=",".join(keys), comments="", fmt="%.10g")
-    write_text(path, buf.getvalue())
-
-
-@click.command()
-@click.option("--S", "S", type=float, required=True, help="Shrink ratio R_wet / R_dry (> 1).")
-@click.option("--Bi", "Bi", type=float, required=True,
-              help="Biot number: the paper's (default), or the continuum's with --transport continuum.")
-@click.option("--delta-wet", type=float, required=True, help="Wet precompression over bead radius, in (0, 2).")
-@click.option("--M", "M", type=int, default=187, show_default=True, help="Number of beads (hexagonal disk).")
-@click.option("--F-fr", "F_fr", type=float, default=0.0, show_default=True,
-              help="Bead friction threshold over 2 pi gamma R_wet.")
-@click.option("--H", "H", type=float, default=1.0, show_default=True, help="Number of monolayers (for f).")
-@click.option("--polydispersity", type=float, default=0.0, show_default=True,
-              help="Relative spread of the wet radii (0 to 0.5).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random radii.")
-@click.option("--transport", type=click.Choice(["paper", "continuum"]), default="paper", show_default=True,
-              help="paper: the paper's laws as written; continuum: Bi and tau as in the continuum model.")
-@click.option("--frames", "n_frames", type=int, default=60, show_default=True, help="Number of saved frames.")
-@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder RUN/.")
-@click.option("--movie", is_flag=True, help="Also write RUN/montage.png and RUN/movie.gif (beads coloured by V_hat).")
-@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
-@click.option("--overwrite", is_flag=True, help="Replace the outputs of an earlier run in RUN/.")
-@click.option("--hole-radius", type=float, default=0.0, show_default=True,
-              help="Interior drying through a hole over the centre: its radius over R_pack (0: none).")
-@click.option("--hole-rate", type=float, default=0.0, show_default=True,
-              help="The hole's sink rate, d psi / d tau_c = -rate psi, in D/R^2 (docs/control.md).")
-def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_frames, out, movie, as_json,
-             overwrite, hole_radius, hole_rate):
-    """Dry a packing in the discrete-element model and classify its cracking.
-
-    Writes RUN/summary.json, RUN/timeseries.csv and RUN/trajectory.npz.
-    """
-    from pathlib import Path
-
-    import numpy as np
-    from tqdm import tqdm
-
-    from labkit._atomic import atomic_path, write_text
-    from labkit.models import criteria
-    from labkit.models.dem.simulate import simulate as run_dem
-
-    out = Path(out)
-    if (out / "summary.json").exists() and not overwrite:
-        raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
-    if M < 1:
-        raise ParameterError(f"M must be at least 1, got {M}.")
-    if n_frames < 2:
-        raise ParameterError(f"--frames must be at least 2, got {n_frames}.")
-    bar = tqdm(total=1000, desc="drying", unit="", bar_format="{l_bar}{bar}| {elapsed}<{remaining}",
-               disable=None, file=sys.stderr)
-    state = {"n": 0}
-
-    def progress(frac):
-        n = int(1000 * min(max(frac, 0.0), 1.0))
-        if n > state["n"]:
-            bar.update(n - state["n"])
-            state["n"] = n
-
-    try:
-        res = run_dem(S, Bi, delta_wet, M=M, F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,
-                      hole_radius=hole_radius, hole_rate=hole_rate,
-                      transport=transport, n_frames=n_frames, progress=progress)
-    finally:
-        bar.close()
-    summary = res.summary()
-    summary["labkit_version"] = __version__
-    if transport == "paper":
-        summary["predicted_regime"] = criteria.predict_regime(S, Bi, delta_wet, res.f)
-    summary = _json_clean(summary)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    _write_timeseries_csv(out / "timeseries.csv", res.timeseries)
-    fr = res.frames
-    with atomic_path(out / "trajectory.npz") as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(
-                fh, tau=np.array([f["tau"] for f in fr]), positions=np.stack([f["positions"] for f in fr]),
-                radii=np.stack([f["radii"] for f in fr]), psi=np.stack([f["psi"] for f in fr]),
-                intact=np.stack([f["intact"] for f in fr]), bonds=res.bonds, S=S,
-            )
-    if movie:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        from labkit.plot import dem_render
-        from labkit.plot.diagrams import save_figure
-
-        title = f"S={S:g} Bi={Bi:g} delta_wet={delta_wet:g} M={M} F_fr={F_fr:g}: {res.regime}"
-        save_figure(dem_render.montage(fr, S=S, title=title), out / "montage.png")
-        dem_render.movie(fr, out / "movie.gif", S=S, title=res.regime)
-    if as_json:
-        click.echo(json.dumps(summary, indent=2))
-    else:
-        click.echo(f"regime {res.regime}: {res.n_broken} of {res.n_bonds} bonds broken, tau_end = {res.tau_end:.4g}, "
-                   f"f = {res.f:.4g}, {res.wall_s:.1f} s; outputs in {out}/")
-
-
 def _write_csv(path, df, *, inputs=()):
     from labkit._atomic import atomic_path
 
@@ -456,6 +348,8 @@ def demo(ctx, out, regime, overwrite):
     write_text(out / "prediction.json", json.dumps(_json_clean(mc), indent=1) + "\n")
     click.echo("[4/5] DEM at the protocol's state (S, Bi, delta_wet, f)", err=True)
     st = p.state(R)
+    from labkit.cli.simulate import simulate
+
     ctx.invoke(simulate, S=st.S, Bi=st.Bi, delta_wet=st.delta_wet, M=round(st.M), F_fr=st.F_fr_hat, H=st.H,
                polydispersity=0.0, seed=0, transport="paper", n_frames=30, out=str(out / "dem"), movie=False,
                as_json=False, overwrite=True, hole_radius=0.0, hole_rate=0.0)
@@ -476,131 +370,6 @@ def _sample_data_dir():
             return cand
     raise InputFileError("the bundled sample_data/ folder was not found: run labkit demo from a clone of the "
                          "repository (or install it from one).")
-
-
-@click.command()
-@click.option("--profile", type=click.Choice(["periphery", "interior", "hole"]), default="periphery",
-              show_default=True,
-              help="periphery: drying at the rim; interior: only through a hole over the centre (rim sealed); "
-                   "hole: both.")
-@click.option("--hole-radius", type=float, default=0.25, show_default=True, help="Hole radius over R_pack.")
-@click.option("--hole-bi", type=float, default=None,
-              help="Sink rate under the hole, in D/R^2 (default 2 Bi_c / a^2: as much water as the rim).")
-@click.option("--slit-length", type=float, default=0.2, show_default=True, help="Slit length over R_pack.")
-@click.option("--slits", "n_slits", type=int, default=1, show_default=True, help="Number of equally spaced slits.")
-@click.option("--S", "S", type=float, default=1.3, show_default=True, help="Shrink ratio.")
-@click.option("--delta-wet", type=float, default=0.35, show_default=True, help="Wet precompression.")
-@click.option("--Bi", "Bi", type=float, default=30.7, show_default=True,
-              help="Biot number (the paper's; converted to the continuum's, docs/physics.md 10).")
-@click.option("--Bi-continuum", "Bi_c", type=float, default=None, help="Or the continuum Biot number h R / D directly.")
-@click.option("--tau-max", type=float, default=3.0, show_default=True, help="Last time, tau = D t / R^2.")
-@click.option("--steps", type=int, default=40, show_default=True, help="Time steps (log-spaced from 1e-4).")
-@click.option("--mesh", "n_mesh", type=int, default=20, show_default=True, help="Mesh rings (finer: more).")
-@click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder OUT/.")
-@click.option("--overwrite", is_flag=True, help="Replace an earlier run in OUT/.")
-def control(profile, hole_radius, hole_bi, slit_length, n_slits, S, delta_wet, Bi, Bi_c, tau_max, steps, n_mesh,
-            out, overwrite):
-    """Finite elements on a pre-cracked disk: does a drying profile open or close the cracks (sec:control)?
-
-    Writes OUT/summary.json (profile, opening: the signed crack-mouth opening over R_pack at its
-    largest magnitude, + opening, - closing), OUT/opening.csv, OUT/opening.png and OUT/fields.png.
-    """
-    from pathlib import Path
-
-    import numpy as np
-    import pandas as pd
-    from tqdm import tqdm
-
-    from labkit._atomic import write_text
-    from labkit.models import fem, profiles
-    from labkit.params import biot_dem_to_continuum, check_delta_wet, check_S, eps_dry
-
-    out = Path(out)
-    if (out / "summary.json").exists() and not overwrite:
-        raise ParameterError(f"{out}/summary.json exists: choose another -o folder or pass --overwrite.")
-    check_S(S)
-    check_delta_wet(delta_wet)
-    if not 1 <= n_slits <= 12:
-        raise ParameterError(f"--slits must be 1 to 12, got {n_slits}.")
-    import math as _m
-
-    if not 2 <= steps <= 2000 or not (_m.isfinite(tau_max) and tau_max > 1e-4):
-        raise ParameterError(f"--steps must be 2 to 2000 and --tau-max finite and > 1e-4, got {steps}, {tau_max}.")
-    for name, v in (("--Bi", Bi), ("--Bi-continuum", Bi_c), ("--hole-bi", hole_bi)):
-        if v is not None and not (_m.isfinite(v) and v >= 0):
-            raise ParameterError(f"{name} must be a finite number >= 0, got {v}.")
-    if not 4 <= n_mesh <= 80:
-        raise ParameterError(f"--mesh must be 4 to 80 rings, got {n_mesh}.")
-    if profile != "periphery" and not 0 < hole_radius < 1 - slit_length:
-        raise ParameterError(f"--hole-radius must lie in (0, 1 - slit length) = (0, {1 - slit_length:g}), "
-                             f"got {hole_radius}.")
-    e = float(eps_dry(S, delta_wet))
-    if not e < 0:
-        raise ParameterError(f"eps_dry(S={S}, delta_wet={delta_wet}) = {e:.3g} >= 0: the beads do not shrink past "
-                             "their precompression (raise S or lower delta_wet); nothing can crack.")
-    bi_c = float(Bi_c) if Bi_c is not None else float(biot_dem_to_continuum(Bi, S, delta_wet))
-    if profile == "periphery" and not bi_c > 0:
-        raise ParameterError("periphery drying needs Bi > 0 (the rim's mass-transfer coefficient).")
-    if profile == "hole" and not bi_c > 0:
-        raise ParameterError("--profile hole keeps the rim open and needs Bi > 0; use --profile interior for a "
-                             "sealed rim.")
-    taus = np.geomspace(1e-4, tau_max, steps)
-    slits = tuple(fem.Slit(360.0 * k / n_slits, slit_length) for k in range(n_slits))
-    psi = profiles.make_profile(profile, Bi=bi_c, hole_radius=hole_radius, Bi_hole=hole_bi, taus=taus)
-    disk = fem.PrecrackedDisk(slits, n=n_mesh)
-    bar = tqdm(total=steps, desc="time steps", unit="step", disable=None, file=sys.stderr)
-    try:
-        res = fem.run(disk, psi, taus, eps_dry=e, progress=lambda k: bar.update(1))
-    finally:
-        bar.close()
-    op = res["opening"]
-    mean_op = op.mean(axis=1)
-    k = int(np.argmax(np.abs(mean_op)))
-    summary = {"labkit_version": __version__, "profile": profile, "opening": float(mean_op[k]),
-               "tau_at_opening": float(taus[k]), "opens": bool(mean_op[k] > 0),
-               "opening_per_slit": [float(v) for v in op[k]], "max_opening": float(mean_op.max()),
-               "min_opening": float(mean_op.min()), "rim_hoop_stress_max": float(res["rim_hoop_max"].max()),
-               "rim_hoop_stress_min": float(res["rim_hoop_min"].min()), "S": S, "delta_wet": delta_wet,
-               "Bi": None if Bi_c is not None else Bi, "Bi_continuum": bi_c, "eps_dry": e,
-               "slit_length": slit_length, "slits": n_slits, "hole_radius": None if profile == "periphery" else
-               hole_radius, "hole_bi": None if profile == "periphery" else float(psi.q), "mesh_rings": n_mesh,
-               "dofs": int(disk.basis.N), "units": "openings over R_pack; stresses over the effective modulus"}
-    out.mkdir(parents=True, exist_ok=True)
-    df = pd.DataFrame({"tau": taus, "opening_mean": mean_op,
-                       **{f"opening_slit{j}": op[:, j] for j in range(op.shape[1])},
-                       "rim_hoop_stress_max": res["rim_hoop_max"], "rim_hoop_stress_min": res["rim_hoop_min"]})
-    _write_csv(out / "opening.csv", df)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from labkit.plot.diagrams import save_figure
-
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.6, 5.0), sharex=True, constrained_layout=True)
-    a1.plot(taus, mean_op, "o-", ms=3)
-    a1.axhline(0, color="k", lw=0.8)
-    a1.set_ylabel("crack-mouth opening / R_pack\n(+ opens, - closes)")
-    a1.set_title(f"{profile} drying, Bi_c = {bi_c:.3g}, {n_slits} slit(s) of {slit_length:g} R", fontsize=9)
-    a2.plot(taus, res["rim_hoop_max"], label="max")
-    a2.plot(taus, res["rim_hoop_min"], label="min")
-    a2.axhline(0, color="k", lw=0.8)
-    a2.set_ylabel("rim hoop stress / E\n(away from the slits)")
-    a2.set_xlabel(r"$\tau = D t / R^2$")
-    a2.set_xscale("log")
-    a2.legend(fontsize=7)
-    save_figure(fig, out / "opening.png")
-
-    def psi_k(r, t):
-        return psi(r, t, taus[k])
-
-    u = disk.solve(psi_k, eps_dry=e)
-    save_figure(fem.field_figure(disk, u, psi_k, eps_dry=e,
-                                 title=f"{profile} drying at tau = {taus[k]:.3g}: opening {mean_op[k]:+.3g} R"),
-                out / "fields.png")
-    write_text(out / "summary.json", json.dumps(_json_clean(summary), indent=2) + "\n")
-    click.echo(f"{profile}: the slit {'opens' if mean_op[k] > 0 else 'closes'} (mouth opening {mean_op[k]:+.3g} "
-               f"R_pack at tau = {taus[k]:.3g}); outputs in {out}/")
 
 
 _AXIS_HELP = "a list 1.2,1.4 (grid) or a range LO:HI (with --samples)"
@@ -748,4 +517,4 @@ def fit_criteria_cmd(sweep_dir, n_boot, fix, objective, seed, out_name, as_json)
                    f"{'decades of Bi' if n == 'w_Bi' else 'decades of S'})")
 
 
-COMMANDS = (predict, simulate, friction, precompression, report, demo, control, sweep, fit_criteria_cmd)
+COMMANDS = (predict, friction, precompression, report, demo, sweep, fit_criteria_cmd)

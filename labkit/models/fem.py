@@ -285,32 +285,3 @@ def run(disk: PrecrackedDisk, psi, taus, *, eps_dry: float, progress=None) -> di
             progress(k + 1)
     return {"tau": taus, "opening": np.array(ops).reshape(len(taus), len(disk.slits)),
             "rim_hoop_max": np.array(smax), "rim_hoop_min": np.array(smin)}
-
-
-def field_figure(disk: PrecrackedDisk, u, psi, *, eps_dry: float, title: str = "", scale: float | None = None):
-    """Fig. 6a style: the deformed disk (displacements magnified) coloured by the hoop stress over E."""
-    import matplotlib.pyplot as plt
-    from matplotlib.tri import Triangulation
-
-    st = disk.stress(u, psi, eps_dry=eps_dry)
-    un = disk.nodal(u)
-    p = disk.mesh.p
-    mag = float(np.abs(un).max()) or 1.0
-    k = (0.08 / mag) if scale is None else scale
-    t = disk.mesh.t[:3]
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 4.2), constrained_layout=True)
-    r = np.hypot(*p)
-    tri0 = Triangulation(p[0], p[1], t.T)
-    pc = axes[0].tripcolor(tri0, psi(r, np.arctan2(p[1], p[0])), shading="gouraud", cmap="Blues", vmin=0, vmax=1)
-    fig.colorbar(pc, ax=axes[0], label="water content psi")
-    axes[0].set_title("water content", fontsize=9)
-    tri = Triangulation(p[0] + k * un[0], p[1] + k * un[1], t.T)
-    v = float(np.abs(st["sigma_tt"]).max()) or 1.0
-    pc = axes[1].tripcolor(tri, st["sigma_tt"], shading="gouraud", cmap="RdBu_r", vmin=-v, vmax=v)
-    fig.colorbar(pc, ax=axes[1], label=r"hoop stress $\sigma_{\theta\theta}/\mathcal{E}$ (tension > 0)")
-    axes[1].set_title(f"deformed (displacement x {k:.3g}), hoop stress", fontsize=9)
-    for ax in axes:
-        ax.set_aspect("equal")
-        ax.axis("off")
-    fig.suptitle(title, fontsize=10)
-    return fig
