@@ -29,8 +29,12 @@ class _Group(click.Group):
         except click.exceptions.Exit as exc:
             sys.exit(exc.exit_code)
         except click.UsageError as exc:
-            where = f" (labkit {exc.ctx.info_name})" if exc.ctx and exc.ctx.parent else ""
-            click.echo(f"labkit: error: {exc.format_message()}{where}; see --help.", err=True)
+            if type(exc).__name__ == "NoArgsIsHelpError":              # bare `labkit`: the help, not an error
+                click.echo(exc.ctx.get_help())
+                sys.exit(0)
+            cmd = exc.ctx.command_path if exc.ctx else "labkit"
+            msg = " ".join(exc.format_message().split()).rstrip(".")
+            click.echo(f"labkit: error: {msg}; see {cmd} --help.", err=True)
             sys.exit(2)
         except click.Abort:
             click.echo("labkit: interrupted; the output folder is left as it was.", err=True)
@@ -47,9 +51,10 @@ def main():
 
 
 def _register():
-    from labkit.cli import _legacy, analyze, beads, control, simulate
+    from labkit.cli import analyze, beads, calculators, control, predict, report, simulate, sweep
 
-    for cmd in (analyze.analyze, beads.beads, simulate.simulate, control.control, *_legacy.COMMANDS):
+    for cmd in (predict.predict, simulate.simulate, analyze.analyze, beads.beads, report.report, report.demo,
+                control.control, sweep.sweep, sweep.fit_criteria, calculators.friction, calculators.precompression):
         main.add_command(cmd)
 
 

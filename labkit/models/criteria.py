@@ -36,6 +36,7 @@ __all__ = [
     "bi_rc",
     "bi_ic",
     "predict_regime",
+    "regime_codes",
     "Prediction",
     "predict",
 ]
@@ -95,9 +96,30 @@ def bi_ic(S, delta_wet, f):
     return scalar_or_array(_inverse_threshold(_x_ic(S, d, f)))  # eqn:BiIC; READINGS 6
 
 
-def _regime_codes(S, Bi, delta_wet, f, constants=None):
-    """Regime codes (0 NC, 1 RC, 2 IC) and the borders; ``constants`` may replace
-    ``C_RC, C_IC, C_SIC, C_OFFSET`` (a dict with those keys), for refits to DEM sweeps."""
+def regime_codes(S, Bi, delta_wet, f, constants=None):
+    """Regime codes (0 NC, 1 RC, 2 IC) and the four borders of every point (READINGS 6).
+
+    Parameters
+    ----------
+    S, Bi, delta_wet, f : float or ndarray
+        State variables; arrays broadcast.
+    constants : dict, optional
+        Replacements of ``C_RC, C_IC, C_SIC, C_OFFSET`` (keys of those names),
+        for refits to DEM sweeps.
+
+    Returns
+    -------
+    code : ndarray of int
+        0 NC, 1 RC, 2 IC.
+    borders : dict of ndarray
+        ``S_NC`` (eqn:Smin), ``S_IC`` (eqn:SIC), ``Bi_RC`` (eqn:BiRC), ``Bi_IC`` (eqn:BiIC).
+
+    Examples
+    --------
+    >>> code, b = regime_codes(1.4, 3.0, 0.22, 0.3)
+    >>> int(code), round(float(b["Bi_RC"]), 3)
+    (1, 1.788)
+    """
     c = {"C_RC": C_RC, "C_IC": C_IC, "C_SIC": C_SIC, "C_OFFSET": C_OFFSET, **(constants or {})}
     S, Bi, d, f = np.broadcast_arrays(check_S(S), check_Bi(Bi), check_delta_wet(delta_wet), check_f(f))
     snc = np.asarray(s_nc(d))
@@ -112,13 +134,16 @@ def _regime_codes(S, Bi, delta_wet, f, constants=None):
     return code, dict(S_NC=snc, S_IC=sic, Bi_RC=brc, Bi_IC=bic)
 
 
+_regime_codes = regime_codes  # the former private name, for callers not yet updated
+
+
 def predict_regime(S, Bi, delta_wet, f):
     """Predicted cracking regime, ``"NC"``, ``"RC"`` or ``"IC"`` (READINGS 6).
 
     Arrays broadcast; a scalar input returns a ``str``, an array input an array
     of strings.
     """
-    code, _ = _regime_codes(S, Bi, delta_wet, f)
+    code, _ = regime_codes(S, Bi, delta_wet, f)
     out = np.asarray(REGIMES)[code]
     return str(out) if out.ndim == 0 else out
 
@@ -168,7 +193,7 @@ def predict(S: float, Bi: float, delta_wet: float, f: float) -> Prediction:
             from labkit.errors import ParameterError
 
             raise ParameterError(f"{name} must be a scalar for predict(); use predict_regime() for arrays.")
-    code, b = _regime_codes(S, Bi, delta_wet, f)
+    code, b = regime_codes(S, Bi, delta_wet, f)
     S, Bi, delta_wet, f = float(S), float(Bi), float(delta_wet), float(f)
     border = {k: float(v) for k, v in b.items()}
     regime = REGIMES[int(code)]

@@ -54,7 +54,7 @@ def state_diagram(
     S = np.linspace(s_lo, S_range[1], n)
     Bi = np.geomspace(Bi_range[0], Bi_range[1], n)
     SS, BB = np.meshgrid(S, Bi)
-    code, _ = criteria._regime_codes(SS, BB, delta_wet, f)
+    code, _ = criteria.regime_codes(SS, BB, delta_wet, f)
     cmap = ListedColormap([REGIME_COLORS[r] for r in criteria.REGIMES])
     ax.pcolormesh(SS, BB, code, cmap=cmap, vmin=-0.5, vmax=2.5, alpha=0.35, shading="auto", rasterized=True)
     brc = np.asarray(criteria.bi_rc(S, delta_wet))

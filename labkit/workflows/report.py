@@ -24,13 +24,14 @@ import shutil
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from labkit.errors import InputFileError
 
-__all__ = ["build_report", "find_chromium", "provenance", "PACKAGES"]
+__all__ = ["report", "ReportResult", "build_report", "find_chromium", "provenance", "PACKAGES"]
 
 #: Packages whose versions the provenance lists.
 PACKAGES = ("numpy", "scipy", "pandas", "matplotlib", "opencv-python-headless", "scikit-image", "tifffile", "numba",
@@ -330,3 +331,94 @@ def _write_pdf(out, *, html_path, figs, verdict, state_rows, mrows, methods, pro
             plt.close(fig)
     return out / "report.pdf", "matplotlib"
 
+
+
+@dataclass(frozen=True)
+class ReportResult:
+    """A written lab report.
+
+    Attributes
+    ----------
+    out : Path
+        The report folder.
+    html : Path
+        ``report.html``, one self-contained file.
+    pdf : Path or None
+        ``report.pdf``, or None when not asked for.
+    pdf_engine : str or None
+        ``"chromium"`` or ``"matplotlib"``: what drew the PDF.
+    verdict : dict
+        The predicted, observed and DEM regimes and whether they agree.
+    """
+
+    out: Path
+    html: Path
+    pdf: Path | None
+    pdf_engine: str | None
+    verdict: dict
+
+
+def report(analysis, *, protocol, out, beads=None, dem=True, dem_dir=None, mc=None, pdf=True, overwrite=False,
+           progress=None) -> ReportResult:
+    """Write the lab report of an analysed experiment into the folder ``out`` (one transaction).
+
+    Parameters
+    ----------
+    analysis : str or Path
+        A ``labkit analyze`` folder (:meth:`labkit.TimelapseAnalysis.write`).
+    protocol : str or Path
+        The experiment's protocol (material, drying, friction).
+    out : str or Path
+        The report folder: ``report.html`` (self-contained), ``report.pdf``,
+        ``report.json``, ``figures/``; written into a temporary sibling and
+        swapped in at the end.
+    beads : str or Path, optional
+        A ``labkit beads`` folder with the bead property measurement.
+    dem : bool
+        Run the DEM at the experiment's state (or use ``dem_dir``, a
+        ``labkit simulate`` folder at that state).
+    mc : int, optional
+        Monte Carlo samples (default: the protocol's; 0: off).
+    pdf : bool
+        Also write the PDF (Chromium's print of the HTML, else matplotlib pages).
+    overwrite : bool
+        Replace an existing report folder.
+    progress : callable, optional
+        Called with a short message before each step.
+
+    Returns
+    -------
+    ReportResult
+
+    Raises
+    ------
+    ParameterError
+        Contradictory options, or an output folder that holds outputs.
+    InputFileError
+        An input folder that is not what it should be.
+
+    Examples
+    --------
+    >>> import labkit, tempfile, pathlib
+    >>> tmp = pathlib.Path(tempfile.mkdtemp())
+    >>> a = labkit.analyze("sample_data/rc.tif", protocol="sample_data/protocol.yaml", n_overlays=2)
+    >>> _ = a.write(tmp / "analysis")
+    >>> r = labkit.report(tmp / "analysis", protocol="sample_data/protocol.yaml", out=tmp / "report",
+    ...                   dem=False, mc=0, pdf=False)
+    >>> r.html.name
+    'report.html'
+    """
+    from labkit._atomic import atomic_folder
+    from labkit.errors import ParameterError
+
+    if mc is not None and mc != 0 and not (isinstance(mc, int) and 100 <= mc <= 1_000_000):
+        raise ParameterError(f"mc must be 0 (off) or 100 to 1e6 samples, got {mc!r}.")
+    if not dem and dem_dir:
+        raise ParameterError("dem=False (--no-dem) and dem_dir (--dem) exclude each other.")
+    out = Path(out)
+    inputs = tuple(p for p in (analysis, protocol, beads, dem_dir) if p is not None)
+    with atomic_folder(out, overwrite=overwrite, inputs=inputs) as tmp:
+        res = build_report(analysis, protocol, tmp, beads_dir=beads, dem=dem, dem_dir=dem_dir, mc_samples=mc,
+                           pdf=pdf, progress=progress)
+    return ReportResult(out, out / "report.html", out / "report.pdf" if res["pdf"] else None, res["pdf_engine"],
+                        res["verdict"])

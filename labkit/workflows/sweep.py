@@ -31,6 +31,7 @@ import json
 import math
 import time
 import traceback
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +40,7 @@ from labkit.errors import ParameterError
 
 __all__ = ["AXES", "parse_axis", "build_runs", "check_runs", "run_key",
            "run_one", "ResultStore", "run_sweep", "agreement",
-           "RESULT_COLUMNS"]
+           "RESULT_COLUMNS", "SweepResult", "sweep", "refit_criteria"]
 
 #: Swept axes, with the friction given either as ``f`` or as ``F_fr`` (with ``M`` and ``H``).
 AXES = ("S", "Bi", "delta_wet", "f", "F_fr", "M", "H")
@@ -51,6 +52,10 @@ DEM_OPTIONS = {"polydispersity": 0.0, "seed": 0, "transport": "paper", "max_step
 RESULT_COLUMNS = ["key", "S", "Bi", "delta_wet", "f", "F_fr", "M", "H", "polydispersity", "seed", "transport",
                   "regime", "predicted", "n_broken", "n_bonds", "tau_end", "status", "error", "wall_s",
                   "finished_at", "labkit_version"]
+#: Quantities of the two regime rules stored per run (``DEMResult.classification``).
+CLASS_COLUMNS = ("n_clusters", "largest_cluster_fraction", "n_open_broken", "open_broken_fraction",
+                 "max_broken_gap", "contact_tol", "bond_distance_cv", "broken_at_max_energy",
+                 "broken_after_max_energy")
 
 
 def parse_axis(name: str, text: str | float | int):
@@ -179,6 +184,9 @@ def run_one(run: dict) -> dict:
         res = simulate(run["S"], run["Bi"], run["delta_wet"], n_frames=2, **kw)
         row.update(regime=res.regime, n_broken=int(res.n_broken), n_bonds=int(res.n_bonds),
                    tau_end=float(res.tau_end), f=float(res.f))
+        # both regime rules and every quantity they use (labkit.models.dem.classify)
+        row.update(regime_closure=res.regime_closure, regime_paper=res.regime_paper,
+                   **{k: float(res.classification[k]) for k in CLASS_COLUMNS})
         if run["transport"] == "paper":
             row["predicted"] = str(predict_regime(run["S"], run["Bi"], run["delta_wet"], res.f))
     except Exception as e:  # recorded, not raised: one bad run must not stop a sweep
@@ -219,7 +227,8 @@ class ResultStore:
             if c not in df:
                 df[c] = None
         df = df[RESULT_COLUMNS + [c for c in df.columns if c not in RESULT_COLUMNS]]
-        for c in ("regime", "predicted", "error", "transport", "status", "labkit_version", "traceback"):
+        for c in ("regime", "regime_closure", "regime_paper", "predicted", "error", "transport", "status",
+                  "labkit_version", "traceback"):
             if c in df:
                 df[c] = df[c].astype("string")
         self.path.mkdir(parents=True, exist_ok=True)
@@ -262,13 +271,15 @@ def _client(workers, scheduler):
 
 
 def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None = None, retry_failed: bool = False,
-              flush_every: int = 20, flush_s: float = 10.0, progress: bool | None = None, client=None):
+              flush_every: int = 20, flush_s: float = 10.0, progress: bool | None = None, client=None,
+              on_start=None):
     """Run what is not yet stored of ``runs`` on Dask and return the sweep's rows (a DataFrame).
 
     ``workers``: processes of the embedded local cluster; ``scheduler``: the address of an existing
     Dask scheduler instead (``tcp://host:8786``); ``client``: an existing ``distributed.Client``.
     Finished rows are flushed to a new part every ``flush_every`` runs or ``flush_s`` seconds, and on
-    interruption.
+    interruption. ``on_start()`` is called once the folder's lock is held and the cluster is reached,
+    before any run (it records the command), so a refused or failed start writes nothing.
     """
     from distributed import as_completed
     from tqdm import tqdm
@@ -300,6 +311,9 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
         if todo:
             if client is None:
                 client, own = _client(workers, scheduler)
+        if on_start is not None:
+            on_start()
+        if todo:
             futs = client.map(run_one, [r for _, r in todo], key=[f"labkit-run-{k}" for k, _ in todo], pure=False)
             by_key = dict(zip(futs, todo, strict=True))
             last = time.perf_counter()
@@ -359,12 +373,12 @@ def agreement(df, *, near_bi_decades: float = 0.2, near_s_fraction: float = 0.02
     Bi_RC or Bi_IC, or its S within ``near_s_fraction`` (2 %) of S_NC or S_IC. Only ``status == "ok"``
     runs with the paper's transport count.
     """
-    from labkit.models.criteria import _regime_codes
+    from labkit.models.criteria import regime_codes
 
     d = df[(df.status == "ok") & df.predicted.notna()]
     if d.empty:
         return {"n": 0, "agree": None, "n_far": 0, "agree_far": None}
-    _, b = _regime_codes(d.S.to_numpy(float), d.Bi.to_numpy(float), d.delta_wet.to_numpy(float),
+    _, b = regime_codes(d.S.to_numpy(float), d.Bi.to_numpy(float), d.delta_wet.to_numpy(float),
                          d.f.to_numpy(float))
     with np.errstate(divide="ignore", invalid="ignore"):
         lb = np.log10(d.Bi.to_numpy(float))
@@ -375,8 +389,202 @@ def agreement(df, *, near_bi_decades: float = 0.2, near_s_fraction: float = 0.02
             near |= np.isfinite(b[k]) & (np.abs(d.S.to_numpy(float) / b[k] - 1) < near_s_fraction)
     same = (d.regime.astype(str) == d.predicted.astype(str)).to_numpy()
     far = ~near
-    return {"n": len(d), "agree": float(same.mean()), "n_far": int(far.sum()),
+    rules = {}
+    if "regime_paper" in d and d.regime_paper.notna().all():          # both rules stored (issue 16)
+        paper = d.regime_paper.astype(str).to_numpy()
+        rules = {"n_rule_conflicts": int((d.regime_closure.astype(str).to_numpy() != paper).sum()),
+                 "agree_paper_rule": float((paper == d.predicted.astype(str).to_numpy()).mean())}
+    return {**rules, "n": len(d), "agree": float(same.mean()), "n_far": int(far.sum()),
             "agree_far": float(same[far].mean()) if far.any() else None,
             "near_bi_decades": near_bi_decades, "near_s_fraction": near_s_fraction,
             "confusion": {f"{a}->{p}": int(((d.regime == a) & (d.predicted == p)).sum())
                           for a in ("NC", "RC", "IC") for p in ("NC", "RC", "IC")}}
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """The runs of a DEM sweep and their agreement with the criteria.
+
+    Attributes
+    ----------
+    out : Path
+        The sweep folder (``results.parquet``, ``sweep.json``, ``agreement.json``,
+        ``state_diagram.png``). A sweep writes as it goes (so it can resume),
+        not as one transaction.
+    results : pandas.DataFrame
+        One row per run of this sweep: inputs, regime, predicted regime, status.
+    agreement : dict
+        The share of runs whose DEM regime equals ``predict_regime``, overall and
+        away from the borders, the confusion counts, failures and regime counts.
+    """
+
+    out: Path
+    results: object
+    agreement: dict
+
+    def plot_state_diagrams(self):
+        """Fig. 4-style DEM state diagrams with the criteria's borders, a matplotlib Figure."""
+        from labkit.plot.diagrams import dem_state_diagrams
+
+        return dem_state_diagrams(self.results)
+
+
+def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersity=0.0, seed=0, transport="paper",
+          samples=None, sampling="lhs", workers=2, scheduler=None, retry_failed=False, progress=None,
+          command="") -> SweepResult:
+    """Run a DEM parameter sweep on Dask into the folder ``out``; resumable (finished runs are skipped).
+
+    Parameters
+    ----------
+    out : str or Path
+        The sweep folder: ``results.parquet`` (one row per run), ``sweep.json``
+        (every command run into it, in order), ``agreement.json`` and
+        ``state_diagram.png``.
+    S, Bi, delta_wet, f, F_fr, M, H : list, tuple, str or float
+        Axes: a list of values (a grid), ``(lo, hi)`` or ``"lo:hi"`` with
+        ``samples`` (ranges of Bi, f and F_fr log-uniform). Give f or F_fr.
+    polydispersity, seed, transport
+        DEM options of every run (see :func:`labkit.simulate`).
+    samples : int, optional
+        Number of points over the ranges; ``sampling`` ``"lhs"`` or ``"random"``.
+    workers : int
+        Processes of the embedded Dask cluster; or ``scheduler``, the address
+        of an existing one (``tcp://host:8786``).
+    retry_failed : bool
+        Run again the runs stored as failed.
+    progress : bool, optional
+        Show a progress bar (default: when stderr is a terminal).
+    command : str
+        The command line recorded in ``sweep.json``.
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    ParameterError
+        A bad axis, an unreachable scheduler, or another sweep writing to ``out``.
+
+    Examples
+    --------
+    >>> import labkit, tempfile
+    >>> r = labkit.sweep(tempfile.mkdtemp(), S=[1.4], Bi=[0.3], delta_wet=[0.22], F_fr=[0.003], M=[7],
+    ...                  workers=1, progress=False)
+    >>> r.results.regime.tolist(), r.agreement["n_failed"]
+    (['NC'], 0)
+    """
+    import json
+
+    from labkit._atomic import write_text
+    from labkit._json import json_clean
+
+    def axis(name, v):
+        if isinstance(v, tuple) and len(v) == 2:                  # a range (with samples)
+            return parse_axis(name, f"{v[0]}:{v[1]}")
+        if isinstance(v, list | tuple | np.ndarray):              # a grid
+            return parse_axis(name, ",".join(str(x) for x in v))
+        return parse_axis(name, v)
+
+    axes = {"S": axis("S", S), "Bi": axis("Bi", Bi), "delta_wet": axis("delta_wet", delta_wet),
+            "M": axis("M", M), "H": axis("H", H)}
+    if f is not None:
+        axes["f"] = axis("f", f)
+    if F_fr is not None:
+        axes["F_fr"] = axis("F_fr", F_fr)
+    if samples is not None and not (isinstance(samples, int) and 1 <= samples <= 1_000_000):
+        raise ParameterError(f"samples must be a whole number from 1 to 1e6, got {samples!r}.")
+    runs = build_runs(axes, samples=samples, seed=seed, sampling=sampling,
+                      options={"polydispersity": polydispersity, "seed": seed, "transport": transport})
+    check_runs(runs)
+    if scheduler is None and not (isinstance(workers, int) and workers >= 1):
+        raise ParameterError(f"workers must be a whole number >= 1, got {workers!r}.")
+    from labkit import __version__
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"the sweep folder {str(out)!r} is a file; give a folder path.")
+    spec = {"labkit_version": __version__, "axes": {k: list(v) for k, v in axes.items()}, "samples": samples,
+            "sampling": sampling, "seed": seed, "polydispersity": polydispersity, "transport": transport,
+            "n_runs": len(runs), "command": command}
+
+    def record():                                                # every command run into OUT, in order
+        history = []
+        if (out / "sweep.json").is_file():
+            try:
+                old = json.loads((out / "sweep.json").read_text())
+                history = old.get("history", [old])
+            except ValueError:
+                history = []
+        write_text(out / "sweep.json", json.dumps(json_clean({**spec, "history": [*history, spec]}), indent=2)
+                   + "\n")
+
+    df = run_sweep(runs, out, workers=workers, scheduler=scheduler, retry_failed=retry_failed, progress=progress,
+                   on_start=record)
+    ag = agreement(df)
+    ok = df[df.status == "ok"]
+    ag.update({"n_runs": len(df), "n_failed": int((df.status != "ok").sum()),
+               "regimes": {r: int((ok.regime == r).sum()) for r in ("NC", "RC", "IC")}})
+    write_text(out / "agreement.json", json.dumps(json_clean(ag), indent=2) + "\n")
+    res = SweepResult(out, df, ag)
+    if len(ok) and transport == "paper":
+        from labkit.plot.diagrams import save_figure
+
+        save_figure(res.plot_state_diagrams(), out / "state_diagram.png")
+    return res
+
+
+#: Files of a sweep folder that a refit may not replace.
+_SWEEP_FILES = ("sweep.json", "agreement.json", "results.parquet", "state_diagram.png")
+
+
+def refit_criteria(sweep_dir, *, n_boot=100, fix=None, objective="agreement", seed=0, name="fit_criteria.json",
+                   progress=None) -> dict:
+    """Refit the criteria constants (2.22, 0.192, 1.35, 0.1) to a sweep's runs and write ``sweep_dir/name``.
+
+    Parameters
+    ----------
+    sweep_dir : str or Path
+        A folder written by :func:`sweep`.
+    n_boot : int
+        Bootstrap refits for the 95 % intervals (>= 0; approximate: local refits).
+    fix : dict, optional
+        Constants held at a value, e.g. ``{"C_OFFSET": 0.1}``.
+    objective : {"agreement", "likelihood"}
+        Fewest disagreeing runs (smoothed), or soft borders with fitted widths.
+    seed : int
+        Seed of the bootstrap.
+    name : str
+        The JSON file written in ``sweep_dir`` (keep several fits side by side);
+        not one of the sweep's own files.
+    progress : callable, optional
+        Called with the number of bootstrap refits done.
+
+    Returns
+    -------
+    dict
+        The estimates with intervals, the agreement with the paper's and the refitted constants.
+
+    Raises
+    ------
+    ParameterError
+        A bad name, a negative ``n_boot``, or a sweep with too few runs.
+    """
+    from labkit import __version__
+    from labkit._atomic import write_text
+    from labkit._json import json_clean
+    from labkit.models.fitcriteria import fit_criteria
+
+    if not (isinstance(n_boot, int) and n_boot >= 0):
+        raise ParameterError(f"n_boot (--boot) must be a whole number >= 0, got {n_boot!r}.")
+    if "/" in name or "\\" in name or not name.endswith(".json") or name in _SWEEP_FILES:
+        raise ParameterError(f"name (--name) must be a new file name ending in .json, not one of the sweep's own "
+                             f"files ({', '.join(_SWEEP_FILES)}); got {name!r}.")
+    df = ResultStore(sweep_dir).load()
+    if df.empty:
+        raise ParameterError(f"{sweep_dir}/results.parquet holds no runs; run labkit sweep -o {sweep_dir} first.")
+    res = fit_criteria(df, n_boot=n_boot, seed=seed, fix=dict(fix or {}), objective=objective, progress=progress)
+    res["sweep"] = str(sweep_dir)
+    res["labkit_version"] = __version__
+    write_text(Path(sweep_dir) / name, json.dumps(json_clean(res), indent=2) + "\n")
+    return json_clean(res)
