@@ -40,8 +40,30 @@ class _Group(click.Group):
             click.echo("labkit: interrupted; the output folder is left as it was.", err=True)
             sys.exit(130)
         except LabkitError as exc:
-            click.echo(f"labkit: error: {exc}", err=True)
+            click.echo(f"labkit: error: {_flag_first(str(exc), getattr(exc, 'labkit_command', None))}", err=True)
             sys.exit(2)
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except LabkitError as exc:
+            exc.labkit_command = self.get_command(ctx, ctx.invoked_subcommand) if ctx.invoked_subcommand else None
+            raise
+
+
+def _flag_first(msg: str, cmd) -> str:
+    """A library message names the Python argument first (``pixel_size_um must be > 0``): name the flag."""
+    if cmd is None:
+        return msg
+    names = {p.name: max(p.opts, key=len) for p in cmd.params if isinstance(p, click.Option)}
+    names.update(getattr(cmd, "labkit_flags", {}))
+    head, sep, rest = msg.partition(" ")
+    flag = names.get(head.rstrip(","))
+    if flag is None or flag in msg:
+        return msg
+    if flag.lstrip("-") == head.rstrip(","):
+        return f"--{msg}"
+    return f"{flag}: {msg}"
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})

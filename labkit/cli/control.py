@@ -51,3 +51,6 @@ def control(profile, hole_radius, hole_bi, slit_length, n_slits, S, delta_wet, B
     s = c.summary
     click.echo(f"{profile}: the slit {'opens' if s['opens'] else 'closes'} (mouth opening {s['opening']:+.3g} "
                f"R_pack at tau = {s['tau_at_opening']:.3g}); outputs in {out}/")
+
+
+control.labkit_flags = {"Bi_continuum": "--Bi-continuum", "n_slits": "--slits", "n_mesh": "--mesh"}

@@ -213,9 +213,11 @@ def predict(*, S=None, Bi=None, delta_wet=None, f=None, protocol=None, material=
         delta_wet = derived.delta_wet if delta_wet is None or protocol is not None else delta_wet
         f = derived.f if f is None else f
     missing = [n for n, v in (("S", S), ("Bi", Bi), ("delta_wet", delta_wet), ("f", f)) if v is None]
+    flags = {"S": "--S", "Bi": "--Bi", "delta_wet": "--delta-wet", "f": "--f"}
     if missing:
         raise ParameterError(
-            f"missing {', '.join(missing)}: give all four state variables (--S --Bi --delta-wet --f), a protocol "
+            f"missing {', '.join(missing)} ({', '.join(flags[n] for n in missing)}): give all four state variables, "
+            "a protocol "
             "(--protocol), or a material (--material) with packing_radius_um and h_um_s."
         )
     point = criteria.predict(S, Bi, delta_wet, f)

@@ -12,7 +12,8 @@ import pytest
 from click.testing import CliRunner
 
 from labkit.cli import main
-from labkit.plot import compare, html
+from labkit.plot import compare
+from labkit.workflows import report as html
 
 DATA = Path(__file__).resolve().parents[2] / "sample_data"
 

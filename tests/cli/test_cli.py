@@ -9,7 +9,7 @@ from click.testing import CliRunner
 from labkit.cli import main
 from labkit.models import criteria
 
-BUNDLED = str(Path(__file__).resolve().parents[1] / "protocols" / "sephadex_g50f_disk.yaml")
+BUNDLED = str(Path(__file__).resolve().parents[2] / "protocols" / "sephadex_g50f_disk.yaml")
 
 
 def run(*args):
@@ -35,9 +35,29 @@ def test_predict_from_protocol_prints_every_border(tmp_path):
     png = tmp_path / "diagram.png"
     r = run("predict", "--protocol", BUNDLED, "--plot", str(png))
     assert r.exit_code == 0, r.output
-    for word in ("Predicted regime", "S_NC", "S_IC", "Bi_RC", "Bi_IC"):
+    for word in ("Most probable regime", "S_NC", "S_IC", "Bi_RC", "Bi_IC"):
         assert word in r.output
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_headline_leads_with_the_probabilities_and_names_a_differing_point():
+    # the bundled disk protocol: point estimate RC, but P(NC) > P(RC) over its spreads (issue 14)
+    r = run("predict", "--protocol", BUNDLED, "--mc", "2000")
+    first, second = r.output.splitlines()[:2]
+    P = json.loads(run("predict", "--protocol", BUNDLED, "--mc", "2000", "--json").output)["monte_carlo"]["P"]
+    best = max(P, key=P.get)
+    assert first.startswith(f"Most probable regime: {best}")
+    assert ("The nominal point is RC" in second) == (best != "RC")
+
+
+def test_predict_without_uncertainty_headline():
+    r = run("predict", "--S", "1.4", "--Bi", "3", "--delta-wet", "0.22", "--f", "0.3")
+    assert r.output.startswith("Predicted regime: RC")
+
+
+def test_a_physical_flag_beside_a_protocol_replaces_its_value_and_says_so():
+    out = run("predict", "--protocol", BUNDLED, "--packing-radius-um", "1200", "--mc", "0")
+    assert "R_pack = 1200 um" in out.output and "replaces the protocol's value" in out.output
 
 
 def test_predict_from_material_matches_protocol():
@@ -59,7 +79,7 @@ def test_override_a_state_variable_of_a_protocol():
     (("--S", "1.3", "--Bi", "-1", "--delta-wet", "0.3", "--f", "0.1"), "Bi must lie in"),
     (("--S", "1.3", "--Bi", "nan", "--delta-wet", "0.3", "--f", "0.1"), "Bi must lie in"),
     (("--S", "1.3", "--Bi", "1", "--delta-wet", "0.3", "--f", "-2"), "f must lie in"),
-    (("--S", "1.3", "--Bi", "1"), "missing --delta-wet, --f"),
+    (("--S", "1.3", "--Bi", "1"), "missing delta_wet, f (--delta-wet, --f)"),
     (("--material", "agar", "--packing-radius-um", "500", "--Bi", "3"), "material preset must be one of"),
     (("--protocol", "/nonexistent/p.yaml",), "cannot be read"),
 ])
