@@ -57,7 +57,7 @@ def _flag_first(msg: str, cmd) -> str:
         return msg
     names = {p.name: max(p.opts, key=len) for p in cmd.params if isinstance(p, click.Option)}
     names.update(getattr(cmd, "labkit_flags", {}))
-    head, sep, rest = msg.partition(" ")
+    head = msg.partition(" ")[0]
     flag = names.get(head.rstrip(","))
     if flag is None or flag in msg:
         return msg

@@ -6,8 +6,8 @@ import sys
 
 import click
 
-__all__ = ["out_option", "overwrite_option", "calibration_options", "channel_option", "progress_bar", "agg",
-           "echo_notes"]
+__all__ = ["out_option", "overwrite_option", "calibration_options", "channel_option", "selection_options",
+           "progress_bar", "agg", "echo_notes"]
 
 out_option = click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True,
                           help="Output folder (written as a whole at the end).")
@@ -24,22 +24,28 @@ def calibration_options(f):
 
 
 class _Channel(click.ParamType):
+    """``--channel``: an index or 'grey', checked by :func:`labkit.io.options.parse_channel`."""
+
     name = "channel"
 
     def convert(self, value, param, ctx):
-        if value is None or isinstance(value, int) or value == "grey":
-            return value
-        try:
-            v = int(value)
-        except ValueError:
-            self.fail(f"--channel must be a channel index (0, 1, ...) or 'grey', got {value!r}", param, ctx)
-        if v < 0:
-            self.fail(f"--channel must be >= 0, got {v}", param, ctx)
-        return v
+        from labkit.io.options import parse_channel
+
+        return parse_channel(value)
 
 
 channel_option = click.option("--channel", type=_Channel(), default=None,
                               help="Channel of colour frames or hyperstacks: an index, or 'grey' (luminance).")
+
+
+def selection_options(f):
+    """--frames START:STOP[:STEP], --crop X0 Y0 X1 Y1 and --z: what is read of the stack."""
+    f = click.option("--z", "z", type=click.IntRange(0), default=None,
+                     help="Z plane of a hyperstack with several (0-based).")(f)
+    f = click.option("--crop", "crop", nargs=4, type=int, default=None, metavar="X0 Y0 X1 Y1",
+                     help="Analyse only this rectangle, px (X1, Y1 excluded).")(f)
+    return click.option("--frames", "frames", default=None, metavar="START:STOP[:STEP]",
+                        help="Analyse only these frames (0-based, STOP excluded), e.g. 0:100:2.")(f)
 
 
 def progress_bar(total, desc, unit):

@@ -90,26 +90,48 @@ def save_figure(fig, path) -> None:
     _save(fig, path)
 
 
-def as_stack(stack, *, channel=None, pixel_size_um=None, interval_s=None):
-    """A :class:`labkit.io.Stack` from a path or a ``(T, Y, X)`` array; returns ``(stack, path or None)``."""
+def as_stack(stack, *, channel=None, pixel_size_um=None, interval_s=None, z=None, frames=None, crop=None):
+    """A :class:`labkit.io.Stack` from a path or a ``(T, Y, X)`` array; returns ``(stack, path or None)``.
+
+    ``channel``, ``z``, ``frames`` and ``crop`` select what is read of a file (see
+    :func:`labkit.io.open_stack`); ``frames`` and ``crop`` also apply to an array.
+    """
     import numpy as np
 
     from labkit.errors import ParameterError
     from labkit.io import open_stack
+    from labkit.io.options import parse_channel
     from labkit.io.stack import Stack
 
     if isinstance(stack, Stack):
         return stack, Path(stack.source) if Path(stack.source).exists() else None
     if isinstance(stack, str | os.PathLike):
-        return open_stack(stack, channel=channel, pixel_size_um=pixel_size_um, interval_s=interval_s), Path(stack)
+        st = open_stack(stack, channel=parse_channel(channel), z=z, frames=frames, crop=crop,
+                        pixel_size_um=pixel_size_um, interval_s=interval_s)
+        return st, Path(stack)
     a = np.asarray(stack)
     if a.ndim == 2:
         a = a[None]
     if a.ndim != 3 or min(a.shape) < 1 or not np.issubdtype(a.dtype, np.number):
         raise ParameterError(f"stack must be a path or a numeric (T, Y, X) array, got shape {a.shape} of "
                              f"{a.dtype}; give a file path or stack frames on the first axis.")
-    frames = np.ascontiguousarray(a, dtype=np.float32)
-    st = Stack("<array>", frames.shape[0], frames.shape[1:], lambda i: frames[i])
+    if frames is not None:
+        from labkit.io.options import parse_frames
+
+        sel = np.arange(a.shape[0])[parse_frames(frames)]
+        if not len(sel):
+            raise ParameterError(f"frames (--frames) {frames!r} selects none of the {a.shape[0]} frames.")
+        a = a[sel]
+    if crop is not None:
+        from labkit.io.options import parse_crop
+
+        x0, y0, x1, y1 = parse_crop(crop)
+        if not (0 <= x0 < x1 <= a.shape[2] and 0 <= y0 < y1 <= a.shape[1]):
+            raise ParameterError(f"crop (--crop) must lie in the {a.shape[2]} x {a.shape[1]} px frames, "
+                                 f"got {x0} {y0} {x1} {y1}.")
+        a = a[:, y0:y1, x0:x1]
+    data = np.ascontiguousarray(a, dtype=np.float32)
+    st = Stack("<array>", data.shape[0], data.shape[1:], lambda i: data[i])
     src = {"pixel_size_um": None, "interval_s": None}
     for name, v in (("pixel_size_um", pixel_size_um), ("interval_s", interval_s)):
         if v is not None:

@@ -27,8 +27,8 @@ def sample_data_dir() -> Path:
     from labkit.errors import InputFileError
 
     here = Path(__file__).resolve().parents[2]
-    for cand in (here / "sample_data", Path(__file__).resolve().parents[1] / "sample_data",
-                 Path(sys.prefix) / "share" / "labkit" / "sample_data"):
+    for cand in (here / "sample_data", Path(sys.prefix) / "share" / "labkit" / "sample_data",
+                 Path.cwd() / "sample_data"):
         if (cand / "protocol.yaml").is_file() and (cand / "swelling.tif").is_file():
             return cand
     raise InputFileError("the bundled sample_data/ folder was not found: reinstall labkit (pip install .) from a "
