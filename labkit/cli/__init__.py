@@ -22,6 +22,9 @@ class _Group(click.Group):
     """Every LabkitError (and a usage error) becomes one line on stderr and exit status 2."""
 
     def main(self, *args, **kwargs):
+        import warnings
+
+        warnings.showwarning = _one_line_warning
         kwargs.setdefault("standalone_mode", True)
         try:
             return super().main(*args, standalone_mode=False, **{k: v for k, v in kwargs.items()
@@ -42,6 +45,18 @@ class _Group(click.Group):
         except LabkitError as exc:
             click.echo(f"labkit: error: {_flag_first(str(exc), getattr(exc, 'labkit_command', None))}", err=True)
             sys.exit(2)
+        except OSError as exc:                                       # a full disk, a read-only folder
+            click.echo(f"labkit: error: {exc.strerror or exc}: {exc.filename or ''}; free space or choose another "
+                       "output folder (nothing was replaced).", err=True)
+            sys.exit(2)
+        except Exception as exc:                                     # a bug: one line, the traceback on demand
+            import os
+
+            if os.environ.get("LABKIT_DEBUG"):
+                raise
+            click.echo(f"labkit: internal error: {type(exc).__name__}: {' '.join(str(exc).split())[:300]} "
+                       "(a bug in labkit: please report it; LABKIT_DEBUG=1 shows the traceback)", err=True)
+            sys.exit(1)
 
     def invoke(self, ctx):
         try:
@@ -49,6 +64,12 @@ class _Group(click.Group):
         except LabkitError as exc:
             exc.labkit_command = self.get_command(ctx, ctx.invoked_subcommand) if ctx.invoked_subcommand else None
             raise
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """A warning from the library or below is one line on stderr, not a source excerpt."""
+    text = " ".join(str(message).split())
+    click.echo(f"labkit: warning: {text}", err=True)
 
 
 def _flag_first(msg: str, cmd) -> str:

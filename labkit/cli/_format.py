@@ -8,7 +8,9 @@ __all__ = ["describe_prediction"]
 
 
 def _ratio(value, border):
-    return "   -   " if not math.isfinite(border) else f"x{value / border:.3g}"
+    if not math.isfinite(border):
+        return "   -   "
+    return "x inf" if border == 0 else f"x{value / border:.3g}"
 
 
 def _headline(p) -> list:

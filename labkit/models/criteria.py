@@ -58,10 +58,20 @@ def _inverse_threshold(x, offset=C_OFFSET):
 
 
 def _x_rc(S, delta_wet, c_rc=C_RC):
+    with np.errstate(over="ignore", invalid="ignore"):           # huge S: X is inf, the border 0 (READINGS 6)
+        return _x_rc_raw(S, delta_wet, c_rc)
+
+
+def _x_rc_raw(S, delta_wet, c_rc):
     return -c_rc * np.asarray(e_hat(delta_wet)) * np.asarray(eps_dry(S, delta_wet)) * S ** (31 / 8) / np.sqrt(delta_wet)
 
 
 def _x_ic(S, delta_wet, f, c_ic=C_IC):
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _x_ic_raw(S, delta_wet, f, c_ic)
+
+
+def _x_ic_raw(S, delta_wet, f, c_ic):
     return (-c_ic * np.asarray(e_hat(delta_wet)) * f ** (65 / 31) * S**12
             * np.asarray(eps_dry(S, delta_wet)) / delta_wet ** (48 / 31))
 
@@ -178,12 +188,13 @@ class Prediction:
 
 
 def _log_ratio(a, b):
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if np.isinf(b):
+    """log10(a / b), without overflow: -inf where b is infinite or a is 0, +inf where b is 0."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if np.isinf(b) or a == 0:
             return -np.inf
-        if a == 0:
-            return -np.inf
-        return float(np.log10(a / b))
+        if b == 0:
+            return np.inf
+        return float(np.log10(a) - np.log10(b))
 
 
 def predict(S: float, Bi: float, delta_wet: float, f: float) -> Prediction:

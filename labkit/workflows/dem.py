@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from labkit.workflows._base import Result, save_figure, version, write_json
 
-__all__ = ["DemRun", "simulate"]
+__all__ = ["DemRun", "simulate", "MAX_BEADS"]
+
+#: The largest packing a run accepts: beyond it a run takes hours on a workstation.
+MAX_BEADS = 20_000
 
 
 @dataclass(frozen=True)
@@ -129,8 +133,12 @@ def simulate(S, Bi, delta_wet, *, M=187, F_fr=0.0, H=1.0, polydispersity=0.0, se
     from labkit.models import criteria
     from labkit.models.dem.simulate import simulate as run_dem
 
-    if not (isinstance(M, int | np.integer) and M >= 1):
-        raise ParameterError(f"M must be a whole number of beads >= 1, got {M!r}.")
+    if not (isinstance(M, int | np.integer) and 1 <= M <= MAX_BEADS):
+        raise ParameterError(f"M must be a whole number of beads from 1 to {MAX_BEADS}, got {M!r}: M = 5000 takes "
+                             "about 10 min on 2 cores and the cost grows as M^1.5 (docs/benchmarks.md).")
+    if not math.isfinite(Bi):
+        raise ParameterError(f"Bi must be finite for the DEM, got {Bi!r}: an infinite Biot number dries the rim "
+                             "instantly; give a large finite value, e.g. 1e4.")
     if not (isinstance(n_frames, int | np.integer) and n_frames >= 2):
         raise ParameterError(f"n_frames must be a whole number >= 2, got {n_frames!r}.")
     res = run_dem(S, Bi, delta_wet, M=int(M), F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,

@@ -80,21 +80,29 @@ class Prediction(Result):
         """The S-Bi state diagram of Fig. 4 at this delta_wet and f, with the point (and the Monte Carlo cloud)."""
         from labkit.plot import diagrams
 
+        import math
+
         p = self.point
+        S = min(p.S, 10.0)                                  # the diagram's axes end; the point is drawn at the edge
+        Bi = min(p.Bi, 1e6) if math.isfinite(p.Bi) else 1e6
         return diagrams.state_diagram(
-            p.delta_wet, p.f, S_range=(1.0, max(2.0, 1.1 * p.S)),
-            Bi_range=(min(1e-2, p.Bi / 3) if p.Bi > 0 else 1e-2, max(1e3, 3 * p.Bi)),
-            point={"S": p.S, "Bi": max(p.Bi, 1e-12), "label": f"this packing: {p.regime}"},
+            p.delta_wet, min(p.f, 1e3), S_range=(1.0, max(2.0, 1.1 * S)),
+            Bi_range=(min(1e-2, Bi / 3) if Bi > 0 else 1e-2, max(1e3, 3 * Bi)),
+            point={"S": S, "Bi": max(Bi, 1e-12), "label": f"this packing: {p.regime}"},
         )
 
     def plot_3d(self):
         """The 3-D diagram of Fig. 5a with the point, a matplotlib Figure."""
         from labkit.plot import diagrams
 
+        import math
+
         p = self.point
-        return diagrams.state_diagram_3d(p.delta_wet, S_range=(1.0, max(2.0, 1.1 * p.S)),
-                                         f_range=(0.0, max(2.0, 1.2 * p.f)),
-                                         point={"S": p.S, "Bi": max(p.Bi, 1e-12), "f": p.f})
+        S, f = min(p.S, 10.0), min(p.f, 1e3)
+        Bi = min(p.Bi, 1e6) if math.isfinite(p.Bi) else 1e6
+        return diagrams.state_diagram_3d(p.delta_wet, S_range=(1.0, max(2.0, 1.1 * S)),
+                                         f_range=(0.0, max(2.0, 1.2 * f)),
+                                         point={"S": S, "Bi": max(Bi, 1e-12), "f": f})
 
     def save_plot(self, path, *, kind="state"):
         """Write the state diagram (``kind="state"``) or the 3-D diagram (``"3d"``) to ``path`` (PNG/PDF/SVG)."""

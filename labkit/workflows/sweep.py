@@ -260,7 +260,7 @@ def _client(workers, scheduler):
     if scheduler:
         try:
             return Client(scheduler, timeout="20s"), None
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:
             raise ParameterError(f"cannot reach the Dask scheduler at {scheduler!r} ({type(exc).__name__}); check the "
                                  "address (tcp://host:port) and that the cluster is running.") from None
     import logging
