@@ -20,7 +20,7 @@ def test_imagej_tiff_with_calibration(tmp_path, frames):
                      metadata={"unit": "um", "finterval": 30.0, "axes": "TYX"})
     with open_stack(p) as st:
         assert len(st) == 5 and st.frame_shape == (40, 56)
-        assert st.pixel_size_um == pytest.approx(0.65, rel=1e-6)
+        assert st.pixel_size_um == pytest.approx(0.65, rel=1e-6)   # TIFF stores 1/0.65 as a rational
         assert st.interval_s == 30.0
         np.testing.assert_array_equal(st[3], frames[3].astype(np.float32))
         assert st[3].dtype == np.float32
@@ -31,8 +31,8 @@ def test_ome_tiff_calibration(tmp_path, frames):
     tifffile.imwrite(p, frames, metadata={"axes": "TYX", "PhysicalSizeX": 1.3, "PhysicalSizeXUnit": "µm",
                                           "TimeIncrement": 2.0, "TimeIncrementUnit": "min"})
     with open_stack(p) as st:
-        assert st.pixel_size_um == pytest.approx(1.3)
-        assert st.interval_s == pytest.approx(120.0)
+        assert st.pixel_size_um == pytest.approx(1.3, rel=1e-12)   # decimal text in the XML, float parse
+        assert st.interval_s == pytest.approx(120.0, rel=1e-12)    # 2 min x 60
 
 
 def test_calibration_override_and_missing(tmp_path, frames):
@@ -43,7 +43,7 @@ def test_calibration_override_and_missing(tmp_path, frames):
     st = open_stack(p, pixel_size_um=2.0, interval_s=5.0)
     assert (st.pixel_size_um, st.interval_s) == (2.0, 5.0)
     assert st.calibration_source == {"pixel_size_um": "given", "interval_s": "given"}
-    with pytest.raises(ParameterError, match="--pixel-size must be a positive"):
+    with pytest.raises(ParameterError, match=r"pixel_size_um \(--pixel-size\) must be a positive"):
         open_stack(p, pixel_size_um=-1)
 
 
@@ -67,7 +67,7 @@ def test_colour_channels(tmp_path):
     p = tmp_path / "c.tif"
     tifffile.imwrite(p, rgb, photometric="rgb")
     assert open_stack(p, channel=1)[0][0, 0] == 100
-    assert open_stack(p)[0][0, 0] == pytest.approx(0.299 * 200 + 0.587 * 100, rel=1e-6)  # BT.601 luma
+    assert open_stack(p)[0][0, 0] == pytest.approx(0.299 * 200 + 0.587 * 100, rel=1e-6)  # BT.601 luma in float32
 
 
 def test_video_round_trip(tmp_path):
@@ -81,7 +81,7 @@ def test_video_round_trip(tmp_path):
     w.release()
     st = open_stack(p)
     assert len(st) == 6 and st.frame_shape == (48, 64)
-    assert st.interval_s == pytest.approx(0.2)
+    assert st.interval_s == pytest.approx(0.2, rel=1e-6)   # 1 / fps from the AVI's rational rate
     means = [st[k].mean() for k in (0, 3, 5, 2)]           # random access after sequential reads
     np.testing.assert_allclose(means, [0, 120, 200, 80], atol=3)   # MJPG is lossy: a few grey levels
 
