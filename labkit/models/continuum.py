@@ -16,7 +16,26 @@ Every field function broadcasts over ``r``, ``tau`` (and ``Bi``, ``S``,
 returned. Below ``tau ~ 2e-7`` the term count hits :data:`MAX_TERMS` and the
 accuracy degrades (docs/physics.md).
 
-``Bi`` here is the Biot number of the continuum boundary condition ``eqn:bc``.
+``Bi`` here is the Biot number of the continuum boundary condition ``eqn:bc``
+(``h R_pack / D_wet``), not labkit's public (the paper's) Biot number of the DEM
+and the criteria; :func:`labkit.params.biot_dem_to_continuum` converts one into
+the other (docs/physics.md section 10).
+
+References
+----------
+Cho et al., Soft Matter 15, 4689 (2019): ``sec:transport`` (``eqn:simpletransport``,
+``eqn:bc``, ``eqn:simpletransportsolution``), ``sec:forces`` (``eqn:shrinkagestrain``,
+``eqn:analyticalur``, ``eqn:stress``, ``eqn:genericstress``) and
+``sec:continuumshrinkage`` (``eqn:edry``); READINGS 5 and 7.
+
+Examples
+--------
+At the dry state every bead has its dry size and the packing radius is
+``1 + eps_dry``:
+
+>>> from labkit.params import eps_dry
+>>> bool(abs(packing_radius(1e3, 3.0, 1.3, 0.35) - (1 + eps_dry(1.3, 0.35))) < 1e-12)
+True
 """
 
 from __future__ import annotations
@@ -28,6 +47,7 @@ import numpy as np
 from scipy import optimize, special
 
 from labkit._validate import checked, scalar_or_array
+from labkit.errors import ParameterError
 from labkit.params import check_Bi, eps_dry
 
 __all__ = [
@@ -82,19 +102,45 @@ def biot_roots(Bi, n: int) -> np.ndarray:
 
     Parameters
     ----------
-    Bi : float or ndarray
-        Biot number(s), ``0 <= Bi <= inf`` (``inf``: Dirichlet, roots ``j_{0,k}``).
+    Bi : float or (...) ndarray
+        Continuum Biot number(s) (``eqn:bc``), nondimensional, ``0 <= Bi <= inf``
+        (``inf``: Dirichlet, roots ``j_{0,k}``; ``0``: sealed, roots ``j_{1,k-1}``).
     n : int
-        Number of roots.
+        Number of roots, >= 1.
 
     Returns
     -------
-    lam : ndarray, shape ``np.shape(Bi) + (n,)``
+    lam : (..., n) ndarray
+        The roots ``lambda_1 < lambda_2 < ...`` (nondimensional), of shape
+        ``np.shape(Bi) + (n,)``.
+
+    Raises
+    ------
+    ParameterError
+        If ``Bi`` is NaN or negative, or ``n < 1``.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:simpletransportsolution`` (``sec:transport``);
+    docs/physics.md section 5.
+
+    Examples
+    --------
+    The roots satisfy their equation, and ``Bi = inf`` gives the zeros of J0:
+
+    >>> from scipy import special
+    >>> lam = biot_roots(2.0, 4)
+    >>> np.allclose(lam * special.j1(lam) / special.j0(lam), 2.0, rtol=1e-12)
+    True
+    >>> np.allclose(biot_roots(np.inf, 3), special.jn_zeros(0, 3), rtol=1e-14)
+    True
+    >>> biot_roots([1.0, 2.0], 5).shape
+    (2, 5)
     """
     Bi = check_Bi(Bi)
     n = int(n)
     if n < 1:
-        raise ValueError(f"n must be a positive integer, got {n}.")
+        raise ParameterError(f"n must be an integer >= 1, got {n}: it is the number of roots to return; pass n >= 1.")
     j0, j1 = _bessel_zeros(_pow2(n))
     lo = np.broadcast_to(j1[:n], (*Bi.shape, n)).copy()
     hi = np.broadcast_to(j0[:n], (*Bi.shape, n)).copy()
@@ -130,9 +176,41 @@ def biot_roots(Bi, n: int) -> np.ndarray:
 
 
 def series_coefficients(lam: np.ndarray) -> np.ndarray:
-    """``C_n = 2 J1(l) / (l (J0(l)^2 + J1(l)^2))``, ``eqn:simpletransportsolution``.
+    """Series coefficients ``C_n = 2 J1(l) / (l (J0(l)^2 + J1(l)^2))``, ``eqn:simpletransportsolution``.
 
-    ``C -> 1`` as ``l -> 0`` (the ``Bi = 0`` first mode).
+    ``C -> 1`` as ``l -> 0`` (the ``Bi = 0`` first mode); the limit is taken
+    without dividing by zero.
+
+    Parameters
+    ----------
+    lam : float or (...) ndarray
+        Eigenvalues ``lambda_n`` (nondimensional), usually from :func:`biot_roots`.
+
+    Returns
+    -------
+    C : (...) ndarray
+        The coefficients, nondimensional, of the shape of ``lam``.
+
+    Raises
+    ------
+    ValueError
+        If ``lam`` cannot be converted to a float array.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:simpletransportsolution`` (``sec:transport``).
+
+    Examples
+    --------
+    At ``Bi = inf`` (``J0(lambda_n) = 0``) the coefficients reduce to
+    ``2 / (lambda_n J1(lambda_n))``, and ``C -> 1`` at ``lambda -> 0``:
+
+    >>> from scipy import special
+    >>> j = special.jn_zeros(0, 3)
+    >>> np.allclose(series_coefficients(j), 2 / (j * special.j1(j)), rtol=1e-12)
+    True
+    >>> float(series_coefficients(0.0))
+    1.0
     """
     lam = np.asarray(lam, dtype=float)
     J0 = special.j0(lam)
@@ -155,11 +233,44 @@ def n_terms(tau_min: float) -> int:
     ``lambda_N > (N - 1) pi``; require ``lambda_N^2 tau_min >= 30``. The tail is
     a geometric series with ratio ``exp(-2 pi lambda_N tau)``, which at
     ``tau = 1e-4`` adds a factor 3.4.
+
+    Parameters
+    ----------
+    tau_min : float
+        Smallest Fourier number ``D_wet t / R_pack^2`` (nondimensional) to be
+        evaluated; ``<= 0`` (only the exact initial state) gives the minimum, 8.
+
+    Returns
+    -------
+    int
+        Number of terms, between 8 and :data:`MAX_TERMS`.
+
+    Raises
+    ------
+    TypeError
+        If ``tau_min`` is not a real number.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:simpletransportsolution``; docs/physics.md section 5.
+
+    Examples
+    --------
+    The first omitted mode has decayed by ``exp(-30)`` at ``tau_min``, even for
+    the slowest-decaying roots (``lambda_N`` is smallest at ``Bi = 0``):
+
+    >>> N = n_terms(1e-3)
+    >>> bool(biot_roots(0.0, N + 1)[-1] ** 2 * 1e-3 >= 30)
+    True
+    >>> n_terms(0.0), n_terms(1e-12) == MAX_TERMS
+    (8, True)
     """
     if not tau_min > 0:
         return 8
-    N = math.ceil(math.sqrt(_TAIL / tau_min) / math.pi) + 2
-    return int(min(max(N, 8), MAX_TERMS))
+    x = math.sqrt(_TAIL / tau_min) / math.pi
+    if not x < MAX_TERMS:                                        # also a subnormal tau_min, where x overflows
+        return MAX_TERMS
+    return int(min(max(math.ceil(x) + 2, 8), MAX_TERMS))
 
 
 @lru_cache(maxsize=64)
@@ -254,17 +365,43 @@ def water_content(r, tau, Bi):
 
     Parameters
     ----------
-    r : float or ndarray
-        Lagrangian radius over the wet packing radius, in [0, 1].
+    r : float or (N,) ndarray
+        Lagrangian radius over the wet packing radius (nondimensional), in [0, 1].
     tau : float or ndarray
-        Fourier number ``D_wet t / R_pack^2``, >= 0.
+        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; broadcasts
+        with ``r`` (e.g. ``(T, 1)`` against ``(N,)`` gives a ``(T, N)`` table).
     Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``), >= 0.
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
 
     Returns
     -------
     psi : float or ndarray
-        Broadcast shape of the inputs; 1 at the wet state, 0 when dry.
+        Water content (nondimensional) of the broadcast shape of the inputs; a
+        float for scalar inputs. 1 at the wet state, 0 when dry.
+
+    Raises
+    ------
+    ParameterError
+        If ``r`` lies outside [0, 1], ``tau`` is negative, ``Bi`` is negative, or
+        any of them is NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:simpletransport``, ``eqn:bc``,
+    ``eqn:simpletransportsolution`` (``sec:transport``).
+
+    Examples
+    --------
+    A sealed packing (``Bi = 0``) stays wet; at small Bi the packing dries
+    uniformly, ``psi ~ exp(-2 Bi tau)`` (the lumped limit, ``lambda_1^2 ~ 2 Bi``):
+
+    >>> water_content([0.0, 0.5, 1.0], 0.3, 0.0)
+    array([1., 1., 1.])
+    >>> # tolerance: the lumped limit is exact to O(Bi) = 1e-2 relative
+    >>> bool(abs(water_content(0.5, 10.0, 0.01) / np.exp(-2 * 0.01 * 10.0) - 1) < 1e-2)
+    True
+    >>> water_content(np.linspace(0, 1, 5), np.array([[0.0], [0.1]]), 2.0).shape
+    (2, 5)
     """
     r, tau, Bi = _check_r(r), _check_tau(tau), check_Bi(Bi)
     return scalar_or_array(_series(r, tau, Bi, _kernel_psi, np.ones_like))
@@ -273,7 +410,38 @@ def water_content(r, tau, Bi):
 def mean_water_content(tau, Bi):
     """Area-averaged water content ``psi_mean = 2 int_0^1 psi r dr``.
 
-    ``= sum_n 2 C_n J1(lambda_n) / lambda_n exp(-lambda_n^2 tau)``.
+    ``psi_mean = sum_n 2 C_n J1(lambda_n) / lambda_n exp(-lambda_n^2 tau)``, the
+    area average of ``eqn:simpletransportsolution``.
+
+    Parameters
+    ----------
+    tau : float or ndarray
+        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0.
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; broadcasts with ``tau``.
+
+    Returns
+    -------
+    psi_mean : float or ndarray
+        Mean water content (nondimensional), of the broadcast shape; a float for scalars.
+
+    Raises
+    ------
+    ParameterError
+        If ``tau`` or ``Bi`` is negative or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:simpletransportsolution`` (``sec:transport``); READINGS 5.
+
+    Examples
+    --------
+    The area average of :func:`water_content`, by quadrature:
+
+    >>> from scipy.integrate import quad
+    >>> q, _ = quad(lambda r: 2 * r * water_content(r, 0.05, 3.0), 0.0, 1.0)
+    >>> bool(abs(q - mean_water_content(0.05, 3.0)) < 1e-9)  # quad's default tolerance ~1.5e-8 relative
+    True
     """
     tau, Bi = _check_tau(tau), check_Bi(Bi)
 
@@ -288,6 +456,46 @@ def displacement(r, tau, Bi, S, delta_wet):
 
     ``u_r = eps_dry (r - sum_n 2 C_n / (3 lambda_n) (r J1(lambda_n) + 2 J1(lambda_n r)) exp(-lambda_n^2 tau))``.
     Negative (inward) while drying; ``eps_dry r`` at the dry state.
+
+    Parameters
+    ----------
+    r : float or (N,) ndarray
+        Lagrangian radius over the wet packing radius (nondimensional), in [0, 1].
+    tau : float or ndarray
+        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; broadcasts with ``r``.
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius, in (0, 2).
+
+    Returns
+    -------
+    u_r : float or ndarray
+        Displacement over the wet packing radius (nondimensional), of the
+        broadcast shape; a float for scalar inputs.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:analyticalur`` (``sec:forces``, derived in
+    ``sec:continuumshrinkage``), ``eqn:edry``; READINGS 5.
+
+    Examples
+    --------
+    No displacement at the wet state; a uniform dry strain at the end:
+
+    >>> from labkit.params import eps_dry
+    >>> r = np.linspace(0.0, 1.0, 5)
+    >>> bool(np.all(displacement(r, 0.0, 3.0, 1.3, 0.35) == 0))
+    True
+    >>> bool(np.allclose(displacement(r, 50.0, 3.0, 1.3, 0.35), eps_dry(1.3, 0.35) * r, atol=1e-12))
+    True
     """
     r, tau, Bi = _check_r(r), _check_tau(tau), check_Bi(Bi)
     e = np.asarray(eps_dry(S, delta_wet))
@@ -302,6 +510,48 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
     ``exp(-lambda_n^2 tau)``,
     evaluated in the form ``-eps_dry sum_n C_n (J1(l)/l + J1(l r)/(l r) - J0(l r))``,
     which is regular at ``r = 0``. Positive is tensile.
+
+    Parameters
+    ----------
+    r : float or (N,) ndarray
+        Lagrangian radius over the wet packing radius (nondimensional), in [0, 1].
+    tau : float or ndarray
+        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; broadcasts with ``r``.
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius, in (0, 2).
+
+    Returns
+    -------
+    sigma_tt : float or ndarray
+        Hoop stress over the effective modulus ``E`` (nondimensional), of the
+        broadcast shape; a float for scalar inputs.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:stress`` (``sec:forces``, derived in
+    ``sec:continuumshrinkage``); READINGS 5.
+
+    Examples
+    --------
+    At the rim the stress is ``-eps_dry (psi_mean - psi(1))`` (READINGS 5),
+    tensile while the rim is drier than the mean:
+
+    >>> from labkit.params import eps_dry
+    >>> s = hoop_stress(1.0, 0.05, 3.0, 1.3, 0.35)
+    >>> g = mean_water_content(0.05, 3.0) - water_content(1.0, 0.05, 3.0)
+    >>> bool(abs(s + eps_dry(1.3, 0.35) * g) < 1e-12), s > 0
+    (True, True)
+    >>> bool(np.all(hoop_stress([0.0, 0.5, 1.0], 0.0, 3.0, 1.3, 0.35) == 0))  # no stress at the wet state
+    True
     """
     r, tau, Bi = _check_r(r), _check_tau(tau), check_Bi(Bi)
     e = np.asarray(eps_dry(S, delta_wet))
@@ -310,7 +560,44 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
 
 
 def edge_hoop_stress(tau, Bi, S, delta_wet):
-    """``sigma_tt(1, tau) / E = -eps_dry (psi_mean - psi(1))`` (READINGS 5)."""
+    """Peripheral hoop stress ``sigma_tt(1, tau) / E = -eps_dry (psi_mean - psi(1))`` (READINGS 5).
+
+    :func:`hoop_stress` at ``r = 1`` (``eqn:stress``).
+
+    Parameters
+    ----------
+    tau : float or ndarray
+        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0.
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius, in (0, 2).
+
+    Returns
+    -------
+    sigma_tt : float or ndarray
+        Hoop stress at the rim over the effective modulus (nondimensional), of
+        the broadcast shape; positive is tensile.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:stress`` (``sec:forces``); READINGS 5.
+
+    Examples
+    --------
+    Zero at the wet and at the dry state, tensile in between:
+
+    >>> s = edge_hoop_stress(np.array([0.0, 0.05, 1e3]), 3.0, 1.3, 0.35)
+    >>> bool(s[0] == 0), bool(s[1] > 0), bool(abs(s[2]) < 1e-12)
+    (True, True, True)
+    """
     return hoop_stress(1.0, tau, Bi, S, delta_wet)
 
 
@@ -318,6 +605,41 @@ def packing_radius(tau, Bi, S, delta_wet):
     """Packing radius over its wet value, ``1 + u_r(1, tau)`` (``eqn:analyticalur``).
 
     Equals ``1 + eps_dry (1 - psi_mean)`` (READINGS 5).
+
+    Parameters
+    ----------
+    tau : float or ndarray
+        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0.
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius, in (0, 2).
+
+    Returns
+    -------
+    R_over_R_wet : float or ndarray
+        ``R_pack(tau) / R_pack(0)`` (nondimensional), of the broadcast shape.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:analyticalur`` (``sec:forces``); READINGS 5.
+
+    Examples
+    --------
+    The identity with the mean water content (READINGS 5):
+
+    >>> from labkit.params import eps_dry
+    >>> lhs = packing_radius(0.05, 3.0, 1.3, 0.35)
+    >>> rhs = 1 + eps_dry(1.3, 0.35) * (1 - mean_water_content(0.05, 3.0))
+    >>> bool(abs(lhs - rhs) < 1e-12)
+    True
     """
     return scalar_or_array(1.0 + np.asarray(displacement(1.0, tau, Bi, S, delta_wet)))
 
@@ -370,6 +692,44 @@ def max_hoop_stress(Bi, S, delta_wet):
     Compare :func:`max_hoop_stress_approx` (``eqn:genericstress``). Where
     ``eps_dry >= 0`` (possible only below ``S_NC``) the edge is never in
     tension and the maximum is 0, at the wet state.
+
+    Parameters
+    ----------
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius, in (0, 2).
+
+    Returns
+    -------
+    sigma_max : float or ndarray
+        Peak hoop stress at the rim over the effective modulus (nondimensional),
+        of the broadcast shape; a float for scalars.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:stress`` at ``r = 1``, ``eqn:genericstress``
+    (``sec:forces``); READINGS 7; docs/physics.md section 6.
+
+    Examples
+    --------
+    Instant drying (``Bi = inf``) reaches ``-eps_dry``, sealed drying (``Bi = 0``)
+    none; at ``Bi = 100`` the approximation is within 15 % (READINGS 7):
+
+    >>> from labkit.params import eps_dry
+    >>> bool(abs(max_hoop_stress(np.inf, 1.3, 0.35) + eps_dry(1.3, 0.35)) < 1e-12)
+    True
+    >>> max_hoop_stress(0.0, 1.3, 0.35)
+    0.0
+    >>> bool(abs(max_hoop_stress(100.0, 1.3, 0.35) / max_hoop_stress_approx(100.0, 1.3, 0.35) - 1) < 0.15)
+    True
     """
     Bi = check_Bi(Bi)
     e = np.asarray(eps_dry(S, delta_wet))
@@ -377,7 +737,46 @@ def max_hoop_stress(Bi, S, delta_wet):
 
 
 def time_of_max_hoop_stress(Bi):
-    """Fourier number tau at which the peripheral hoop stress peaks (inf for Bi = 0)."""
+    """Fourier number tau at which the peripheral hoop stress peaks (inf for Bi = 0).
+
+    The maximiser of ``psi_mean - psi(1)``, the same search as
+    :func:`max_hoop_stress`; 0 for ``Bi = inf`` (the rim is dry at once).
+
+    Parameters
+    ----------
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
+
+    Returns
+    -------
+    tau_max : float or ndarray
+        Fourier number ``D_wet t / R_pack^2`` (nondimensional) of the peak, of
+        the shape of ``Bi``.
+
+    Raises
+    ------
+    ParameterError
+        If ``Bi`` is negative or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:stress`` at ``r = 1`` (``sec:forces``); READINGS 5.
+
+    Examples
+    --------
+    The rim stress is largest there, and the peak comes near ``1 / (4 Bi)`` at
+    large Bi:
+
+    >>> t = time_of_max_hoop_stress(3.0)
+    >>> s = edge_hoop_stress(t * np.array([0.9, 1.0, 1.1]), 3.0, 1.3, 0.35)
+    >>> bool(s[1] > s[0] and s[1] > s[2])
+    True
+    >>> # tolerance: at Bi = 1e3 the computed 4 Bi tau_max is 1.010
+    >>> bool(abs(4 * 1e3 * time_of_max_hoop_stress(1e3) - 1) < 0.02)
+    True
+    >>> time_of_max_hoop_stress(0.0), time_of_max_hoop_stress(np.inf)
+    (inf, 0.0)
+    """
     return scalar_or_array(_peak_array(check_Bi(Bi), 1))
 
 
@@ -386,6 +785,41 @@ def max_hoop_stress_approx(Bi, S, delta_wet):
 
     ``sigma_max / E = -eps_dry / (1 + 10 / Bi)``. Within about 15 % of
     :func:`max_hoop_stress` only for roughly 5 < Bi < 1e4 (READINGS 7).
+
+    Parameters
+    ----------
+    Bi : float or ndarray
+        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius, in (0, 2).
+
+    Returns
+    -------
+    sigma_max : float or ndarray
+        Approximate peak hoop stress over the effective modulus
+        (nondimensional), of the broadcast shape; 0 at ``Bi = 0``.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:genericstress`` (``sec:forces``); READINGS 7.
+
+    Examples
+    --------
+    Half the dry strain at ``Bi = 10``, all of it at ``Bi = inf``:
+
+    >>> from labkit.params import eps_dry
+    >>> e = eps_dry(1.3, 0.35)
+    >>> bool(abs(max_hoop_stress_approx(10.0, 1.3, 0.35) + e / 2) < 1e-15)
+    True
+    >>> bool(abs(max_hoop_stress_approx(np.inf, 1.3, 0.35) + e) < 1e-15)
+    True
     """
     Bi = check_Bi(Bi)
     e = np.asarray(eps_dry(S, delta_wet))

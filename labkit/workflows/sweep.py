@@ -494,6 +494,10 @@ def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersit
         axes["F_fr"] = axis("F_fr", F_fr)
     if samples is not None and not (isinstance(samples, int) and 1 <= samples <= 1_000_000):
         raise ParameterError(f"samples must be a whole number from 1 to 1e6, got {samples!r}.")
+    n = samples if samples is not None else math.prod(len(v) for v in axes.values() if isinstance(v, list))
+    if n > MAX_RUNS:
+        raise ParameterError(f"the sweep has {n} runs, more than {MAX_RUNS}: at about 1 s per run of 187 beads "
+                             f"on one core that is {n / 86400 / max(1, workers or 1):.0f} days; sweep fewer points.")
     runs = build_runs(axes, samples=samples, seed=seed, sampling=sampling,
                       options={"polydispersity": polydispersity, "seed": seed, "transport": transport})
     check_runs(runs)
@@ -533,6 +537,9 @@ def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersit
         save_figure(res.plot_state_diagrams(), out / "state_diagram.png")
     return res
 
+
+#: The most runs one sweep accepts.
+MAX_RUNS = 1_000_000
 
 #: Files of a sweep folder that a refit may not replace.
 _SWEEP_FILES = ("sweep.json", "agreement.json", "results.parquet", "state_diagram.png")

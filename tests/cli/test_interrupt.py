@@ -1,0 +1,72 @@
+"""Ctrl-C (SIGINT) during a command: it stops within a second and leaves the earlier outputs, never a mix (issue 18)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "sample_data"
+# how long a command may take to stop after SIGINT: the issue's "within a second", plus the start of the
+# process that handles it on a loaded 2-core machine
+STOP_S = 1.5
+
+
+def _start(args, tmp_path):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", "LABKIT_DEBUG": ""}
+    return subprocess.Popen([sys.executable, "-c", "from labkit.cli import main; main()", *map(str, args)],
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _interrupt_after(proc, seconds):
+    time.sleep(seconds)
+    if proc.poll() is not None:
+        pytest.skip(f"the command finished in under {seconds} s: nothing to interrupt")
+    t0 = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise AssertionError("the command did not stop within 30 s of SIGINT") from None
+    return time.perf_counter() - t0
+
+
+def _earlier(out: Path) -> dict:
+    out.mkdir()
+    (out / "summary.json").write_text(json.dumps({"marker": "earlier run"}))
+    return {p.name: p.read_bytes() for p in out.iterdir()}
+
+
+@pytest.mark.parametrize("name,args,wait_s", [
+    ("simulate", ["simulate", "--S", "1.4", "--Bi", "20", "--delta-wet", "0.22", "--M", "721", "--F-fr", "0.003"],
+     2.0),
+    ("analyze", ["analyze", DATA / "rc.tif", "--protocol", DATA / "protocol.yaml", "--workers", "2"], 2.0),
+])
+def test_ctrl_c_keeps_the_earlier_folder_whole(tmp_path, name, args, wait_s):
+    out = tmp_path / "OUT"
+    before = _earlier(out)
+    proc = _start([*args, "-o", out, "--overwrite"], tmp_path)
+    took = _interrupt_after(proc, wait_s)
+    assert proc.returncode != 0
+    assert took < STOP_S, f"{name} took {took:.1f} s to stop"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before       # the earlier run, untouched
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".OUT.")]  # no temporary folder left
+    err = proc.stderr.read()
+    assert "Traceback" not in err and "interrupted" in err
+
+
+def test_ctrl_c_without_an_earlier_run_leaves_no_folder(tmp_path):
+    out = tmp_path / "RUN"
+    proc = _start(["simulate", "--S", "1.4", "--Bi", "20", "--delta-wet", "0.22", "--M", "721", "--F-fr", "0.003",
+                   "-o", out], tmp_path)
+    _interrupt_after(proc, 2.0)
+    assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".RUN.")]
