@@ -89,7 +89,7 @@ def test_precompression_from_bridges(lengths, radius):
 
     out = _ok_or_labkit_error(precompression_from_bridges, lengths, radius)
     if out is not None:
-        mean, std, vals = out
+        mean, std, _ = out
         assert 0 < mean < 2 and math.isfinite(std) and std >= 0  # delta_wet lies in (0, 2) (eqn:deltawet)
 
 

@@ -1,19 +1,12 @@
-"""Protocol schema (uncertain values, air flow, from_analysis) and Monte Carlo predictions (labkit.uncertainty)."""
+"""`labkit predict` with a protocol: Monte Carlo probabilities and the inverse question."""
 
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
-from scipy.optimize import brentq
-from scipy.stats import lognorm
 
 from labkit.cli import main
-from labkit.errors import ParameterError
-from labkit.models import criteria
-from labkit.protocol import load_protocol
-from labkit.uncertainty import draw, predict_mc, solve_for
 
 PROTOCOLS = Path(__file__).resolve().parents[2] / "protocols"
 
