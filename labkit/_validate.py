@@ -26,9 +26,43 @@ def checked(
 ) -> np.ndarray:
     """Return ``value`` as a float array after checking it lies in the range.
 
-    Raises :class:`ParameterError` naming the parameter, the allowed range, the
-    first offending value and the fix. NaN is always rejected; infinity is
-    allowed only where the range includes it (``hi=inf`` and not ``hi_open``).
+    NaN is always rejected; infinity is allowed only where the range includes it
+    (``hi=inf`` and not ``hi_open``). The named checks of
+    :mod:`labkit.params.validation` are built on it.
+
+    Parameters
+    ----------
+    name : str
+        The Python argument's name, for the message.
+    value : float or array_like
+        The value(s) to check.
+    lo, hi : float
+        The range's ends.
+    lo_open, hi_open : bool
+        Whether an end is excluded.
+    meaning : str
+        One sentence saying what the quantity is.
+    fix : str
+        One sentence saying how to get a valid value.
+
+    Returns
+    -------
+    ndarray
+        ``value`` as a float array of its shape.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter, the allowed range, the first offending value and the fix.
+
+    Examples
+    --------
+    >>> float(checked("ring", 0.9, lo=0.0, hi=1.0, lo_open=True, hi_open=True))
+    0.9
+    >>> checked("ring", 1.5, lo=0.0, hi=1.0, fix="Pass a fraction of the radius.")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ParameterError: ring must lie in [0, 1], got 1.5. Pass a fraction of the radius.
     """
     try:
         arr = np.asarray(value, dtype=float)
@@ -57,5 +91,21 @@ def checked(
 
 
 def scalar_or_array(x: np.ndarray):
-    """Return a Python float for 0-d arrays, the array otherwise."""
+    """Return a Python float for 0-d arrays, the array otherwise.
+
+    Parameters
+    ----------
+    x : ndarray
+        A result of a broadcasting computation.
+
+    Returns
+    -------
+    float or ndarray
+        ``float(x)`` when ``x`` is 0-d, else ``x``.
+
+    Examples
+    --------
+    >>> scalar_or_array(np.asarray(2.0))
+    2.0
+    """
     return float(x) if np.ndim(x) == 0 else x

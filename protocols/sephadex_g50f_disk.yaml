@@ -6,6 +6,8 @@
 # The packing radius and mass-transfer coefficient are illustrative, not from the
 # paper: measure h (or Bi) from the shrink velocity with `labkit analyze`.
 # Every key carries its unit; a measured value may be {value: ..., std: ...}.
+# sephadex_g50f_measured.yaml takes S, R_wet, D_wet, the packing radius and Bi from the
+# measurements instead (from_beads, from_analysis).
 name: sephadex-g50f monolayer disk, periphery drying
 description: >
   Hydrogel bead monolayer disk (R_pack = 0.8 mm) between PTFE surfaces, dried
@@ -14,7 +16,7 @@ material:
   preset: sephadex-g50f          # the spreads above come with the preset
 geometry:
   packing_radius_um: 800         # or {value: 800, std: 20}, or from_analysis
-  monolayers: 1
+  monolayers: 1                  # required for a prediction: f = sqrt(M) F_fr_hat / H scales as 1/H
 drying:
   h_um_s: 0.9                    # Bi = 8.37 in eqn:bc's convention, 30.7 in the paper's (docs/physics.md 8, 10)
 substrate:

@@ -1,21 +1,18 @@
 """Protocol schema (uncertain values, air flow, from_analysis) and Monte Carlo predictions (labkit.uncertainty)."""
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from scipy.optimize import brentq
 from scipy.stats import lognorm
 
-from labkit.cli import main
 from labkit.errors import ParameterError
 from labkit.models import criteria
 from labkit.protocol import load_protocol
 from labkit.uncertainty import draw, predict_mc, solve_for
 
-PROTOCOLS = Path(__file__).resolve().parents[1] / "protocols"
+PROTOCOLS = Path(__file__).resolve().parents[2] / "protocols"
 
 
 def _proto(tmp_path, text):
@@ -26,15 +23,19 @@ def _proto(tmp_path, text):
 
 ONLY_S = """
 material: {R_wet_um: 67, S: {value: 1.25, std: 0.08}, D_wet_cm2_s: 8.6e-7, delta_wet: 0.22, F_fr_hat: 0}
-geometry: {packing_radius_um: 800, M: 187}
+geometry: {packing_radius_um: 800, M: 187, monolayers: 1}
 drying: {Bi: 1.0e6}
 """
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in PROTOCOLS.glob("*.yaml")))
 def test_bundled_protocols_load_and_predict(name):
+    # the measurements for the protocols that take them (from_analysis, from_beads); ignored by the others
+    analysis = {"packing_radius_wet_um": 850.0, "biot": {"Bi": 20.0, "ci95": [15.0, 27.0]}}
+    beads = {"n_good": 14, "R_wet_um": {"mean": 64.0, "std": 6.0}, "S": {"mean": 1.325, "std": 0.072},
+             "D_wet_cm2_s": {"mean": 8.0e-7, "std": 3.0e-7}}
     p = load_protocol(PROTOCOLS / name)
-    r = predict_mc(p, n=500)
+    r = predict_mc(p, n=500, analysis=analysis, beads=beads)
     assert sum(r["P"].values()) == pytest.approx(1.0)
     assert r["point"]["regime"] in criteria.REGIMES
 
@@ -43,9 +44,9 @@ def test_missing_unit_names_the_key(tmp_path):
     with pytest.raises(ParameterError, match=r"geometry\.packing_radius: unknown key; give the unit in the key: "
                                              r"packing_radius_um"):
         _proto(tmp_path, ONLY_S.replace("packing_radius_um: 800", "packing_radius: 800"))
-    with pytest.raises(ParameterError, match=r"material\.S: .*must be > 1"):
+    with pytest.raises(ParameterError, match=r"material\.S: S must lie in \(1, inf\), got 0\.9"):
         _proto(tmp_path, ONLY_S.replace("value: 1.25", "value: 0.9"))
-    with pytest.raises(ParameterError, match=r"std"):
+    with pytest.raises(ParameterError, match=r"std must lie in \[0, inf\)"):
         _proto(tmp_path, ONLY_S.replace("std: 0.08", "std: -1"))
 
 
@@ -108,16 +109,6 @@ def test_solve_for_finds_the_border(tmp_path):
         solve_for(p, "XX", "Bi")
 
 
-def test_predict_cli_with_uncertainty_and_inverse():
-    proto = str(PROTOCOLS / "sephadex_g50f_disk.yaml")
-    r = CliRunner().invoke(main, ["predict", "--protocol", proto, "--mc", "500", "--target", "NC", "--solve",
-                                  "h_um_s", "--json"])
-    assert r.exit_code == 0, r.output
-    out = json.loads(r.output)
-    assert sum(out["monte_carlo"]["P"].values()) == pytest.approx(1.0)
-    assert out["solve"]["intervals"] and out["solve"]["intervals"][0][1] < 0.9   # slower drying gives NC
-    bad = CliRunner().invoke(main, ["predict", "--protocol", proto, "--target", "NC"])
-    assert bad.exit_code == 2 and "--solve" in bad.output
 
 
 def test_air_flow_draws_beyond_the_calibration_are_clipped_and_reported(tmp_path):

@@ -8,7 +8,7 @@ from labkit.errors import InputFileError, ParameterError
 from labkit.params import biot_continuum_to_dem
 from labkit.protocol import load_protocol
 
-BUNDLED = Path(__file__).resolve().parents[1] / "protocols" / "sephadex_g50f_disk.yaml"
+BUNDLED = Path(__file__).resolve().parents[2] / "protocols" / "sephadex_g50f_disk.yaml"
 
 
 def test_bundled_protocol_carries_the_paper_values():
@@ -30,7 +30,7 @@ def _write(tmp_path, text):
 
 GOOD = """
 material: {preset: sephadex-g50f}
-geometry: {packing_radius_um: 500}
+geometry: {packing_radius_um: 500, monolayers: 1}
 drying: {Bi: 12}
 """
 
@@ -69,3 +69,18 @@ def test_bad_yaml(tmp_path):
 def test_unknown_preset(tmp_path):
     with pytest.raises(ParameterError, match="material preset must be one of"):
         load_protocol(_write(tmp_path, GOOD.replace("sephadex-g50f", "agar")))
+
+
+def test_a_misspelt_marker_says_what_the_key_accepts(tmp_path):
+    text = GOOD.replace("{preset: sephadex-g50f}", "{preset: sephadex-g50f, S: from_bead}")
+    with pytest.raises(ParameterError, match=r"material\.S: must be a number, \{value: \.\.\., std: \.\.\.\} or "
+                                             r"'from_beads', got 'from_bead'"):
+        load_protocol(_write(tmp_path, text))
+    with pytest.raises(ParameterError, match=r"imaging\.t_wet_s: must be a number or 'from_analysis', got 'later'"):
+        load_protocol(_write(tmp_path, GOOD + "imaging: {t_wet_s: later}\n"))
+
+
+def test_a_protocol_without_drying_loads_and_without_monolayers_too(tmp_path):
+    # Bi may come from the analysis, and an analysis does not need H: both are checked when predicting
+    p = load_protocol(_write(tmp_path, "material: {preset: sephadex-g50f}\ngeometry: {packing_radius_um: 800}\n"))
+    assert p.drying is None and p.geometry.monolayers is None

@@ -1,0 +1,107 @@
+"""Calculators for the bench measurements of Materials and Methods (friction, precompression)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from labkit._validate import checked, scalar_or_array
+from labkit.params.state import GAMMA_WATER_N_M
+from labkit.params.validation import check_gamma_n_m, check_R_wet_um
+
+__all__ = ["friction_from_tilt", "precompression_from_bridges"]
+
+
+def friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um, *, gamma_n_m=GAMMA_WATER_N_M):
+    """Bead friction threshold ``F_fr_hat`` from a tilt test (Materials and Methods, "Friction measurement").
+
+    The static friction force at the onset of sliding is ``m g sin(angle)``;
+    divided by the number of beads on the contact area, ``A / (2 sqrt(3) R^2)``
+    (hexagonal close packing), and by ``2 pi gamma R``.
+
+    Parameters
+    ----------
+    mass_g : float or ndarray
+        Mass of the sliding packing, g.
+    angle_deg : float or ndarray
+        Tilt angle at the onset of sliding, degrees, in [0, 90).
+    contact_area_mm2 : float or ndarray
+        Contact area of the packing, mm^2.
+    bead_radius_um : float or ndarray
+        Wet bead radius, um.
+    gamma_n_m : float
+        Surface tension, N/m.
+
+    Returns
+    -------
+    float or ndarray
+        ``F_fr_hat``, dimensionless.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of range.
+
+    References
+    ----------
+    Cho et al. (2019), Materials and Methods ("Friction measurement"); ``eqn:f``.
+
+    Examples
+    --------
+    >>> round(friction_from_tilt(0.5, 10.0, 100.0, 67.0), 4)
+    0.0044
+    """
+    m = checked("mass_g", mass_g, lo=0.0, lo_open=True, fix="Pass the packing's mass in grams.")
+    a = checked("angle_deg", angle_deg, lo=0.0, hi=90.0, hi_open=True,
+                fix="Pass the tilt angle at which the packing began to slide, in degrees.")
+    A = checked("contact_area_mm2", contact_area_mm2, lo=0.0, lo_open=True, fix="Pass the contact area in mm^2.")
+    R = check_R_wet_um(bead_radius_um, name="bead_radius_um")
+    g = check_gamma_n_m(gamma_n_m)
+    force = m * 1e-3 * 9.80665 * np.sin(np.deg2rad(a))
+    n_beads = A * 1e-6 / (2.0 * math.sqrt(3.0) * (R * 1e-6) ** 2)  # hexagonal close packing
+    return scalar_or_array(force / n_beads / (2.0 * math.pi * g * R * 1e-6))
+
+
+def precompression_from_bridges(bridge_lengths_um, bead_radius_um):
+    """``delta_wet`` from measured bridge lengths ``2a`` (``eqn:capbridgeradius``).
+
+    ``a = sqrt(delta R_bar)`` with ``R_bar = R / 2`` for identical beads, so
+    ``delta_hat = 2 (a / R)^2``.
+
+    Parameters
+    ----------
+    bridge_lengths_um : float or array_like, shape (n,)
+        Measured lengths ``2a`` of the lines between touching beads, um.
+    bead_radius_um : float
+        Wet bead radius, um.
+
+    Returns
+    -------
+    mean : float
+        Mean ``delta_wet`` over the bridges.
+    std : float
+        Its sample standard deviation (ddof 1; 0 for one bridge).
+    values : ndarray, shape (n,)
+        ``delta_wet`` of each bridge.
+
+    Raises
+    ------
+    ParameterError
+        If a length or the radius is not positive.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:capbridgeradius``; Materials and Methods.
+
+    Examples
+    --------
+    >>> mean, std, _ = precompression_from_bridges([56.0, 56.0], 67.0)
+    >>> round(mean, 4), std
+    (0.3493, 0.0)
+    """
+    L = checked("bridge_lengths_um", bridge_lengths_um, lo=0.0, lo_open=True,
+                fix="Pass the measured lengths 2a of the lines between beads, in um.")
+    R = float(check_R_wet_um(bead_radius_um, name="bead_radius_um"))
+    vals = 2.0 * (np.atleast_1d(L) / 2.0 / R) ** 2  # eqn:capbridgeradius
+    return float(vals.mean()), float(vals.std(ddof=1)) if vals.size > 1 else 0.0, vals
