@@ -31,7 +31,10 @@ class Prediction(Result):
     solve : dict or None
         The inverse question: where the target regime holds.
     notes : tuple of str
-        What the inputs did (overrides of the protocol's values, defaults used).
+        What the inputs did (overrides of the protocol's values, measurements not used).
+    provenance : tuple of dict
+        With a protocol: each input's value, spread and source (measured, protocol,
+        preset, override), as :attr:`labkit.protocol.ResolvedProtocol.provenance`.
     """
 
     point: object
@@ -41,6 +44,7 @@ class Prediction(Result):
     solve: dict | None = None
     notes: tuple = ()
     _inputs_files: tuple = field(default=(), repr=False)
+    provenance: tuple = ()
 
     @property
     def regime(self) -> str:
@@ -74,13 +78,15 @@ class Prediction(Result):
         if self.solve is not None:
             out["solve"] = {k: v for k, v in self.solve.items() if k not in ("grid", "regime")}
         out["notes"] = list(self.notes)
+        if self.provenance:
+            out["provenance"] = list(self.provenance)
         return json_clean(out)
 
     def plot_state_diagram(self):
         """The S-Bi state diagram of Fig. 4 at this delta_wet and f, with the point (and the Monte Carlo cloud)."""
-        from labkit.plot import diagrams
-
         import math
+
+        from labkit.plot import diagrams
 
         p = self.point
         S = min(p.S, 10.0)                                  # the diagram's axes end; the point is drawn at the edge
@@ -93,9 +99,9 @@ class Prediction(Result):
 
     def plot_3d(self):
         """The 3-D diagram of Fig. 5a with the point, a matplotlib Figure."""
-        from labkit.plot import diagrams
-
         import math
+
+        from labkit.plot import diagrams
 
         p = self.point
         S, f = min(p.S, 10.0), min(p.f, 1e3)
@@ -117,15 +123,18 @@ class Prediction(Result):
 
 
 def predict(*, S=None, Bi=None, delta_wet=None, f=None, protocol=None, material=None, packing_radius_um=None,
-            h_um_s=None, F_fr=None, monolayers=None, mc=None, analysis=None, target=None, solve=None,
+            h_um_s=None, F_fr=None, monolayers=None, mc=None, analysis=None, beads=None, target=None, solve=None,
             solve_range=None) -> Prediction:
-    """Predict the crack regime (NC, RC or IC) before an experiment.
+    """Predict the crack regime (NC, RC or IC) before an experiment, or from its first measurements.
 
     Give the four state variables, or a ``protocol``, or a ``material``
-    preset with ``packing_radius_um`` and ``h_um_s`` (or ``Bi``). Beside a
-    protocol, a physical input given here (``packing_radius_um``, ``h_um_s``,
-    ``Bi``, ``S``, ``delta_wet``, ``F_fr``, ``monolayers``) replaces the
-    protocol's, in the point estimate and the Monte Carlo alike, and a note says so.
+    preset with ``packing_radius_um``, ``h_um_s`` (or ``Bi``) and
+    ``monolayers``. Beside a protocol, a physical input given here
+    (``packing_radius_um``, ``h_um_s``, ``Bi``, ``S``, ``delta_wet``, ``F_fr``,
+    ``monolayers``) replaces the protocol's value, in the point estimate and
+    the Monte Carlo alike, and a note says so; the measurements of an
+    ``analysis`` and of ``beads`` fill the protocol's ``from_analysis`` and
+    ``from_beads`` fields with their uncertainties.
 
     Parameters
     ----------
@@ -139,11 +148,15 @@ def predict(*, S=None, Bi=None, delta_wet=None, f=None, protocol=None, material=
     packing_radius_um, h_um_s : float, optional
         Wet packing radius (um) and mass-transfer coefficient of the periphery (um/s).
     F_fr, monolayers : float, optional
-        Bead friction threshold F_fr_hat (eqn:Ffrhat) and the number of monolayers H.
+        Bead friction threshold F_fr_hat (eqn:Ffrhat) and the number of
+        monolayers H (required with a material: f scales as 1/H).
     mc : int, optional
         Monte Carlo draws over the protocol's spreads (default the protocol's; 0: off).
-    analysis : str or Path, optional
-        A ``labkit analyze`` folder: its measured wet packing radius replaces the protocol's.
+    analysis : str, Path or dict, optional
+        A ``labkit analyze`` folder (or its summary): the measured wet packing
+        radius, Biot number and wet-state time.
+    beads : str, Path or dict, optional
+        A ``labkit beads`` folder (or its summary): the measured S, R_wet and D_wet.
     target, solve, solve_range : optional
         The inverse question: the regime wanted, the input to scan
         (``"packing_radius_um"``, ``"h_um_s"`` or ``"Bi"``) and the range.
@@ -156,6 +169,10 @@ def predict(*, S=None, Bi=None, delta_wet=None, f=None, protocol=None, material=
     ------
     ParameterError
         Missing or contradictory inputs, or a value out of range.
+
+    References
+    ----------
+    Cho et al. (2019), sec:criteria: eqn:Smin, eqn:SIC, eqn:BiRC, eqn:BiIC.
 
     Examples
     --------
@@ -177,70 +194,68 @@ def predict(*, S=None, Bi=None, delta_wet=None, f=None, protocol=None, material=
     if (target or mc) and protocol is None:
         raise ParameterError("mc, target and solve (--mc, --target, --solve) need a protocol (--protocol): the "
                              "inputs and their uncertainties.")
-    if analysis is not None and protocol is None:
-        raise ParameterError("analysis (--analysis) needs a protocol (--protocol): the material and drying of "
-                             "that experiment.")
+    if (analysis is not None or beads is not None) and protocol is None:
+        raise ParameterError("analysis and beads (--analysis, --beads) need a protocol (--protocol): the material "
+                             "and drying of that experiment, with fields marked from_analysis or from_beads.")
     notes = []
-    derived = proto = None
+    derived = resolved = None
     source = ""
     files = ()
-    measured_R = None
     if protocol is not None:
         proto, files = _load(protocol)
-        if analysis is not None:
-            measured_R = analysis_radius_um(analysis)
-            notes.append(f"packing radius {measured_R:.4g} um measured by {analysis}")
-        proto, more = _override(proto, packing_radius_um=packing_radius_um, h_um_s=h_um_s, Bi=Bi, S=S,
-                                delta_wet=delta_wet, F_fr=F_fr, monolayers=monolayers)
-        notes += more
-        if packing_radius_um is not None:
-            measured_R = None
         if f is not None:
             raise ParameterError("f (--f) cannot be combined with a protocol: f follows from the protocol's "
                                  "friction and monolayers; give F_fr (--F-fr) or monolayers (--monolayers).")
-        derived = proto.state(measured_R)
+        given = {"packing_radius_um": packing_radius_um, "h_um_s": h_um_s, "Bi": Bi, "S": S, "delta_wet": delta_wet,
+                 "F_fr_hat": F_fr, "monolayers": monolayers}
+        given = {k: v for k, v in given.items() if v is not None}
+        if "h_um_s" in given and "Bi" in given:
+            raise ParameterError("give h_um_s (--h-um-s) or Bi (--Bi) beside a protocol, not both.")
+        resolved = proto.resolve(analysis=analysis, beads=beads, overrides=given)
+        notes += [f"{k} = {v:g} given: replaces the protocol's value (exact, no spread)" for k, v in given.items()]
+        notes += list(resolved.notes)
+        derived = resolved.state()
+        S, Bi, delta_wet, f = derived.S, derived.Bi, derived.delta_wet, derived.f
         source = f"protocol {protocol}" if isinstance(protocol, str | Path) else "protocol"
     elif material is not None:
         if packing_radius_um is None:
             raise ParameterError("material (--material) needs packing_radius_um (--packing-radius-um), the wet "
                                  "packing radius in um.")
-        if monolayers is None:
-            notes.append("monolayers H not given: H = 1 used (f = sqrt(M) F_fr / H scales as 1/H)")
-        derived = state_variables(
-            get_material(material), packing_radius_um=packing_radius_um,
-            h_um_s=h_um_s, Bi=None if h_um_s is not None else Bi,
-            F_fr_hat=F_fr, monolayers=1.0 if monolayers is None else monolayers,
-        )
+        derived = state_variables(get_material(material), packing_radius_um=packing_radius_um, h_um_s=h_um_s,
+                                  Bi=None if h_um_s is not None else Bi, F_fr_hat=F_fr, monolayers=monolayers)
+        S = derived.S if S is None else S
+        Bi = derived.Bi if Bi is None or h_um_s is not None else Bi
+        delta_wet = derived.delta_wet if delta_wet is None else delta_wet
+        f = derived.f if f is None else f
         source = f"material {material}"
     elif any(v is not None for v in (packing_radius_um, h_um_s, F_fr, monolayers)):
         raise ParameterError("packing_radius_um, h_um_s, F_fr and monolayers (--packing-radius-um, --h-um-s, "
                              "--F-fr, --monolayers) need a material (--material) or a protocol (--protocol).")
-    if derived is not None:
-        S = derived.S if S is None or protocol is not None else S
-        Bi = derived.Bi if Bi is None or protocol is not None else Bi
-        delta_wet = derived.delta_wet if delta_wet is None or protocol is not None else delta_wet
-        f = derived.f if f is None else f
     missing = [n for n, v in (("S", S), ("Bi", Bi), ("delta_wet", delta_wet), ("f", f)) if v is None]
     flags = {"S": "--S", "Bi": "--Bi", "delta_wet": "--delta-wet", "f": "--f"}
     if missing:
         raise ParameterError(
             f"missing {', '.join(missing)} ({', '.join(flags[n] for n in missing)}): give all four state variables, "
-            "a protocol "
-            "(--protocol), or a material (--material) with packing_radius_um and h_um_s."
+            "a protocol (--protocol), or a material (--material) with packing_radius_um and h_um_s."
         )
     point = criteria.predict(S, Bi, delta_wet, f)
     mc_res = solve_res = None
-    if proto is not None:
+    if resolved is not None:
         from labkit import uncertainty
 
-        n_mc = proto.uncertainty.samples if mc is None else mc
+        n_mc = resolved.samples if mc is None else mc
         if n_mc:
-            mc_res = uncertainty.predict_mc(proto, n=n_mc, packing_radius_um=measured_R)
+            mc_res = uncertainty.predict_mc(resolved, n=n_mc)
         if target is not None:
             lo, hi = solve_range if solve_range else (None, None)
-            solve_res = uncertainty.solve_for(proto, target, solve, lo=lo, hi=hi, packing_radius_um=measured_R)
+            solve_res = uncertainty.solve_for(resolved, target, solve, lo=lo, hi=hi)
+        by_h = resolved.regime_by_monolayers()
+        if len(set(by_h.values())) > 1:
+            notes.append("the regime depends on the number of monolayers H (f = sqrt(M) F_fr / H): "
+                         + ", ".join(f"H = {h:g}: {r}" for h, r in by_h.items()))
     inputs = derived.to_dict() if derived is not None else None
-    return Prediction(point, inputs, source, mc_res, solve_res, tuple(notes), files)
+    provenance = list(resolved.provenance) if resolved is not None else []
+    return Prediction(point, inputs, source, mc_res, solve_res, tuple(notes), files, tuple(provenance))
 
 
 def check_plot_path(path) -> Path:
@@ -261,38 +276,6 @@ def _load(protocol):
 
         return load_protocol(protocol), (protocol,)
     return protocol, ()
-
-
-def _override(proto, **given):
-    """The protocol with the inputs given beside it replacing its own; returns ``(protocol, notes)``."""
-    notes = []
-    upd = {}
-    g = {k: v for k, v in given.items() if v is not None}
-    if not g:
-        return proto, notes
-    mat = {k: g.pop(k) for k in ("S", "delta_wet") if k in g}
-    if mat:
-        upd["material"] = proto.material.model_copy(update=mat)
-    geo = {}
-    if "packing_radius_um" in g:
-        geo["packing_radius_um"] = g.pop("packing_radius_um")
-    if "monolayers" in g:
-        geo["monolayers"] = g.pop("monolayers")
-    if geo:
-        upd["geometry"] = proto.geometry.model_copy(update=geo)
-    if "h_um_s" in g or "Bi" in g:
-        if "h_um_s" in g and "Bi" in g:
-            from labkit.errors import ParameterError
-
-            raise ParameterError("give h_um_s (--h-um-s) or Bi (--Bi) beside a protocol, not both.")
-        key = "h_um_s" if "h_um_s" in g else "Bi"
-        upd["drying"] = type(proto.drying)(**{key: g.pop(key)})
-    if "F_fr" in g:
-        upd["substrate"] = proto.substrate.model_copy(update={"F_fr_hat": g.pop("F_fr")})
-    for k, v in given.items():
-        if v is not None:
-            notes.append(f"{k} = {v:g} given: replaces the protocol's value (exact, no spread)")
-    return proto.model_copy(update=upd), notes
 
 
 def analysis_radius_um(analysis_dir) -> float:

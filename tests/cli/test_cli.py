@@ -63,7 +63,7 @@ def test_a_physical_flag_beside_a_protocol_replaces_its_value_and_says_so():
 def test_predict_from_material_matches_protocol():
     a = json.loads(run("predict", "--protocol", BUNDLED, "--json").output)
     b = json.loads(run("predict", "--material", "sephadex-g50f", "--packing-radius-um", "800",
-                       "--h-um-s", "0.9", "--F-fr", "0.053", "--json").output)
+                       "--h-um-s", "0.9", "--F-fr", "0.053", "--monolayers", "1", "--json").output)
     for k in ("regime", "S", "Bi", "delta_wet", "f"):
         assert a[k] == pytest.approx(b[k])
 
