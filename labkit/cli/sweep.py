@@ -97,9 +97,15 @@ def fit_criteria(sweep_dir, n_boot, fix, objective, seed, out_name, as_json):
     click.echo(f"{res['n_runs']} runs; agreement with the paper's constants {res['agreement_paper']:.1%}, "
                f"with the refitted ones {res['agreement_fitted']:.1%}")
     for n, e in res["constants"].items():
-        tag = " (fixed)" if e.get("fixed") else f"  95 % CI [{e['ci95'][0]:.4g}, {e['ci95'][1]:.4g}]"
+        tag = " (fixed)" if e.get("fixed") else _ci(e.get("ci95"), ".4g")
         click.echo(f"  {n:9s} {e['estimate']:.4g}{tag}   paper {e['paper']:g}")
     for n, e in res["widths"].items():
-        ci = "fixed" if e.get("fixed") else f"95 % CI [{e['ci95'][0]:.3g}, {e['ci95'][1]:.3g}]"
+        ci = "fixed" if e.get("fixed") else _ci(e.get("ci95"), ".3g")
         click.echo(f"  {n:9s} {e['estimate']:.3g}  {ci}  (border width, "
                    f"{'decades of Bi' if n == 'w_Bi' else 'decades of S'})")
+
+
+def _ci(ci, fmt):
+    if not ci or ci[0] is None or ci[1] is None:
+        return "  (no interval: --boot 0)"
+    return f"  95 % CI [{ci[0]:{fmt}}, {ci[1]:{fmt}}]"

@@ -14,6 +14,22 @@ drying stress can never win and the threshold is infinite.
 
 ``Bi`` is labkit's public (the paper's) Biot number, the one the constants 2.22,
 0.192 and 1.35 were fitted to (docs/physics.md).
+
+References
+----------
+Cho et al., Soft Matter 15, 4689 (2019), ``sec:criteria`` (``eqn:BiRC``,
+``eqn:SIC``, ``eqn:BiIC``, ``eqn:Smin``), ``eqn:effmodulus``, ``eqn:edry``;
+READINGS 1 and 6; docs/physics.md section 7.
+
+Examples
+--------
+The paper's Sephadex packing (S = 1.3, delta_wet = 0.35) without friction
+cracks and self-closes above Bi_RC = 18.7 (READINGS 1):
+
+>>> round(bi_rc(1.3, 0.35), 1)
+18.7
+>>> predict_regime(1.3, 30.0, 0.35, 0.0)
+'RC'
 """
 
 from __future__ import annotations
@@ -41,12 +57,15 @@ __all__ = [
     "predict",
 ]
 
-#: Regimes in order of increasing damage.
+#: Regimes in order of increasing damage (the codes 0, 1, 2 of :func:`regime_codes`).
 REGIMES = ("NC", "RC", "IC")
-#: Constants of the criteria fitted by the paper to DEM runs.
+#: Constant of the NC-RC border fitted by the paper to DEM runs (``eqn:BiRC``).
 C_RC = 2.22     # eqn:BiRC
+#: Constant of the RC-IC border fitted by the paper to DEM runs (``eqn:BiIC``).
 C_IC = 0.192    # eqn:BiIC
+#: Constant of the NC-IC border fitted by the paper to DEM runs (``eqn:SIC``).
 C_SIC = 1.35    # eqn:SIC
+#: Offset of both Biot borders (``eqn:BiRC``, ``eqn:BiIC``): the 10 of ``eqn:genericstress`` over 100.
 C_OFFSET = 0.1  # eqn:BiRC, eqn:BiIC (the 10 of eqn:genericstress)
 
 
@@ -77,7 +96,42 @@ def _x_ic_raw(S, delta_wet, f, c_ic):
 
 
 def s_ic(delta_wet, f):
-    """NC-IC border, ``S_IC = 1.35 delta_wet^(4/31) / f^(8/31)`` (``eqn:SIC``); inf at f = 0."""
+    """NC-IC border, ``S_IC = 1.35 delta_wet^(4/31) / f^(8/31)`` (``eqn:SIC``); inf at f = 0.
+
+    Above it friction breaks the packing into clusters (IC) whatever the Biot number.
+
+    Parameters
+    ----------
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius (nondimensional), in (0, 2).
+    f : float or ndarray
+        Packing friction parameter ``sqrt(M) F_fr_hat / H`` (``eqn:f``,
+        nondimensional), >= 0; broadcasts with ``delta_wet``.
+
+    Returns
+    -------
+    S_IC : float or ndarray
+        The shrink ratio of the border, of the broadcast shape; ``inf`` where ``f = 0``.
+
+    Raises
+    ------
+    ParameterError
+        If ``delta_wet`` lies outside (0, 2) or ``f`` is negative, infinite or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:SIC`` (``sec:criteria``), ``eqn:f``.
+
+    Examples
+    --------
+    The border falls as friction grows and vanishes to infinity without it:
+
+    >>> s_ic(0.22, 0.0)
+    inf
+    >>> f = np.array([0.1, 1.0])
+    >>> bool(np.allclose(s_ic(0.22, f) * f ** (8 / 31), 1.35 * 0.22 ** (4 / 31), rtol=1e-14))
+    True
+    """
     d = check_delta_wet(delta_wet)
     f = check_f(f)
     with np.errstate(divide="ignore"):
@@ -88,7 +142,43 @@ def bi_rc(S, delta_wet):
     """NC-RC border, ``eqn:BiRC`` (infinite where the stress can never win).
 
     ``Bi_RC = (-0.1 - 2.22 E_hat eps_dry S^(31/8) / delta_wet^(1/2))^-1`` with
-    ``E_hat = 3 sqrt(6 K_hat_wet) / (32 pi)`` (READINGS 1).
+    ``E_hat = 3 sqrt(6 K_hat_wet) / (32 pi)`` (READINGS 1). Where the bracket is
+    not positive the drying stress never overcomes the capillary cohesion and
+    the border is infinite (READINGS 6).
+
+    Parameters
+    ----------
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius (nondimensional), in (0, 2);
+        broadcasts with ``S``.
+
+    Returns
+    -------
+    Bi_RC : float or ndarray
+        The paper's Biot number of the NC-RC border (nondimensional), of the
+        broadcast shape; ``inf`` where no Biot number cracks the packing.
+
+    Raises
+    ------
+    ParameterError
+        If ``S <= 1`` or ``delta_wet`` lies outside (0, 2), or either is NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:BiRC`` (``sec:criteria``), ``eqn:effmodulus``,
+    ``eqn:edry``; READINGS 1 and 6.
+
+    Examples
+    --------
+    The value of READINGS 1 for the paper's Sephadex beads, and no border for
+    beads that barely shrink (``S < S_NC``, where ``eps_dry > 0``):
+
+    >>> round(bi_rc(1.3, 0.35), 1)
+    18.7
+    >>> bi_rc(1.05, 0.35)
+    inf
     """
     S = check_S(S)
     d = check_delta_wet(delta_wet)
@@ -98,7 +188,48 @@ def bi_rc(S, delta_wet):
 def bi_ic(S, delta_wet, f):
     """RC-IC border, ``eqn:BiIC`` (infinite where the bracket is not positive).
 
-    ``Bi_IC = (-0.1 - 0.192 E_hat f^(65/31) S^12 eps_dry / delta_wet^(48/31))^-1``.
+    ``Bi_IC = (-0.1 - 0.192 E_hat f^(65/31) S^12 eps_dry / delta_wet^(48/31))^-1``,
+    infinite where the bracket is not positive (READINGS 6), e.g. without friction.
+
+    Parameters
+    ----------
+    S : float or ndarray
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    delta_wet : float or ndarray
+        Wet precompression over the wet bead radius (nondimensional), in (0, 2).
+    f : float or ndarray
+        Packing friction parameter ``sqrt(M) F_fr_hat / H`` (``eqn:f``,
+        nondimensional), >= 0. The three broadcast.
+
+    Returns
+    -------
+    Bi_IC : float or ndarray
+        The paper's Biot number of the RC-IC border (nondimensional), of the
+        broadcast shape; ``inf`` where friction can never hold clusters.
+
+    Raises
+    ------
+    ParameterError
+        If an input is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:BiIC`` (``sec:criteria``), ``eqn:effmodulus``,
+    ``eqn:edry``; READINGS 1 and 6.
+
+    Examples
+    --------
+    No border without friction; and the paper chose the constants so that the
+    three borders meet where ``S = S_IC``: there the brackets of ``eqn:BiIC``
+    and ``eqn:BiRC`` stand in the ratio ``(0.192 / 2.22) 1.35^(65/8) = 0.9906``
+    for every ``delta_wet`` and ``f``:
+
+    >>> bi_ic(1.3, 0.35, 0.0)
+    inf
+    >>> S = s_ic(0.22, 0.72)
+    >>> x_rc, x_ic = 0.1 + 1 / bi_rc(S, 0.22), 0.1 + 1 / bi_ic(S, 0.22, 0.72)
+    >>> round(x_ic / x_rc, 4)
+    0.9906
     """
     S = check_S(S)
     d = check_delta_wet(delta_wet)
@@ -112,7 +243,10 @@ def regime_codes(S, Bi, delta_wet, f, constants=None):
     Parameters
     ----------
     S, Bi, delta_wet, f : float or ndarray
-        State variables; arrays broadcast.
+        State variables (nondimensional): shrink ratio (> 1), the paper's Biot
+        number (>= 0), wet precompression (in (0, 2)) and friction parameter
+        (>= 0); arrays broadcast, e.g. ``S`` of shape ``(N, 1)`` against ``Bi`` of
+        shape ``(M,)`` gives ``(N, M)`` codes.
     constants : dict, optional
         Replacements of ``C_RC, C_IC, C_SIC, C_OFFSET`` (keys of those names),
         for refits to DEM sweeps.
@@ -120,15 +254,33 @@ def regime_codes(S, Bi, delta_wet, f, constants=None):
     Returns
     -------
     code : ndarray of int
-        0 NC, 1 RC, 2 IC.
+        0 NC, 1 RC, 2 IC (indices into :data:`REGIMES`), of the broadcast shape.
     borders : dict of ndarray
-        ``S_NC`` (eqn:Smin), ``S_IC`` (eqn:SIC), ``Bi_RC`` (eqn:BiRC), ``Bi_IC`` (eqn:BiIC).
+        ``S_NC`` (eqn:Smin), ``S_IC`` (eqn:SIC), ``Bi_RC`` (eqn:BiRC), ``Bi_IC`` (eqn:BiIC),
+        each of the broadcast shape.
+
+    Raises
+    ------
+    ParameterError
+        If a state variable is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``,
+    ``eqn:BiIC``); READINGS 6.
 
     Examples
     --------
     >>> code, b = regime_codes(1.4, 3.0, 0.22, 0.3)
     >>> int(code), round(float(b["Bi_RC"]), 3)
     (1, 1.788)
+
+    The same point with the RC constant doubled: ``Bi_RC`` then solves
+    ``(1 / Bi_RC + 0.1)`` doubled, and ``Bi = 3`` is no longer below it:
+
+    >>> code2, b2 = regime_codes(1.4, 3.0, 0.22, 0.3, constants={"C_RC": 2 * C_RC})
+    >>> bool(abs(1 / b2["Bi_RC"] + 0.1 - 2 * (1 / b["Bi_RC"] + 0.1)) < 1e-12), int(code2)
+    (True, 1)
     """
     c = {"C_RC": C_RC, "C_IC": C_IC, "C_SIC": C_SIC, "C_OFFSET": C_OFFSET, **(constants or {})}
     S, Bi, d, f = np.broadcast_arrays(check_S(S), check_Bi(Bi), check_delta_wet(delta_wet), check_f(f))
@@ -152,6 +304,35 @@ def predict_regime(S, Bi, delta_wet, f):
 
     Arrays broadcast; a scalar input returns a ``str``, an array input an array
     of strings.
+
+    Parameters
+    ----------
+    S, Bi, delta_wet, f : float or ndarray
+        State variables (nondimensional): shrink ratio (> 1), the paper's Biot
+        number (>= 0), wet precompression (in (0, 2)) and friction parameter (>= 0).
+
+    Returns
+    -------
+    regime : str or ndarray of str
+        ``"NC"``, ``"RC"`` or ``"IC"``; an array of the broadcast shape for array inputs.
+
+    Raises
+    ------
+    ParameterError
+        If a state variable is out of its range or NaN.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``,
+    ``eqn:BiIC``); READINGS 6.
+
+    Examples
+    --------
+    Below ``S_NC = 1 / (1 - delta_wet / 2) = 1.21`` nothing cracks; above it a
+    frictionless packing cracks and self-closes once ``Bi > Bi_RC = 18.7``:
+
+    >>> predict_regime([1.1, 1.3, 1.3], [30.0, 10.0, 30.0], 0.35, 0.0).tolist()
+    ['NC', 'NC', 'RC']
     """
     code, _ = regime_codes(S, Bi, delta_wet, f)
     out = np.asarray(REGIMES)[code]
@@ -166,6 +347,30 @@ class Prediction:
     lies on the cracking side of it (``Bi > Bi_RC``, ``S > S_NC`` ...), so
     ``margin_Bi_RC = -0.3`` means Bi is a factor 10^0.3 = 2 below the NC-RC
     border. ``-inf`` where a border is infinite.
+
+    Attributes
+    ----------
+    regime : str
+        ``"NC"``, ``"RC"`` or ``"IC"`` (READINGS 6).
+    S, Bi, delta_wet, f : float
+        The state variables (nondimensional; ``Bi`` the paper's).
+    S_NC, S_IC, Bi_RC, Bi_IC : float
+        The borders at this point (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``,
+        ``eqn:BiIC``); ``inf`` where a border does not exist.
+    margin_S_NC, margin_S_IC, margin_Bi_RC, margin_Bi_IC : float
+        Signed ``log10`` ratios of the state variable to each border.
+    controlling : str
+        One sentence naming the criterion that decides the regime.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:criteria``; READINGS 6.
+
+    Examples
+    --------
+    >>> p = predict(1.3, 30.0, 0.35, 0.0)
+    >>> p.regime, bool(abs(p.margin_Bi_RC - np.log10(30.0 / p.Bi_RC)) < 1e-12)
+    ('RC', True)
     """
 
     regime: str
@@ -184,6 +389,19 @@ class Prediction:
     controlling: str
 
     def to_dict(self) -> dict:
+        """The fields as a plain dict (for JSON summaries).
+
+        Returns
+        -------
+        dict
+            ``{field name: value}``, in the order of the fields.
+
+        Examples
+        --------
+        >>> d = predict(1.3, 30.0, 0.35, 0.0).to_dict()
+        >>> d["regime"], d["S_IC"]
+        ('RC', inf)
+        """
         return asdict(self)
 
 
@@ -194,11 +412,49 @@ def _log_ratio(a, b):
             return -np.inf
         if b == 0:
             return np.inf
-        return float(np.log10(a) - np.log10(b))
+        r = a / b
+        return float(np.log10(r)) if np.isfinite(r) and r > 0 else float(np.log10(a) - np.log10(b))
 
 
 def predict(S: float, Bi: float, delta_wet: float, f: float) -> Prediction:
-    """Regime, borders and margins of one state point (scalars)."""
+    """Regime, borders and margins of one state point (scalars).
+
+    Parameters
+    ----------
+    S : float
+        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
+    Bi : float
+        The paper's Biot number (nondimensional), >= 0.
+    delta_wet : float
+        Wet precompression over the wet bead radius, in (0, 2).
+    f : float
+        Packing friction parameter ``sqrt(M) F_fr_hat / H`` (``eqn:f``), >= 0.
+
+    Returns
+    -------
+    Prediction
+        The regime, the four borders, the margins and the controlling criterion.
+
+    Raises
+    ------
+    ParameterError
+        If an input is not a scalar (use :func:`predict_regime` for arrays), or
+        out of its range.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``,
+    ``eqn:BiIC``); READINGS 6.
+
+    Examples
+    --------
+    The paper's DEM state (S = 1.4, delta_wet = 0.22, M = 187, F_fr_hat = 0.053)
+    dried fast breaks into clusters; its S lies above S_NC = 1 / (1 - 0.11):
+
+    >>> p = predict(1.4, 1e3, 0.22, np.sqrt(187) * 0.053)
+    >>> p.regime, round(p.S_NC, 4), p.margin_S_NC > 0
+    ('IC', 1.1236, True)
+    """
     for name, v in (("S", S), ("Bi", Bi), ("delta_wet", delta_wet), ("f", f)):
         if np.ndim(v) != 0:
             from labkit.errors import ParameterError
