@@ -20,7 +20,7 @@ packings", Soft Matter 15, 4689 (2019). Subpackages are imported on demand:
 The workflows, one per command, are here at the top, imported on first use
 (``import labkit`` stays light): :func:`analyze`, :func:`size_beads`,
 :func:`simulate`, :func:`predict`, :func:`control`, :func:`sweep`,
-:func:`report`.
+:func:`report`, :func:`watch`.
 """
 
 from labkit.errors import InputFileError, LabkitError, ParameterError
@@ -42,6 +42,7 @@ _LAZY = {
     "sweep": ("labkit.workflows.sweep", "sweep"),
     "SweepResult": ("labkit.workflows.sweep", "SweepResult"),
     "report": ("labkit.workflows.report", "report"),
+    "watch": ("labkit.workflows.watch", "watch"),
     "ReportResult": ("labkit.workflows.report", "ReportResult"),
 }
 

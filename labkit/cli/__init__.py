@@ -94,10 +94,11 @@ def main():
 
 
 def _register():
-    from labkit.cli import analyze, beads, calculators, control, predict, report, simulate, sweep
+    from labkit.cli import analyze, beads, calculators, control, predict, report, simulate, sweep, watch
 
     for cmd in (predict.predict, simulate.simulate, analyze.analyze, beads.beads, report.report, report.demo,
-                control.control, sweep.sweep, sweep.fit_criteria, calculators.friction, calculators.precompression):
+                control.control, sweep.sweep, sweep.fit_criteria, calculators.friction, calculators.precompression,
+                watch.watch):
         main.add_command(cmd)
 
 
