@@ -59,16 +59,22 @@ class Result:
         return Path(out)
 
 
+#: Significant digits of the numbers in written tables and summaries: what a measurement means,
+#: not the float's 16 (issue 17); an integer column stays an integer.
+DIGITS = 7
+
+
 def write_csv(path, df) -> None:
-    """Write a DataFrame without its index (the folder is already temporary)."""
-    df.to_csv(path, index=False)
+    """Write a DataFrame without its index, floats to :data:`DIGITS` significant digits."""
+    df.to_csv(path, index=False, float_format=f"%.{DIGITS}g")
 
 
 def write_json(path, obj) -> None:
-    """Strict JSON (NaN and inf as null), indented."""
+    """Strict JSON (NaN and inf as null), indented, floats to :data:`DIGITS` significant digits."""
     from labkit._json import json_clean
 
-    Path(path).write_text(json.dumps(json_clean(obj), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    text = json.dumps(json_clean(obj, digits=DIGITS), indent=2, allow_nan=False)
+    Path(path).write_text(text + "\n", encoding="utf-8")
 
 
 def write_png(path, rgb) -> None:

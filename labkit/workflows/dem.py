@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from labkit.workflows._base import Result, save_figure, version, write_json
+from labkit.workflows._base import Result, save_figure, version, write_csv, write_json
 
 __all__ = ["DemRun", "simulate", "MAX_BEADS"]
 
@@ -73,7 +73,7 @@ class DemRun(Result):
         import numpy as np
 
         write_json(folder / "summary.json", self.summary)
-        self.timeseries.to_csv(folder / "timeseries.csv", index=False, float_format="%.10g")
+        write_csv(folder / "timeseries.csv", self.timeseries)
         with open(folder / "trajectory.npz", "wb") as fh:
             np.savez_compressed(fh, **self.frames, bonds=self.bonds, S=self.S)
         if movie:
