@@ -10,6 +10,7 @@ from __future__ import annotations
 
 __all__ = ["EQUATION_NUMBERS", "eq"]
 
+#: ``{LaTeX label: equation number}`` of the numbered equations the code cites.
 EQUATION_NUMBERS = {
     "eqn:simpletransport": 2, "eqn:bc": 3, "eqn:simpletransportsolution": 4, "eqn:deltawet": 5,
     "eqn:effmodulus": 6, "eqn:elasticity1": 7, "eqn:shrinkagestrain": 8, "eqn:analyticalur": 9, "eqn:stress": 10,
@@ -24,10 +25,27 @@ EQUATION_NUMBERS = {
 def eq(label: str) -> str:
     """``"Eq. (13)"`` for ``"eqn:BiRC"``; the label itself where it has no number here.
 
+    Parameters
+    ----------
+    label : str
+        A LaTeX equation label of the paper, e.g. ``"eqn:BiRC"``.
+
+    Returns
+    -------
+    str
+        ``"Eq. (n)"`` with the paper's equation number, or ``label`` unchanged
+        when it is not in :data:`EQUATION_NUMBERS`.
+
+    References
+    ----------
+    Cho et al., Soft Matter 15, 4689 (2019); docs/physics.md, "Equation numbers".
+
     Examples
     --------
     >>> eq("eqn:BiRC")
     'Eq. (13)'
+    >>> eq("eqn:unknown")
+    'eqn:unknown'
     """
     n = EQUATION_NUMBERS.get(label)
     return f"Eq. ({n})" if n is not None else label

@@ -41,6 +41,7 @@ True
 from __future__ import annotations
 
 import math
+import textwrap
 from functools import lru_cache
 
 import numpy as np
@@ -71,6 +72,44 @@ MAX_TERMS = 4000
 # -ln of the size of the first omitted term, exp(-lambda_N^2 tau) <= exp(-_TAIL).
 _TAIL = 30.0
 _CHUNK = 1 << 20  # elements per block when summing scattered (r, tau) pairs
+
+
+# The numpydoc entries of the arguments the field functions share, written once: a line ``{params}`` in a
+# docstring becomes the entries of the names given to ``_with_params``, and ``{raises}`` the Raises section
+# naming them (the docs and the doctests read the filled docstring).
+_PARAM_DOC = {
+    "r": ("float or (N,) ndarray", "Lagrangian radius over the wet packing radius (nondimensional), in [0, 1]."),
+    "tau": ("float or ndarray", "Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; the arguments "
+            "broadcast against each other."),
+    "Bi": ("float or ndarray", "Continuum Biot number ``h R_pack / D_wet`` (``eqn:bc``, nondimensional), >= 0; "
+           "``inf`` allowed."),
+    "S": ("float or ndarray", "Shrink ratio ``R_wet / R_dry`` of a bead, > 1."),
+    "delta_wet": ("float or ndarray", "Wet precompression over the wet bead radius (``eqn:deltawet``), in (0, 2)."),
+}
+
+
+def _with_params(*names):
+    """Fill the ``{params}`` and ``{raises}`` lines of a docstring (see ``_PARAM_DOC``)."""
+    def fill(fn):
+        if fn.__doc__ is None:  # python -OO
+            return fn
+        out = []
+        for line in fn.__doc__.splitlines():
+            ind = line[: len(line) - len(line.lstrip())]
+            if line.strip() == "{params}":
+                for n in names:
+                    typ, text = _PARAM_DOC[n]
+                    out += [f"{ind}{n} : {typ}",
+                            *textwrap.wrap(text, 104, initial_indent=ind + "    ", subsequent_indent=ind + "    ")]
+            elif line.strip() == "{raises}":
+                listed = ", ".join(f"``{n}``" for n in names[:-1]) + (" or " if len(names) > 1 else "")
+                out += [f"{ind}Raises", f"{ind}------", f"{ind}ParameterError",
+                        f"{ind}    If {listed}``{names[-1]}`` is NaN or out of its range."]
+            else:
+                out.append(line)
+        fn.__doc__ = "\n".join(out)
+        return fn
+    return fill
 
 
 # --------------------------------------------------------------------------
@@ -358,6 +397,7 @@ def _check_tau(tau):
 # fields
 # --------------------------------------------------------------------------
 
+@_with_params('r', 'tau', 'Bi')
 def water_content(r, tau, Bi):
     """Fractional water content ``psi(r, tau)``, ``eqn:simpletransportsolution``.
 
@@ -365,13 +405,7 @@ def water_content(r, tau, Bi):
 
     Parameters
     ----------
-    r : float or (N,) ndarray
-        Lagrangian radius over the wet packing radius (nondimensional), in [0, 1].
-    tau : float or ndarray
-        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; broadcasts
-        with ``r`` (e.g. ``(T, 1)`` against ``(N,)`` gives a ``(T, N)`` table).
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
+    {params}
 
     Returns
     -------
@@ -379,11 +413,7 @@ def water_content(r, tau, Bi):
         Water content (nondimensional) of the broadcast shape of the inputs; a
         float for scalar inputs. 1 at the wet state, 0 when dry.
 
-    Raises
-    ------
-    ParameterError
-        If ``r`` lies outside [0, 1], ``tau`` is negative, ``Bi`` is negative, or
-        any of them is NaN.
+    {raises}
 
     References
     ----------
@@ -407,6 +437,7 @@ def water_content(r, tau, Bi):
     return scalar_or_array(_series(r, tau, Bi, _kernel_psi, np.ones_like))
 
 
+@_with_params('tau', 'Bi')
 def mean_water_content(tau, Bi):
     """Area-averaged water content ``psi_mean = 2 int_0^1 psi r dr``.
 
@@ -415,20 +446,14 @@ def mean_water_content(tau, Bi):
 
     Parameters
     ----------
-    tau : float or ndarray
-        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0.
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; broadcasts with ``tau``.
+    {params}
 
     Returns
     -------
     psi_mean : float or ndarray
         Mean water content (nondimensional), of the broadcast shape; a float for scalars.
 
-    Raises
-    ------
-    ParameterError
-        If ``tau`` or ``Bi`` is negative or NaN.
+    {raises}
 
     References
     ----------
@@ -440,7 +465,7 @@ def mean_water_content(tau, Bi):
 
     >>> from scipy.integrate import quad
     >>> q, _ = quad(lambda r: 2 * r * water_content(r, 0.05, 3.0), 0.0, 1.0)
-    >>> bool(abs(q - mean_water_content(0.05, 3.0)) < 1e-9)  # quad's default tolerance ~1.5e-8 relative
+    >>> bool(abs(q - mean_water_content(0.05, 3.0)) < 1.5e-8)  # quad's default relative tolerance
     True
     """
     tau, Bi = _check_tau(tau), check_Bi(Bi)
@@ -451,6 +476,7 @@ def mean_water_content(tau, Bi):
     return scalar_or_array(_series(0.0, tau, Bi, kern, np.ones_like))
 
 
+@_with_params('r', 'tau', 'Bi', 'S', 'delta_wet')
 def displacement(r, tau, Bi, S, delta_wet):
     """Radial displacement over the wet packing radius, ``eqn:analyticalur``.
 
@@ -459,16 +485,7 @@ def displacement(r, tau, Bi, S, delta_wet):
 
     Parameters
     ----------
-    r : float or (N,) ndarray
-        Lagrangian radius over the wet packing radius (nondimensional), in [0, 1].
-    tau : float or ndarray
-        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; broadcasts with ``r``.
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
-    S : float or ndarray
-        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
-    delta_wet : float or ndarray
-        Wet precompression over the wet bead radius, in (0, 2).
+    {params}
 
     Returns
     -------
@@ -476,10 +493,7 @@ def displacement(r, tau, Bi, S, delta_wet):
         Displacement over the wet packing radius (nondimensional), of the
         broadcast shape; a float for scalar inputs.
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of its range or NaN.
+    {raises}
 
     References
     ----------
@@ -503,6 +517,7 @@ def displacement(r, tau, Bi, S, delta_wet):
     return scalar_or_array(e * (r - s))  # eqn:analyticalur
 
 
+@_with_params('r', 'tau', 'Bi', 'S', 'delta_wet')
 def hoop_stress(r, tau, Bi, S, delta_wet):
     """Hoop stress over the effective modulus, ``sigma_tt / E``, ``eqn:stress``.
 
@@ -513,16 +528,7 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
 
     Parameters
     ----------
-    r : float or (N,) ndarray
-        Lagrangian radius over the wet packing radius (nondimensional), in [0, 1].
-    tau : float or ndarray
-        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; broadcasts with ``r``.
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
-    S : float or ndarray
-        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
-    delta_wet : float or ndarray
-        Wet precompression over the wet bead radius, in (0, 2).
+    {params}
 
     Returns
     -------
@@ -530,10 +536,7 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
         Hoop stress over the effective modulus ``E`` (nondimensional), of the
         broadcast shape; a float for scalar inputs.
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of its range or NaN.
+    {raises}
 
     References
     ----------
@@ -559,6 +562,7 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
     return scalar_or_array(-e * s)  # eqn:stress
 
 
+@_with_params('tau', 'Bi', 'S', 'delta_wet')
 def edge_hoop_stress(tau, Bi, S, delta_wet):
     """Peripheral hoop stress ``sigma_tt(1, tau) / E = -eps_dry (psi_mean - psi(1))`` (READINGS 5).
 
@@ -566,14 +570,7 @@ def edge_hoop_stress(tau, Bi, S, delta_wet):
 
     Parameters
     ----------
-    tau : float or ndarray
-        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0.
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
-    S : float or ndarray
-        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
-    delta_wet : float or ndarray
-        Wet precompression over the wet bead radius, in (0, 2).
+    {params}
 
     Returns
     -------
@@ -581,10 +578,7 @@ def edge_hoop_stress(tau, Bi, S, delta_wet):
         Hoop stress at the rim over the effective modulus (nondimensional), of
         the broadcast shape; positive is tensile.
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of its range or NaN.
+    {raises}
 
     References
     ----------
@@ -601,6 +595,7 @@ def edge_hoop_stress(tau, Bi, S, delta_wet):
     return hoop_stress(1.0, tau, Bi, S, delta_wet)
 
 
+@_with_params('tau', 'Bi', 'S', 'delta_wet')
 def packing_radius(tau, Bi, S, delta_wet):
     """Packing radius over its wet value, ``1 + u_r(1, tau)`` (``eqn:analyticalur``).
 
@@ -608,24 +603,14 @@ def packing_radius(tau, Bi, S, delta_wet):
 
     Parameters
     ----------
-    tau : float or ndarray
-        Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0.
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0.
-    S : float or ndarray
-        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
-    delta_wet : float or ndarray
-        Wet precompression over the wet bead radius, in (0, 2).
+    {params}
 
     Returns
     -------
     R_over_R_wet : float or ndarray
         ``R_pack(tau) / R_pack(0)`` (nondimensional), of the broadcast shape.
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of its range or NaN.
+    {raises}
 
     References
     ----------
@@ -684,6 +669,7 @@ def _peak_array(Bi: np.ndarray, which: int) -> np.ndarray:
     return out.reshape(Bi.shape)
 
 
+@_with_params('Bi', 'S', 'delta_wet')
 def max_hoop_stress(Bi, S, delta_wet):
     """Exact maximum over tau of the peripheral hoop stress, ``max sigma_tt(1, tau) / E``.
 
@@ -695,12 +681,7 @@ def max_hoop_stress(Bi, S, delta_wet):
 
     Parameters
     ----------
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
-    S : float or ndarray
-        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
-    delta_wet : float or ndarray
-        Wet precompression over the wet bead radius, in (0, 2).
+    {params}
 
     Returns
     -------
@@ -708,10 +689,7 @@ def max_hoop_stress(Bi, S, delta_wet):
         Peak hoop stress at the rim over the effective modulus (nondimensional),
         of the broadcast shape; a float for scalars.
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of its range or NaN.
+    {raises}
 
     References
     ----------
@@ -736,6 +714,7 @@ def max_hoop_stress(Bi, S, delta_wet):
     return scalar_or_array(np.where(e < 0, -e * _peak_array(Bi, 0), 0.0))
 
 
+@_with_params('Bi')
 def time_of_max_hoop_stress(Bi):
     """Fourier number tau at which the peripheral hoop stress peaks (inf for Bi = 0).
 
@@ -744,8 +723,7 @@ def time_of_max_hoop_stress(Bi):
 
     Parameters
     ----------
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
+    {params}
 
     Returns
     -------
@@ -753,10 +731,7 @@ def time_of_max_hoop_stress(Bi):
         Fourier number ``D_wet t / R_pack^2`` (nondimensional) of the peak, of
         the shape of ``Bi``.
 
-    Raises
-    ------
-    ParameterError
-        If ``Bi`` is negative or NaN.
+    {raises}
 
     References
     ----------
@@ -764,14 +739,17 @@ def time_of_max_hoop_stress(Bi):
 
     Examples
     --------
-    The rim stress is largest there, and the peak comes near ``1 / (4 Bi)`` at
-    large Bi:
+    The rim stress is largest there, and at large Bi the peak comes at
+    ``tau = 1 / (4 Bi)``: at short times the rim is a Robin half-space,
+    ``psi(1) = F(Bi^2 tau)`` with ``F(x) = exp(x) erfc(sqrt(x)) ~ (pi x)^-1/2``,
+    and ``psi_mean = 1 - (2 / Bi) int F``; ``d(psi_mean - psi(1)) / d tau = 0``
+    gives ``-F'(x) = (2 / Bi) F(x)``, i.e. ``x = Bi / 4``:
 
     >>> t = time_of_max_hoop_stress(3.0)
     >>> s = edge_hoop_stress(t * np.array([0.9, 1.0, 1.1]), 3.0, 1.3, 0.35)
     >>> bool(s[1] > s[0] and s[1] > s[2])
     True
-    >>> # tolerance: at Bi = 1e3 the computed 4 Bi tau_max is 1.010
+    >>> # tolerance: the disk's curvature over the drying layer (sqrt(tau) ~ Bi^-1/2) corrects it, 1 % at Bi = 1e3
     >>> bool(abs(4 * 1e3 * time_of_max_hoop_stress(1e3) - 1) < 0.02)
     True
     >>> time_of_max_hoop_stress(0.0), time_of_max_hoop_stress(np.inf)
@@ -780,6 +758,7 @@ def time_of_max_hoop_stress(Bi):
     return scalar_or_array(_peak_array(check_Bi(Bi), 1))
 
 
+@_with_params('Bi', 'S', 'delta_wet')
 def max_hoop_stress_approx(Bi, S, delta_wet):
     """Approximate peak hoop stress, ``eqn:genericstress``.
 
@@ -788,12 +767,7 @@ def max_hoop_stress_approx(Bi, S, delta_wet):
 
     Parameters
     ----------
-    Bi : float or ndarray
-        Continuum Biot number (``eqn:bc``, nondimensional), >= 0; ``inf`` allowed.
-    S : float or ndarray
-        Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
-    delta_wet : float or ndarray
-        Wet precompression over the wet bead radius, in (0, 2).
+    {params}
 
     Returns
     -------
@@ -801,10 +775,7 @@ def max_hoop_stress_approx(Bi, S, delta_wet):
         Approximate peak hoop stress over the effective modulus
         (nondimensional), of the broadcast shape; 0 at ``Bi = 0``.
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of its range or NaN.
+    {raises}
 
     References
     ----------

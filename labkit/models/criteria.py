@@ -188,8 +188,8 @@ def bi_rc(S, delta_wet):
 def bi_ic(S, delta_wet, f):
     """RC-IC border, ``eqn:BiIC`` (infinite where the bracket is not positive).
 
-    ``Bi_IC = (-0.1 - 0.192 E_hat f^(65/31) S^12 eps_dry / delta_wet^(48/31))^-1``,
-    infinite where the bracket is not positive (READINGS 6), e.g. without friction.
+    ``Bi_IC = (-0.1 - 0.192 E_hat f^(65/31) S^12 eps_dry / delta_wet^(48/31))^-1``
+    (READINGS 6 for the infinite case, e.g. without friction).
 
     Parameters
     ----------
@@ -275,12 +275,12 @@ def regime_codes(S, Bi, delta_wet, f, constants=None):
     >>> int(code), round(float(b["Bi_RC"]), 3)
     (1, 1.788)
 
-    The same point with the RC constant doubled: ``Bi_RC`` then solves
-    ``(1 / Bi_RC + 0.1)`` doubled, and ``Bi = 3`` is no longer below it:
+    With the RC constant doubled the bracket of ``eqn:BiRC``, ``1 / Bi_RC + 0.1``,
+    doubles: the border falls below 1 and the point stays RC:
 
     >>> code2, b2 = regime_codes(1.4, 3.0, 0.22, 0.3, constants={"C_RC": 2 * C_RC})
-    >>> bool(abs(1 / b2["Bi_RC"] + 0.1 - 2 * (1 / b["Bi_RC"] + 0.1)) < 1e-12), int(code2)
-    (True, 1)
+    >>> bool(abs(1 / b2["Bi_RC"] + 0.1 - 2 * (1 / b["Bi_RC"] + 0.1)) < 1e-12), bool(b2["Bi_RC"] < 1), int(code2)
+    (True, True, 1)
     """
     c = {"C_RC": C_RC, "C_IC": C_IC, "C_SIC": C_SIC, "C_OFFSET": C_OFFSET, **(constants or {})}
     S, Bi, d, f = np.broadcast_arrays(check_S(S), check_Bi(Bi), check_delta_wet(delta_wet), check_f(f))
@@ -319,12 +319,11 @@ def predict_regime(S, Bi, delta_wet, f):
     Raises
     ------
     ParameterError
-        If a state variable is out of its range or NaN.
+        If ``S``, ``Bi``, ``delta_wet`` or ``f`` is out of its range or NaN.
 
     References
     ----------
-    Cho et al. (2019), ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``,
-    ``eqn:BiIC``); READINGS 6.
+    Cho et al. (2019), ``sec:criteria``; READINGS 6, the rule of :func:`regime_codes`.
 
     Examples
     --------

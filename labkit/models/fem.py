@@ -22,6 +22,24 @@ changes no stress and no opening.
 The mesh is a graded polar triangulation: rings of radius ``i / n`` (plus each
 slit tip), ring ``i`` with about ``2 pi i`` nodes, every slit angle a node on
 every ring, neighbouring rings zipped together.
+
+References
+----------
+Cho et al., Soft Matter 15, 4689 (2019), ``sec:control`` (Fig. 6a),
+``eqn:elasticity1``, ``eqn:shrinkagestrain``, ``eqn:edry``; READINGS 5;
+docs/physics.md section 16.
+
+Examples
+--------
+Drying from the periphery opens a slit; drying from the interior closes it
+(Fig. 6a):
+
+>>> from labkit.models.profiles import periphery
+>>> disk = PrecrackedDisk((Slit(0.0, 0.5),), n=8)
+>>> rim = disk.openings(disk.solve(lambda r, th: periphery(3.0)(r, th, 0.05), eps_dry=-0.1))
+>>> centre = disk.openings(disk.solve(lambda r, th: np.where(r < 0.3, 0.5, 1.0), eps_dry=-0.1))
+>>> bool(rim[0] > 0 > centre[0])
+True
 """
 
 from __future__ import annotations
@@ -32,23 +50,48 @@ from dataclasses import dataclass
 import numpy as np
 
 from labkit.errors import ParameterError
+from labkit.params import NU  # Poisson's ratio of the continuum model, 1/3 (READINGS 5): defined once
 
-__all__ = ["NU", "Slit", "disk_mesh", "PrecrackedDisk"]
-
-#: Poisson's ratio of the continuum model (Materials and Methods).
-NU = 1.0 / 3.0
+__all__ = ["NU", "Slit", "disk_mesh", "PrecrackedDisk", "hoop_edge_indices", "run"]
 
 
 @dataclass(frozen=True)
 class Slit:
-    """A radial slit from the rim at ``angle_deg`` (degrees) inward over ``length`` (of the packing radius)."""
+    """A radial slit from the rim at ``angle_deg`` (degrees) inward over ``length`` (of the packing radius).
+
+    Parameters
+    ----------
+    angle_deg : float
+        Polar angle of the slit's mouth on the rim, degrees (counter-clockwise from +x).
+    length : float
+        Length of the slit over the packing radius, in (0, 0.95); its tip is at
+        ``r = 1 - length``.
+
+    Raises
+    ------
+    ParameterError
+        If ``length`` lies outside (0, 0.95).
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:control`` (the pre-cracked geometry of Fig. 6a).
+
+    Examples
+    --------
+    >>> Slit(90.0, 0.3)
+    Slit(angle_deg=90.0, length=0.3)
+    >>> Slit(0.0, 1.0)
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ParameterError: length must lie in (0, 0.95) packing radii, got 1.0: shorten the slit.
+    """
 
     angle_deg: float
     length: float
 
     def __post_init__(self):
         if not 0 < self.length < 0.95:
-            raise ParameterError(f"slit length must lie in (0, 0.95) packing radii, got {self.length}.")
+            raise ParameterError(f"length must lie in (0, 0.95) packing radii, got {self.length}: shorten the slit.")
 
 
 def _wrap(a):
@@ -56,11 +99,50 @@ def _wrap(a):
 
 
 def disk_mesh(n: int = 16, slits: tuple[Slit, ...] = ()):
-    """A ``skfem.MeshTri`` of the unit disk with free slit faces; ``n`` rings (about ``3 n^2`` triangles)."""
+    """A ``skfem.MeshTri`` of the unit disk with free slit faces; ``n`` rings (about ``2 pi n^2`` triangles).
+
+    Rings of radius ``i / n`` (and one through each slit tip), ring ``i`` with
+    about ``2 pi i`` nodes, every slit angle a node on every ring. The nodes on
+    a slit (tip excluded) are duplicated, so its two faces are free.
+
+    Parameters
+    ----------
+    n : int
+        Number of rings, >= 3.
+    slits : tuple of Slit
+        The radial slits.
+
+    Returns
+    -------
+    skfem.MeshTri
+        The mesh: ``p`` of shape ``(2, n_vertices)`` (lengths over the packing
+        radius), ``t`` of shape ``(3, n_triangles)``, counter-clockwise.
+
+    Raises
+    ------
+    ParameterError
+        If ``n`` is not an integer >= 3.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:control``.
+
+    Examples
+    --------
+    The rim is a regular polygon of ``m = round(2 pi n)`` sides, so the mesh's
+    area is ``(m / 2) sin(2 pi / m)``:
+
+    >>> m = disk_mesh(8)
+    >>> x, y = m.p[:, m.t]
+    >>> area = 0.5 * np.abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])).sum()
+    >>> k = round(2 * np.pi * 8)
+    >>> bool(abs(area - k / 2 * np.sin(2 * np.pi / k)) < 1e-12)
+    True
+    """
     from skfem import MeshTri
 
     if int(n) != n or n < 3:
-        raise ParameterError(f"mesh rings n must be an integer >= 3, got {n}.")
+        raise ParameterError(f"n must be an integer >= 3 (mesh rings), got {n}.")
     radii = list(np.arange(1, n + 1) / n)
     for s in slits:                                                   # a ring through each slit tip
         tip = 1.0 - s.length
@@ -120,9 +202,47 @@ def disk_mesh(n: int = 16, slits: tuple[Slit, ...] = ()):
 
 @dataclass
 class PrecrackedDisk:
-    """A disk with slits: assemble once, then `solve` for any water content field.
+    """A disk with slits: assemble once, then :meth:`solve` for any water content field.
 
-    ``n``: mesh rings (16 gives about 800 triangles, 3300 unknowns; 32 four times as many).
+    Plane-stress linear elasticity (``eqn:elasticity1``, ``E = 1``) on
+    :func:`disk_mesh` with P2 triangles; the stiffness matrix is factorised
+    once. Lengths are over the wet packing radius, stresses over the effective
+    modulus.
+
+    Parameters
+    ----------
+    slits : tuple of Slit
+        The radial slits.
+    n : int
+        Mesh rings (16 gives about 1600 triangles, 6600 unknowns; 32 four times as many).
+    nu : float
+        Poisson's ratio, 1/3 by default (READINGS 5).
+
+    Attributes
+    ----------
+    mesh : skfem.MeshTri
+        The mesh.
+    basis : skfem.Basis
+        The vector P2 basis; a displacement is a vector of ``basis.N`` dofs.
+
+    Raises
+    ------
+    ParameterError
+        From :func:`disk_mesh`, if ``n`` is not an integer >= 3.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:elasticity1``, ``eqn:shrinkagestrain`` (``sec:forces``),
+    ``sec:control``; READINGS 5.
+
+    Examples
+    --------
+    A uniform shrinkage strain is a pure contraction, ``u = eps_s x``, without stress:
+
+    >>> disk = PrecrackedDisk((Slit(30.0, 0.3),), n=6)
+    >>> u = disk.solve(lambda r, th: np.zeros_like(r), eps_dry=-0.1)
+    >>> bool(np.allclose(disk.nodal(u), -0.1 * disk.mesh.p, atol=1e-12))
+    True
     """
 
     slits: tuple[Slit, ...] = ()
@@ -172,7 +292,37 @@ class PrecrackedDisk:
     def solve(self, psi, *, eps_dry: float = -0.15):
         """Displacement (dof vector) for the water content ``psi(r, theta)`` (a callable on arrays).
 
-        ``eps_dry``: the dry shrinkage strain (``eqn:edry``); the eigenstrain is ``eps_dry (1 - psi)``.
+        Parameters
+        ----------
+        psi : callable
+            ``psi(r, theta)`` on arrays of radii (over the packing radius) and
+            angles (radians) of any shape: the water content (nondimensional).
+        eps_dry : float
+            The dry shrinkage strain (``eqn:edry``, nondimensional, < 0 when
+            the beads shrink); the eigenstrain is ``eps_dry (1 - psi)``
+            (``eqn:shrinkagestrain``).
+
+        Returns
+        -------
+        u : (basis.N,) ndarray
+            Displacement dofs over the packing radius (see :meth:`nodal`).
+
+        Raises
+        ------
+        ValueError
+            If ``psi`` returns values that do not broadcast to the quadrature points' shape.
+
+        References
+        ----------
+        Cho et al. (2019), ``eqn:elasticity1``, ``eqn:shrinkagestrain``.
+
+        Examples
+        --------
+        A wet disk does not move:
+
+        >>> disk = PrecrackedDisk(n=4)
+        >>> bool(np.all(disk.solve(lambda r, th: np.ones_like(r)) == 0))
+        True
         """
         from skfem import LinearForm, asm
         from skfem.helpers import div
@@ -189,7 +339,40 @@ class PrecrackedDisk:
         return u
 
     def openings(self, u):
-        """Crack-mouth openings (over the packing radius), one per slit: + opening, - closing."""
+        """Crack-mouth openings (over the packing radius), one per slit: + opening, - closing.
+
+        The jump of the tangential displacement across each slit at the rim,
+        ``(u_upper - u_lower) . e_theta``.
+
+        Parameters
+        ----------
+        u : (basis.N,) ndarray
+            Displacement dofs from :meth:`solve`.
+
+        Returns
+        -------
+        (n_slits,) ndarray
+            Openings over the packing radius, in the order of ``slits``.
+
+        Raises
+        ------
+        IndexError
+            If ``u`` is shorter than ``basis.N`` (with at least one slit).
+
+        References
+        ----------
+        Cho et al. (2019), ``sec:control`` (Fig. 6a).
+
+        Examples
+        --------
+        Drying from the periphery opens the slit:
+
+        >>> from labkit.models.profiles import periphery
+        >>> disk = PrecrackedDisk((Slit(0.0, 0.5),), n=6)
+        >>> op = disk.openings(disk.solve(lambda r, th: periphery(3.0)(r, th, 0.05), eps_dry=-0.1))
+        >>> op.shape, bool(op[0] > 0)
+        ((1,), True)
+        """
         nd = self.basis.nodal_dofs
         out = []
         for upper, lower, th in self.mouths:
@@ -198,11 +381,78 @@ class PrecrackedDisk:
         return np.array(out)
 
     def nodal(self, u):
-        """Vertex displacements ``(2, n_vertices)``."""
+        """Vertex displacements ``(2, n_vertices)`` (over the packing radius).
+
+        Parameters
+        ----------
+        u : (basis.N,) ndarray
+            Displacement dofs from :meth:`solve`.
+
+        Returns
+        -------
+        (2, n_vertices) ndarray
+            ``u_x, u_y`` at the vertices ``mesh.p``.
+
+        Raises
+        ------
+        IndexError
+            If ``u`` is shorter than ``basis.N``.
+
+        Examples
+        --------
+        >>> disk = PrecrackedDisk(n=4)
+        >>> disk.nodal(np.zeros(disk.basis.N)).shape == disk.mesh.p.shape
+        True
+        """
         return u[self.basis.nodal_dofs]
 
     def stress(self, u, psi, *, eps_dry: float = -0.15):
-        """Stress over E at the vertices: ``sigma_xx, sigma_yy, sigma_xy, sigma_rr, sigma_tt`` (P1 projection)."""
+        """Stress over E at the vertices: ``sigma_xx, sigma_yy, sigma_xy, sigma_rr, sigma_tt`` (P1 projection).
+
+        ``sigma = C : (grad_s u - eps_s I)`` at the quadrature points
+        (``eqn:elasticity1`` solved for the stress), projected onto P1 in L2.
+
+        Parameters
+        ----------
+        u : (basis.N,) ndarray
+            Displacement dofs from :meth:`solve`.
+        psi : callable
+            The water content ``psi(r, theta)`` that ``u`` was solved for.
+        eps_dry : float
+            The dry shrinkage strain used by :meth:`solve` (``eqn:edry``).
+
+        Returns
+        -------
+        dict of (n_vertices,) ndarray
+            ``sigma_xx``, ``sigma_yy``, ``sigma_xy``, ``sigma_rr``, ``sigma_tt``
+            over the effective modulus (nondimensional; tension > 0).
+
+        Raises
+        ------
+        RuntimeError
+            If the quadrature rules of the P2 and P1 bases differ.
+
+        References
+        ----------
+        Cho et al. (2019), ``eqn:elasticity1``, ``eqn:stress``; READINGS 5.
+
+        Examples
+        --------
+        An intact disk dried from the rim has the series' rim hoop stress
+        ``-eps_dry (psi_mean - psi(1))`` (READINGS 5):
+
+        >>> from labkit.models import continuum
+        >>> from labkit.models.profiles import periphery
+        >>> disk = PrecrackedDisk(n=8)
+        >>> def psi(r, th):
+        ...     return periphery(3.0)(r, th, 0.05)
+        >>> st = disk.stress(disk.solve(psi, eps_dry=-0.1), psi, eps_dry=-0.1)
+        >>> exact = 0.1 * (continuum.mean_water_content(0.05, 3.0) - continuum.water_content(1.0, 0.05, 3.0))
+        >>> rim = hoop_edge_indices(disk.mesh)
+        >>> # tolerance: second-order mesh error, 0.8 % measured at n = 8
+        >>> bool(np.abs(st["sigma_tt"][rim] / exact - 1).max() < 0.02)
+        True
+        """
         from skfem import Basis, ElementTriP1
 
         b1 = Basis(self.mesh, ElementTriP1(), intorder=6)
@@ -249,7 +499,26 @@ def _project(src_basis, b1, values):
 
 
 def hoop_edge_indices(mesh):
-    """Vertices on the rim (r = 1) in order of angle."""
+    """Vertices on the rim (r = 1) in order of angle.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri
+        A mesh of the unit disk (:func:`disk_mesh`).
+
+    Returns
+    -------
+    (K,) ndarray of int
+        Indices into ``mesh.p`` of the vertices at ``r = 1`` (to 1e-9), sorted
+        by polar angle in ``(-pi, pi]``; the two copies of a slit mouth both appear.
+
+    Examples
+    --------
+    >>> m = disk_mesh(8)
+    >>> idx = hoop_edge_indices(m)
+    >>> bool(np.allclose(np.hypot(*m.p[:, idx]), 1.0)), len(idx) == round(2 * np.pi * 8)
+    (True, True)
+    """
     r = np.hypot(*mesh.p)
     idx = np.flatnonzero(np.abs(r - 1.0) < 1e-9)
     return idx[np.argsort(np.arctan2(mesh.p[1, idx], mesh.p[0, idx]))]
@@ -259,9 +528,49 @@ def hoop_edge_indices(mesh):
 def run(disk: PrecrackedDisk, psi, taus, *, eps_dry: float, progress=None) -> dict:
     """Follow the slits' openings over time for ``psi(r, theta, tau)``; a dict of arrays.
 
-    ``opening``: ``(len(taus), n_slits)``; ``rim_hoop_max`` and ``rim_hoop_min``: the largest and
-    smallest hoop stress over E on the rim at least 30 degrees from every slit (a third of the
-    smallest spacing when slits are closer than 90 degrees).
+    Parameters
+    ----------
+    disk : PrecrackedDisk
+        The assembled disk.
+    psi : callable
+        ``psi(r, theta, tau)``: the water content (nondimensional) on arrays of
+        radii (over the packing radius) and angles (radians) at a scalar
+        Fourier number ``tau`` (e.g. :func:`labkit.models.profiles.make_profile`).
+    taus : (T,) array_like
+        Fourier numbers ``D t / R^2`` (nondimensional) at which to solve.
+    eps_dry : float
+        The dry shrinkage strain (``eqn:edry``), nondimensional.
+    progress : callable, optional
+        Called with the number of times solved so far after each time.
+
+    Returns
+    -------
+    dict
+        ``tau``: ``(T,)``; ``opening``: ``(T, n_slits)`` crack-mouth openings over
+        the packing radius; ``rim_hoop_max`` and ``rim_hoop_min``: ``(T,)``, the
+        largest and smallest hoop stress over E on the rim at least 30 degrees
+        from every slit (a third of the smallest spacing when slits are closer
+        than 90 degrees).
+
+    Raises
+    ------
+    ValueError
+        If ``psi`` returns values that do not broadcast to the quadrature points' shape.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:control`` (Fig. 6a), ``eqn:shrinkagestrain``.
+
+    Examples
+    --------
+    Without slits the rim's hoop stress is the series' (``eqn:stress``, READINGS 5):
+
+    >>> from labkit.models import continuum
+    >>> from labkit.models.profiles import periphery
+    >>> res = run(PrecrackedDisk(n=8), periphery(3.0), [0.05], eps_dry=-0.1)
+    >>> exact = 0.1 * (continuum.mean_water_content(0.05, 3.0) - continuum.water_content(1.0, 0.05, 3.0))
+    >>> res["opening"].shape, bool(abs(res["rim_hoop_max"][0] / exact - 1) < 0.02)  # 0.6 % at n = 8
+    ((1, 0), True)
     """
     taus = np.asarray(taus, float)
     rim = hoop_edge_indices(disk.mesh)

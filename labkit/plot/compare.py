@@ -14,9 +14,19 @@ same code as the experiment (`measure.timelapse.measure_frame`). Its outline rad
 a microscope sees: the outer edge of the edge beads. The DEM's own ``packing_radius``
 uses their contact radius (``R - d_self / 2``) and falls more slowly; both are drawn.
 
-The observed regime of an experiment (`observed_regime`): NC if no crack wider than
+The observed regime of an experiment (:func:`observed_regime`): NC if no crack wider than
 the analysis' minimum opened; RC if the cracks closed again (the total angle fell
-below a tenth of its maximum, `measure.cracks.crack_events`); IC if they stayed open.
+below a tenth of its maximum, ``measure.cracks.crack_events``); IC if they stayed open.
+
+References
+----------
+Cho et al., Soft Matter 15, 4689 (2019): ``sec:scaling`` (``tau``), ``sec:DEM``,
+``eqn:f``, ``sec:criteria`` (Fig. 2, 3a, 5b-c); docs/physics.md sections 10 and 15.
+
+Examples
+--------
+>>> observed_regime({"crack_events": {"max_angle_deg": 12.0, "closure_time_s": 3600.0}})
+('RC', 'cracks opened (up to 12.0 deg) and closed by t = 3600 s')
 """
 
 from __future__ import annotations
@@ -33,7 +43,39 @@ DEM_MAX_BEADS = 400
 
 
 def observed_regime(summary: dict) -> tuple[str, str]:
-    """``(regime, reason)`` from a ``labkit analyze`` summary (see the module docstring)."""
+    """``(regime, reason)`` from a ``labkit analyze`` summary (see the module docstring).
+
+    Parameters
+    ----------
+    summary : dict
+        The ``summary`` of an analysis (``labkit.analyze(...).summary``); only
+        ``summary["crack_events"]`` is read: ``max_angle_deg`` (the largest total
+        crack angle, degrees; 0 or missing when no crack opened) and
+        ``closure_time_s`` (s, ``None`` when the cracks stayed open).
+
+    Returns
+    -------
+    regime : str
+        ``"NC"``, ``"RC"`` or ``"IC"``.
+    reason : str
+        One sentence saying why.
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``summary["crack_events"]["max_angle_deg"]`` is not a number.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:demcracking`` (the regimes), Fig. 2.
+
+    Examples
+    --------
+    >>> observed_regime({"crack_events": {"max_angle_deg": 0.0}})[0]
+    'NC'
+    >>> observed_regime({"crack_events": {"max_angle_deg": 8.0, "closure_time_s": None}})
+    ('IC', 'cracks opened (up to 8.0 deg) and stayed open')
+    """
     ev = summary.get("crack_events") or {}
     if not ev.get("max_angle_deg"):
         return "NC", "no crack opened at the analysis ring"
@@ -47,8 +89,57 @@ def dem_prediction(state, *, seed: int = 0, n_frames: int = 24, render_shape=(22
                    analysis_options=None):
     """Run the DEM at a protocol's state and measure its rendered frames; a dict of arrays.
 
-    ``state``: :class:`labkit.params.StateVariables`. Packings above `DEM_MAX_BEADS` beads run at that
-    size with the same ``f`` (``F_fr = f H / sqrt(M)``).
+    Packings above :data:`DEM_MAX_BEADS` beads run at that size with the same
+    ``f`` (``F_fr = f H / sqrt(M)``, ``eqn:f``); packings below 7 beads at 7.
+    The frames are rendered as a fluorescence stack (brightness ``1 / V_hat``)
+    and measured like an experiment.
+
+    Parameters
+    ----------
+    state : labkit.params.StateVariables
+        The state variables (``S``, ``Bi`` the paper's, ``delta_wet``, ``f``)
+        and ``M``, ``H``.
+    seed : int
+        Seed of the DEM and of the rendering noise.
+    n_frames : int
+        Number of saved DEM frames (>= 2).
+    render_shape : (int, int)
+        Smallest rendered image shape ``(rows, cols)``, pixels; enlarged to hold the packing.
+    px_per_R : float
+        Pixels per wet bead radius in the rendering.
+    analysis_options : labkit.measure.timelapse.AnalysisOptions, optional
+        Options of the measurement; the defaults by default.
+
+    Returns
+    -------
+    dict
+        ``regime``, ``M``, ``F_fr``, ``n_broken``, ``n_bonds``, ``wall_s``
+        (s), ``classification``; ``tau`` and ``packing_radius`` (over the wet
+        radius, the edge beads' contact radius) of every DEM step; and per saved
+        frame ``frame_tau``, ``crack_angle_deg`` (degrees),
+        ``intensity_gradient`` (edge / centre - 1) and ``radius_measured`` (the
+        outline radius over the first frame's).
+
+    Raises
+    ------
+    ParameterError
+        If a state variable is out of the DEM's range.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:DEM``, ``sec:algorithm``, ``eqn:f``; docs/physics.md section 15.
+
+    Examples
+    --------
+    A small packing (the DEM runs at least 7 beads) at the friction of ``f``:
+
+    >>> from labkit.params import StateVariables
+    >>> st = StateVariables(S=1.4, Bi=20.0, delta_wet=0.22, f=0.05, M=3, F_fr_hat=0.03, H=1)
+    >>> d = dem_prediction(st, n_frames=4)
+    >>> d["M"], bool(abs(d["F_fr"] - 0.05 / np.sqrt(7)) < 1e-15), float(d["radius_measured"][0])
+    (7, True, 1.0)
+    >>> bool(d["packing_radius"][-1] < d["packing_radius"][0])  # the packing shrank
+    True
     """
     from labkit.models.dem.simulate import simulate
 
@@ -80,8 +171,63 @@ def _measure_frames(frames, S, M, *, seed, px_per_R, render_shape, analysis_opti
 
 
 def dem_from_run(run_dir, state, *, analysis_options=None, px_per_R=8.0, render_shape=(220, 220), tol=1e-6):
-    """The same as `dem_prediction` from a ``labkit simulate`` folder (RUN/summary.json, timeseries.csv,
-    trajectory.npz) whose inputs must be the state's (S, Bi, delta_wet, f within ``tol`` relative)."""
+    """The same as :func:`dem_prediction` from a ``labkit simulate`` folder.
+
+    The folder holds ``summary.json``, ``timeseries.csv`` and ``trajectory.npz``;
+    its inputs must be the state's (``S``, ``Bi``, ``delta_wet``, ``f`` within
+    ``tol`` relative).
+
+    Parameters
+    ----------
+    run_dir : str or pathlib.Path
+        The folder written by ``labkit simulate`` (``labkit.simulate(...).write(run_dir)``).
+    state : labkit.params.StateVariables
+        The experiment's state variables.
+    analysis_options : labkit.measure.timelapse.AnalysisOptions, optional
+        Options of the measurement of the rendered frames.
+    px_per_R : float
+        Pixels per wet bead radius in the rendering.
+    render_shape : (int, int)
+        Smallest rendered image shape ``(rows, cols)``, pixels.
+    tol : float
+        Relative tolerance of the comparison of the inputs.
+
+    Returns
+    -------
+    dict
+        The keys of :func:`dem_prediction` (without ``classification``) and
+        ``source``, the folder.
+
+    Raises
+    ------
+    InputFileError
+        If the folder is not a ``labkit simulate`` folder.
+    ParameterError
+        If the run's inputs differ from the state's.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:DEM``, ``eqn:f``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import labkit
+    >>> from labkit.params import StateVariables
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     run = labkit.simulate(1.4, 20.0, 0.22, M=7, F_fr=0.02, n_frames=4).write(Path(tmp) / "run")
+    ...     f = 0.02 * np.sqrt(7)                                    # eqn:f with H = 1
+    ...     same = StateVariables(S=1.4, Bi=20.0, delta_wet=0.22, f=f, M=7, F_fr_hat=0.02, H=1)
+    ...     d = dem_from_run(run, same)
+    ...     try:
+    ...         dem_from_run(run, StateVariables(S=1.5, Bi=20.0, delta_wet=0.22, f=f, M=7, F_fr_hat=0.02, H=1))
+    ...     except labkit.errors.ParameterError as exc:
+    ...         print(str(exc).split("(")[1].split(":")[0])
+    S
+    >>> d["M"], float(d["radius_measured"][0])
+    (7, 1.0)
+    """
     import json
     from pathlib import Path
 
@@ -115,7 +261,49 @@ def dem_from_run(run_dir, state, *, analysis_options=None, px_per_R=8.0, render_
 
 
 def continuum_prediction(state, tau):
-    """Packing radius over its wet value of the DEM's continuum limit at the paper's ``tau``."""
+    """Packing radius over its wet value of the DEM's continuum limit at the paper's ``tau``.
+
+    The Bessel series (``eqn:analyticalur``) and the numerical continuum model
+    (:func:`labkit.models.fullcontinuum.fig3a_curves`) at ``Bi_c = K Bi`` and
+    ``tau_c = c_D tau`` (:func:`labkit.params.biot_dem_to_continuum`,
+    :func:`labkit.params.tau_dem_to_continuum`; docs/physics.md section 10).
+
+    Parameters
+    ----------
+    state : labkit.params.StateVariables
+        The state variables (``S``, ``Bi`` the paper's, ``delta_wet``).
+    tau : (T,) array_like
+        The paper's Fourier numbers ``D_wet t / R_pack^2`` (nondimensional), >= 0.
+
+    Returns
+    -------
+    dict
+        ``tau`` ``(T,)``; ``Bi_c``, the continuum Biot number; ``series``,
+        ``gold`` (the numerical model with ``D ~ V^-7/4``) and ``purple`` (with
+        the nonlinear shrinkage strain ``eqn:actualshrinkagestrain``), each
+        ``(T,)``, the packing radius over its wet value.
+
+    Raises
+    ------
+    ParameterError
+        If a state variable is out of range.
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:analyticalur``, ``eqn:fullcontinuumappendix``,
+    ``eqn:actualshrinkagestrain`` (Fig. 3a); docs/physics.md sections 9-10.
+
+    Examples
+    --------
+    All three curves end at the dry size ``1 + eps_dry`` (``eqn:edry``):
+
+    >>> from labkit.params import StateVariables, eps_dry
+    >>> st = StateVariables(S=1.4, Bi=20.0, delta_wet=0.22, f=0.05, M=187, F_fr_hat=0.004, H=1)
+    >>> c = continuum_prediction(st, [0.1, 100.0])
+    >>> dry = 1 + eps_dry(1.4, 0.22)
+    >>> [bool(abs(c[k][-1] - dry) < 1e-6) for k in ("series", "gold", "purple")]  # 1e-6: solver tolerance
+    [True, True, True]
+    """
     from labkit.models.fullcontinuum import fig3a_curves
     from labkit.params import biot_dem_to_continuum, tau_dem_to_continuum
 
@@ -130,7 +318,49 @@ def _tau_of(time_s, D_wet_cm2_s, R_pack_um):
 
 
 def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None):
-    """Fig. 3a overlay: measured R(t)/R_wet against tau with the continuum curves and the DEM curve."""
+    """Fig. 3a overlay: measured R(t)/R_wet against tau with the continuum curves and the DEM curve.
+
+    Parameters
+    ----------
+    ts : pandas.DataFrame
+        The analysis' time series, with ``time_s`` (s) and ``radius_um`` (um).
+    summary : dict
+        The analysis' summary, with ``packing_radius_wet_um`` (um).
+    state : labkit.params.StateVariables
+        The experiment's state variables.
+    D_wet_cm2_s : float
+        Poroelastic diffusion coefficient of a wet bead, cm^2/s: ``tau = D_wet t / R_pack^2``.
+    dem : dict, optional
+        A :func:`dem_prediction` (or :func:`dem_from_run`) result to draw too.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes, ``tau`` on a log scale.
+
+    Raises
+    ------
+    KeyError
+        If ``ts`` or ``summary`` lacks a column or key listed above.
+    ParameterError
+        If a state variable is out of range.
+
+    References
+    ----------
+    Cho et al. (2019), Fig. 3a, ``sec:scaling``, ``eqn:analyticalur``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import pandas as pd
+    >>> from labkit.params import StateVariables
+    >>> st = StateVariables(S=1.3, Bi=20.0, delta_wet=0.35, f=0.05, M=187, F_fr_hat=0.004, H=1)
+    >>> ts = pd.DataFrame({"time_s": [0.0, 600.0, 3600.0], "radius_um": [800.0, 780.0, 720.0]})
+    >>> fig = fig_radius(ts, {"packing_radius_wet_um": 800.0}, st, 8.6e-7)
+    >>> [line.get_label() for line in fig.axes[0].get_lines()][-1]
+    'measured'
+    >>> plt.close(fig)
+    """
     import matplotlib.pyplot as plt
 
     R0 = summary["packing_radius_wet_um"]
@@ -157,7 +387,46 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None):
 
 
 def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None):
-    """Fig. 2 overlay: crack angle and intensity gradient against time, measured and the DEM's."""
+    """Fig. 2 overlay: crack angle and intensity gradient against time, measured and the DEM's.
+
+    Parameters
+    ----------
+    ts : pandas.DataFrame
+        The analysis' time series, with ``time_s`` (s), ``crack_angle_deg``
+        (degrees) and ``intensity_gradient`` (edge / centre - 1).
+    summary : dict
+        The analysis' summary, with ``packing_radius_wet_um`` (um).
+    state : labkit.params.StateVariables
+        The experiment's state variables (unused; for a uniform signature).
+    D_wet_cm2_s : float
+        Poroelastic diffusion coefficient of a wet bead, cm^2/s (maps the DEM's tau to s).
+    dem : dict, optional
+        A :func:`dem_prediction` result to draw too.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two axes sharing the time axis (s).
+
+    Raises
+    ------
+    KeyError
+        If ``ts`` or ``summary`` lacks a column or key listed above.
+
+    References
+    ----------
+    Cho et al. (2019), Fig. 2, ``sec:scaling``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import pandas as pd
+    >>> ts = pd.DataFrame({"time_s": [0.0, 60.0], "crack_angle_deg": [0.0, 4.0], "intensity_gradient": [0.0, 0.2]})
+    >>> fig = fig_cracks(ts, {"packing_radius_wet_um": 800.0}, None, 8.6e-7)
+    >>> len(fig.axes), fig.axes[1].get_xlabel()
+    (2, 'time (s)')
+    >>> plt.close(fig)
+    """
     import matplotlib.pyplot as plt
 
     R0 = summary["packing_radius_wet_um"]
@@ -180,7 +449,41 @@ def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None):
 
 
 def fig_state(pred, observed: str, mc=None):
-    """Fig. 5b-c: the experiment on the state diagram, predicted against observed regime."""
+    """Fig. 5b-c: the experiment on the state diagram, predicted against observed regime.
+
+    Parameters
+    ----------
+    pred : labkit.models.criteria.Prediction
+        The prediction at the experiment's state (``criteria.predict``).
+    observed : str
+        The observed regime, ``"NC"``, ``"RC"`` or ``"IC"`` (:func:`observed_regime`).
+    mc : dict, optional
+        A Monte Carlo result with ``mc["P"]``, the probability of each regime, shown in the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The state diagram (:func:`labkit.plot.diagrams.state_diagram`) with the
+        predicted point (a star) and the observed regime (a ring in its colour).
+
+    Raises
+    ------
+    KeyError
+        If ``mc`` lacks ``mc["P"][regime]`` for a regime.
+
+    References
+    ----------
+    Cho et al. (2019), Fig. 5b-c, ``sec:criteria``; READINGS 6.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from labkit.models.criteria import predict
+    >>> fig = fig_state(predict(1.3, 30.0, 0.35, 0.0), "RC")
+    >>> fig.axes[0].get_title()
+    'predicted RC, observed RC'
+    >>> plt.close(fig)
+    """
     from labkit.plot.diagrams import REGIME_COLORS, state_diagram
 
     fig = state_diagram(pred.delta_wet, pred.f, S_range=(1.0, max(2.0, 1.1 * pred.S)),

@@ -1,16 +1,32 @@
 """State diagrams of the cracking criteria (Fig. 4 and Fig. 5a of the paper).
 
-Colours follow the paper: NC blue, RC green, IC red.
+Colours follow the paper: NC blue, RC green, IC red. The regions are those of
+:func:`labkit.models.criteria.regime_codes` (READINGS 6).
+
+References
+----------
+Cho et al., Soft Matter 15, 4689 (2019), ``sec:criteria`` (``eqn:BiRC``,
+``eqn:SIC``, ``eqn:BiIC``, ``eqn:Smin``; Fig. 4, Fig. 5a).
+
+Examples
+--------
+>>> import matplotlib.pyplot as plt
+>>> fig = state_diagram(0.35, 0.0, point={"S": 1.3, "Bi": 30.0})
+>>> fig.axes[0].get_yscale()
+'log'
+>>> plt.close(fig)
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from labkit._equations import eq
 from labkit.models import criteria
 
 __all__ = ["REGIME_COLORS", "state_diagram", "state_diagram_3d", "dem_state_diagrams", "save_figure"]
 
+#: Colours of the regimes, as in the paper's figures: NC blue, RC green, IC red.
 REGIME_COLORS = {"NC": "#3b6fb6", "RC": "#3a9a4a", "IC": "#c8453a"}
 
 
@@ -24,23 +40,53 @@ def state_diagram(
     n: int = 300,
     ax=None,
 ):
-    """Bi (log) against S at fixed ``delta_wet`` and ``f``, regions and borders.
+    """Bi (log) against S at fixed ``delta_wet`` and ``f``, regions and borders (Fig. 4).
 
     Parameters
     ----------
-    delta_wet, f : float
-        The fixed state variables.
+    delta_wet : float
+        Wet precompression over the wet bead radius (nondimensional), in (0, 2).
+    f : float
+        Packing friction parameter ``sqrt(M) F_fr_hat / H`` (``eqn:f``), >= 0.
     S_range, Bi_range : (float, float)
-        Axis ranges (``S > 1``; ``Bi > 0``).
+        Axis ranges of the shrink ratio (``S > 1``) and of the paper's Biot
+        number (``Bi > 0``, a log axis).
     point : dict, optional
         ``{"S": ..., "Bi": ..., "label": ...}``, marked with a star.
     n : int
-        Grid resolution of the shaded regions.
-    ax : matplotlib Axes, optional
+        Grid resolution of the shaded regions (``n x n``).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
 
     Returns
     -------
-    fig : matplotlib Figure
+    fig : matplotlib.figure.Figure
+        The figure (``ax.figure`` when ``ax`` is given).
+
+    Raises
+    ------
+    ParameterError
+        If ``delta_wet`` lies outside (0, 2) or ``f`` is negative (the criteria's checks).
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:BiRC``, ``eqn:BiIC``, ``eqn:SIC``, ``eqn:Smin``
+    (``sec:criteria``, Fig. 4); READINGS 6.
+
+    Examples
+    --------
+    Without friction there is no IC region, and the NC-RC border crosses
+    ``S = 1.3`` at ``Bi_RC = 18.7`` (READINGS 1):
+
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> state_diagram(0.35, 0.0, ax=ax) is fig
+    True
+    >>> line = ax.get_lines()[0]
+    >>> S, Bi = line.get_data()
+    >>> round(float(np.interp(1.3, S, Bi)), 1)
+    18.7
+    >>> plt.close(fig)
     """
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
@@ -63,13 +109,13 @@ def state_diagram(
     sic = float(criteria.s_ic(delta_wet, f))
     inside = (S > snc) & (S < sic)
     ax.plot(S[inside], np.where(np.isfinite(brc), brc, np.nan)[inside], color=REGIME_COLORS["RC"], lw=2,
-            label=r"$\mathrm{Bi}_\mathrm{RC}$ (eqn:BiRC)")
+            label=r"$\mathrm{Bi}_\mathrm{RC}$ " + f"({eq('eqn:BiRC')})")  # eqn:BiRC
     ax.plot(S[inside], np.where(np.isfinite(bic), bic, np.nan)[inside], color=REGIME_COLORS["IC"], lw=2,
-            label=r"$\mathrm{Bi}_\mathrm{IC}$ (eqn:BiIC)")
+            label=r"$\mathrm{Bi}_\mathrm{IC}$ " + f"({eq('eqn:BiIC')})")  # eqn:BiIC
     if S_range[0] < sic < S_range[1]:
-        ax.axvline(sic, color=REGIME_COLORS["IC"], lw=2, ls="-", label=r"$S_\mathrm{IC}$ (eqn:SIC)")
+        ax.axvline(sic, color=REGIME_COLORS["IC"], lw=2, ls="-", label=r"$S_\mathrm{IC}$ " + f"({eq('eqn:SIC')})")
     if S_range[0] < snc < S_range[1]:
-        ax.axvline(snc, color=REGIME_COLORS["NC"], lw=2, ls="--", label=r"$S_\mathrm{NC}$ (eqn:Smin)")
+        ax.axvline(snc, color=REGIME_COLORS["NC"], lw=2, ls="--", label=r"$S_\mathrm{NC}$ " + f"({eq('eqn:Smin')})")
     if point is not None:
         ax.plot(point["S"], point["Bi"], marker="*", ms=16, mfc="gold", mec="k", ls="none",
                 label=point.get("label", "this packing"))
@@ -89,12 +135,51 @@ def state_diagram(
 def dem_state_diagrams(df, *, max_panels: int = 6):
     """Fig. 4-style panels of DEM regimes over the criteria, one per ``(delta_wet, f)`` of a sweep.
 
-    ``df``: sweep results (``labkit.workflows.sweep``). Each run is a disk in its DEM regime's colour; a
-    black cross marks a run whose regime differs from ``predict_regime`` (at its own inputs). The
-    shading and the borders are the paper's criteria at that panel's ``delta_wet`` and ``f``. A
-    sweep with more distinct ``(delta_wet, f)`` than ``max_panels`` (sampled axes) is binned: up to
-    ``max_panels`` log-quantile bins of ``f`` (and of ``delta_wet`` when it varies too), each panel
-    drawing the borders at its bin's median; no run is left out.
+    Each run is a disk in its DEM regime's colour; a black cross marks a run
+    whose regime differs from ``predict_regime`` (at its own inputs). The
+    shading and the borders are the paper's criteria at that panel's
+    ``delta_wet`` and ``f``. A sweep with more distinct ``(delta_wet, f)`` than
+    ``max_panels`` (sampled axes) is binned: up to ``max_panels`` log-quantile
+    bins of ``f`` (and of ``delta_wet`` when it varies too), each panel drawing
+    the borders at its bin's median; no run is left out.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Sweep results (:mod:`labkit.workflows.sweep`), one row per run, with
+        the columns ``status`` (only ``"ok"`` rows are drawn), ``regime`` (the
+        DEM's), ``predicted`` (the criteria's), ``S``, ``Bi``, ``delta_wet`` and ``f``.
+    max_panels : int
+        Largest number of panels.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per ``(delta_wet, f)`` (or bin), titled with the share of runs
+        whose DEM regime agrees with the criteria.
+
+    Raises
+    ------
+    AttributeError
+        If ``df`` lacks one of the columns listed above.
+    ParameterError
+        If a panel's median ``delta_wet`` or ``f`` is out of range.
+
+    References
+    ----------
+    Cho et al. (2019), ``sec:criteria`` (Fig. 4), ``sec:demcracking``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"status": "ok", "S": [1.3, 1.4, 1.4], "Bi": [5.0, 50.0, 50.0],
+    ...                    "delta_wet": [0.22, 0.22, 0.35], "f": [0.1, 0.1, 0.1],
+    ...                    "regime": ["NC", "IC", "RC"], "predicted": ["NC", "RC", "RC"]})
+    >>> fig = dem_state_diagrams(df)
+    >>> [ax.get_title().split(": ")[1] for ax in fig.axes]
+    ['50% of 2 agree', '100% of 1 agree']
+    >>> plt.close(fig)
     """
     import matplotlib.pyplot as plt
     import pandas as pd
@@ -142,6 +227,41 @@ def state_diagram_3d(
 
     Green: ``Bi = Bi_RC(S)`` where ``S_NC < S < S_IC(f)`` and ``Bi_RC < Bi_IC``;
     red: ``S = S_IC(f)`` below ``Bi_RC`` and ``Bi = Bi_IC(S, f)``.
+
+    Parameters
+    ----------
+    delta_wet : float
+        Wet precompression over the wet bead radius, in (0, 2); the paper's 0.35 by default.
+    S_range, Bi_range, f_range : (float, float)
+        Axis ranges of the shrink ratio (> 1), the paper's Biot number (> 0,
+        drawn as ``log10 Bi``) and the friction parameter (>= 0).
+    n : int
+        Grid resolution of each surface (``n x n``).
+    point : dict, optional
+        ``{"S": ..., "Bi": ..., "f": ...}``, marked with a star.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        A figure with one 3-D axes.
+
+    Raises
+    ------
+    ParameterError
+        If ``delta_wet`` lies outside (0, 2) (the criteria's check).
+
+    References
+    ----------
+    Cho et al. (2019), ``eqn:BiRC``, ``eqn:BiIC``, ``eqn:SIC``, ``eqn:Smin``
+    (``sec:criteria``, Fig. 5a).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig = state_diagram_3d(0.35, n=20, point={"S": 1.3, "Bi": 20.0, "f": 0.7})
+    >>> fig.axes[0].name, [float(z) for z in fig.axes[0].get_zlim()]
+    ('3d', [0.01, 2.0])
+    >>> plt.close(fig)
     """
     import matplotlib.pyplot as plt
 
@@ -189,7 +309,41 @@ def state_diagram_3d(
 
 
 def save_figure(fig, path, *, dpi: int = 150, inputs: tuple = ()) -> None:
-    """Save a figure atomically (format from the suffix) and close it."""
+    """Save a figure atomically (format from the suffix) and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or pathlib.Path
+        Where to write it; the suffix (``.png``, ``.pdf``, ``.svg`` ...) sets the format.
+    dpi : int
+        Resolution of raster formats, dots per inch.
+    inputs : tuple of path
+        Input files of the run: writing over one of them is refused.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InputFileError
+        If ``path`` is one of ``inputs`` (labkit never overwrites an input).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import matplotlib.pyplot as plt
+    >>> fig = state_diagram(0.35, 0.0, n=20)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     save_figure(fig, Path(d) / "diagram.png", dpi=50)
+    ...     (Path(d) / "diagram.png").read_bytes()[1:4] == b"PNG", sorted(p.name for p in Path(d).iterdir())
+    (True, ['diagram.png'])
+    >>> plt.fignum_exists(fig.number)
+    False
+    """
     import matplotlib.pyplot as plt
 
     from labkit._atomic import atomic_path

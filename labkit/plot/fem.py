@@ -1,4 +1,4 @@
-"""Figures of the finite-element model on a pre-cracked disk (:mod:`labkit.models.fem`)."""
+"""Figures of the finite-element model on a pre-cracked disk (:mod:`labkit.models.fem`, Fig. 6a)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,55 @@ __all__ = ["field_figure"]
 
 
 def field_figure(disk, u, psi, *, eps_dry: float, title: str = "", scale: float | None = None):
-    """Fig. 6a style: the deformed disk (displacements magnified) coloured by the hoop stress over E."""
+    """Fig. 6a style: the deformed disk (displacements magnified) coloured by the hoop stress over E.
+
+    Two panels: the water content on the undeformed mesh, and the deformed mesh
+    coloured by ``sigma_tt / E`` on a colour scale symmetric about 0 (red tension).
+
+    Parameters
+    ----------
+    disk : labkit.models.fem.PrecrackedDisk
+        The assembled disk.
+    u : (disk.basis.N,) ndarray
+        Displacement dofs from ``disk.solve(psi, eps_dry=eps_dry)``.
+    psi : callable
+        The water content ``psi(r, theta)`` (nondimensional) that ``u`` was solved for.
+    eps_dry : float
+        The dry shrinkage strain (``eqn:edry``) used by the solve.
+    title : str
+        Figure title.
+    scale : float, optional
+        Magnification of the displacements; by default the largest displacement
+        is drawn as 0.08 of the packing radius.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (two panels and their colour bars).
+
+    Raises
+    ------
+    RuntimeError
+        From ``disk.stress`` if its quadrature rules differ.
+
+    References
+    ----------
+    Cho et al., Soft Matter 15, 4689 (2019), ``sec:control`` (Fig. 6a), ``eqn:stress``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from labkit.models.fem import PrecrackedDisk, Slit
+    >>> from labkit.models.profiles import periphery
+    >>> disk = PrecrackedDisk((Slit(0.0, 0.4),), n=6)
+    >>> def psi(r, th):
+    ...     return periphery(3.0)(r, th, 0.05)
+    >>> fig = field_figure(disk, disk.solve(psi, eps_dry=-0.1), psi, eps_dry=-0.1)
+    >>> lo, hi = fig.axes[1].collections[0].get_clim()
+    >>> len(fig.axes), bool(lo == -hi and hi > 0)
+    (4, True)
+    >>> plt.close(fig)
+    """
     import matplotlib.pyplot as plt
     from matplotlib.tri import Triangulation
 

@@ -241,6 +241,12 @@ def test_bad_arguments_raise(kw, match):
         continuum.water_content(**args)
 
 
+def test_zero_roots_requested_raises_a_parameter_error():
+    # a labkit error (the CLI maps it to exit 2), naming the argument and its range
+    with pytest.raises(ParameterError, match="n must be an integer >= 1, got 0"):
+        continuum.biot_roots(1.0, 0)
+
+
 def test_bad_shrink_ratio_raises():
     with pytest.raises(ParameterError, match="S must lie in"):
         continuum.displacement(0.5, 0.1, 1.0, 0.9, DW)

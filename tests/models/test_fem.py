@@ -2,7 +2,9 @@
 
 
 import numpy as np
+import pytest
 
+from labkit.errors import ParameterError
 from labkit.models import continuum
 from labkit.models.fem import PrecrackedDisk, Slit, disk_mesh
 from labkit.models.profiles import make_profile, periphery
@@ -82,13 +84,25 @@ def test_slits_related_by_symmetry_open_alike():
     assert np.ptp(o) < 5e-3 * o.mean() and o.mean() > 0
 
 
+def test_slit_longer_than_allowed_names_the_argument():
+    # the CLI turns a message that starts with the argument's name into one naming its flag
+    with pytest.raises(ParameterError, match=r"^length must lie in \(0, 0.95\) packing radii, got 1.0"):
+        Slit(0.0, 1.0)
 
 
+def test_too_few_mesh_rings_names_the_argument():
+    with pytest.raises(ParameterError, match=r"^n must be an integer >= 3 \(mesh rings\), got 2"):
+        disk_mesh(2)
 
 
-
-
-
-
-
-
+def test_mesh_has_the_inscribed_polygon_area_and_about_2_pi_n2_triangles():
+    # the rim is a regular polygon of m = round(2 pi n) sides, every ring a polygon inside it:
+    # the triangles tile that polygon exactly (area (m/2) sin(2 pi/m)); ring i holds ~ 2 pi i nodes,
+    # so the triangle count is ~ 2 pi n^2 (6.28 n^2 measured at n = 8, 16, 32)
+    for n in (8, 16):
+        m = disk_mesh(n)
+        x, y = m.p[:, m.t]
+        area = 0.5 * np.abs((x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])).sum()
+        k = round(2 * np.pi * n)
+        assert area == pytest.approx(k / 2 * np.sin(2 * np.pi / k), abs=1e-12)  # rounding of a sum of ~1e3 terms
+        assert m.t.shape[1] == pytest.approx(2 * np.pi * n**2, rel=0.05)      # rounding of ring node counts

@@ -33,3 +33,19 @@ def test_hole_sink_removes_water_only_under_the_hole():
         make_profile("hole", Bi=10.0, hole_radius=1.2)
 
 
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda: radial_fv([0.1, 0.05], Bi_edge=1.0), r"^taus must be >= 0 and non-decreasing"),
+    (lambda: radial_fv([0.1], Bi_edge=-1.0), r"^Bi_edge must be >= 0, got -1.0"),
+    (lambda: radial_fv([0.1], Bi_edge=1.0, Bi_hole=-2.0), r"^Bi_hole must be >= 0, got -2.0"),
+    (lambda: radial_fv([0.1], Bi_edge=1.0, hole_radius=1.0), r"^hole_radius must lie in \[0, 1\)"),
+    (lambda: make_profile("ring", Bi=1.0), r"^kind must be one of periphery, interior, hole, got 'ring'"),
+    (lambda: make_profile("hole", Bi=10.0, hole_radius=1.2), r"^hole_radius must lie in \(0, 1\).*got 1.2"),
+    (lambda: make_profile("interior", Bi=0.0), r"^Bi_hole must be given for interior drying"),
+    (lambda: make_profile("hole", Bi=1.0, Bi_hole=0.0), r"^Bi_hole must be finite and > 0, got 0.0"),
+])
+def test_bad_profile_arguments_name_the_python_argument_first(call, match):
+    # the CLI turns a message that starts with the argument's name into one naming its flag
+    with pytest.raises(ParameterError, match=match):
+        call()
