@@ -7,12 +7,20 @@ import sys
 import click
 
 __all__ = ["out_option", "overwrite_option", "calibration_options", "channel_option", "selection_options",
-           "progress_bar", "agg", "echo_notes"]
+           "experiment_options", "progress_bar", "agg", "echo_notes"]
 
 out_option = click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True,
                           help="Output folder (written as a whole at the end).")
 overwrite_option = click.option("--overwrite", is_flag=True,
                                 help="Replace an existing output folder as a whole.")
+
+
+def experiment_options(f):
+    """--protocol (required) and --beads: the experiment's protocol and its bead measurement."""
+    f = click.option("--beads", "beads_dir", type=click.Path(exists=True, file_okay=False),
+                     help="A labkit beads folder: the measured S, R_wet and D_wet (from_beads fields).")(f)
+    return click.option("--protocol", type=click.Path(exists=True, dir_okay=False), required=True,
+                        help="The experiment's protocol (material, drying, friction, monolayers).")(f)
 
 
 def calibration_options(f):

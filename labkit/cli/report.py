@@ -4,15 +4,12 @@ from __future__ import annotations
 
 import click
 
-from labkit.cli._options import overwrite_option
+from labkit.cli._options import experiment_options, overwrite_option
 
 
 @click.command()
 @click.argument("analysis_dir", type=click.Path(exists=True, file_okay=False))
-@click.option("--protocol", type=click.Path(exists=True, dir_okay=False), required=True,
-              help="The protocol of the experiment (material, drying, friction).")
-@click.option("--beads", "beads_dir", type=click.Path(exists=True, file_okay=False),
-              help="A labkit beads folder with the bead property measurement.")
+@experiment_options
 @click.option("--mc", "mc", type=int, default=None, help="Monte Carlo samples (default: the protocol's; 0: off).")
 @click.option("--no-dem", is_flag=True, help="Skip the DEM run at the experiment's inputs.")
 @click.option("--dem", "dem_dir", type=click.Path(exists=True, file_okay=False),

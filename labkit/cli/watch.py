@@ -4,15 +4,12 @@ from __future__ import annotations
 
 import click
 
-from labkit.cli._options import calibration_options
+from labkit.cli._options import calibration_options, experiment_options
 
 
 @click.command()
 @click.argument("folder", type=click.Path(exists=True, file_okay=False))
-@click.option("--protocol", type=click.Path(exists=True, dir_okay=False), required=True,
-              help="The experiment's protocol (material, friction, monolayers, imaging).")
-@click.option("--beads", "beads_dir", type=click.Path(exists=True, file_okay=False),
-              help="A labkit beads folder for the protocol's from_beads fields.")
+@experiment_options
 @calibration_options
 @click.option("--mc", type=click.IntRange(100, 1_000_000), default=500, show_default=True,
               help="Monte Carlo draws per update.")
