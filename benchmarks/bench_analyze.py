@@ -2,12 +2,22 @@
 
     python benchmarks/bench_analyze.py [--frames 300] [--workers 2]
 
-Writes synthetic TIFF stacks (a cracked, noisy disk; 8 distinct frames repeated)
-at 448 x 448 and 1024 x 1024 in a temporary folder and times the full
-``labkit analyze`` command in a subprocess (reading, measuring, the CSV and
-JSON outputs, 12 overlays and the contact sheet). The peak resident memory of
-that process is read from ``resource.getrusage(RUSAGE_CHILDREN)``, in separate
-processes for N and 4 N frames.
+Writes synthetic TIFF stacks of a drying bead packing (labkit's DEM run of the
+Fig. 4 IC state, S = 1.4, Bi = 20, F_fr = 0.05, rendered with noise and blur at
+about 10 px per bead radius at 448 x 448 and 24 at 1024 x 1024; 8 distinct
+frames of the cracking period repeated) in a temporary folder and times the
+full ``labkit analyze`` command in a subprocess (reading, the bead scale,
+segmentation, cracks, pores, clusters and their sensitivity, the CSV and JSON
+outputs, the overlays and the contact sheet). The peak resident memory of that
+process is read from ``resource.getrusage(RUSAGE_CHILDREN)``, in separate
+processes for N and 4 N frames. The CPU time of the process tree (user + system,
+``getrusage``) gives the frames per second the same work would reach on idle
+cores (frames / CPU s x cores; start-up and the serial parts counted as if
+parallel, so an upper bound). The machine is shared: a reference operation
+(``cv2.GaussianBlur`` of a 1024 x 1024 float32 image, sigma 3, median of 50)
+is timed in the same run before each stack, and each figure is also given as
+frames per second times that reference time (frames per reference-millisecond),
+which other engineers' load moves less than the wall time.
 """
 
 from __future__ import annotations
@@ -24,15 +34,39 @@ import numpy as np
 import tifffile
 
 
-def make_stack(path, size, n):
-    from labkit.synth import Crack, render_disk
+def reference_ms():
+    """Median time of the reference operation, ms."""
+    import cv2
 
-    base = []
-    for k in range(8):
-        img, _ = render_disk(shape=(size, size), center=(size / 2 - 0.3 + 0.5 * k, size / 2 + 0.2),
-                             radius_px=size * 0.33 * (1 - 0.01 * k), cracks=(Crack(30, 8, 0.3), Crack(200, 6, 0.2)),
-                             gradient=(3e-4, -2e-4), supersample=1, seed=k)
-        base.append((img * 1000).astype(np.uint16))
+    a = np.random.default_rng(0).random((1024, 1024), dtype=np.float32)
+    ts = []
+    for _ in range(50):
+        t0 = time.perf_counter()
+        cv2.GaussianBlur(a, (0, 0), 3.0)
+        ts.append(time.perf_counter() - t0)
+    return 1e3 * float(np.median(ts))
+
+
+_RUN = {}
+
+
+def _dem():
+    if "run" not in _RUN:
+        from labkit.models.dem.simulate import simulate
+
+        _RUN["run"] = simulate(1.4, 20.0, 0.22, M=187, F_fr=0.05, n_frames=40)
+    return _RUN["run"]
+
+
+def make_stack(path, size, n):
+    from labkit.synth import render_dem_frames
+
+    run = _dem()
+    pick = np.linspace(len(run.frames) // 4, len(run.frames) - 1, 8).round().astype(int)
+    ppr = size * 0.33 / 14.0                     # the packing's radius is about 14 bead radii
+    imgs, _ = render_dem_frames([run.frames[k] for k in pick], S=1.4, shape=(size, size), px_per_R=ppr,
+                                photons=300, read_noise=0.01, seed=3)
+    base = [np.clip(im * 1000, 0, 65535).astype(np.uint16) for im in imgs]
     with tifffile.TiffWriter(path, imagej=True) as tw:
         for i in range(n):
             tw.write(base[i % 8], contiguous=True)
@@ -43,15 +77,18 @@ def run(stack, out, workers):
             f"'-o', {str(out)!r}, '--pixel-size', '2', '--interval', '60', '--workers', '{workers}']\n"
             "try:\n    main()\nexcept SystemExit:\n    pass\n"
             "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss + "
-            "resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+            "resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"
+            "u = [resource.getrusage(w) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]\n"
+            "print('CPU', sum(x.ru_utime + x.ru_stime for x in u))")
     t0 = time.perf_counter()
     env = {**os.environ, "TQDM_DISABLE": "1"}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     rss = [int(x.split()[1]) for x in p.stdout.splitlines() if x.startswith("MAXRSS")]
+    cpu = [float(x.split()[1]) for x in p.stdout.splitlines() if x.startswith("CPU")]
     if p.returncode != 0:
         raise RuntimeError(p.stderr)
-    return wall, (rss[0] / 1024 if rss else float("nan"))
+    return wall, (rss[0] / 1024 if rss else float("nan")), (cpu[0] if cpu else float("nan"))
 
 
 def main():
@@ -62,14 +99,19 @@ def main():
     print(f"machine: {os.cpu_count()} cores; workers {a.workers}")
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
-        for size, n in ((448, a.frames), (1024, max(a.frames // 4, 20))):
-            for mult in (1, 4):
+        for size, n, mults in ((448, a.frames, (1, 4)), (1024, a.frames, (1,))):
+            for mult in mults:
                 st = d / f"s{size}_{mult}.tif"
                 make_stack(st, size, n * mult)
-                wall, rss = run(st, d / f"o{size}_{mult}", a.workers)
-                print(f"{size} x {size}, {n * mult} frames: {wall:.1f} s, {n * mult / wall:.1f} frames/s "
+                ref = reference_ms()
+                wall, rss, cpu = run(st, d / f"o{size}_{mult}", a.workers)
+                fps = n * mult / wall
+                print(f"{size} x {size}, {n * mult} frames: {wall:.1f} s, {fps:.1f} frames/s "
                       f"(whole command, start-up included), peak RSS of the process tree {rss:.0f} MiB "
-                      f"(stack file {st.stat().st_size / 2**20:.0f} MiB)")
+                      f"(stack file {st.stat().st_size / 2**20:.0f} MiB); CPU time {cpu:.1f} s of the process "
+                      f"tree: {n * mult / cpu * min(a.workers, os.cpu_count()):.1f} frames/s on "
+                      f"{min(a.workers, os.cpu_count())} idle cores; reference {ref:.2f} ms, "
+                      f"{fps * ref / 1e3:.3f} frames per reference-ms", flush=True)
 
 
 if __name__ == "__main__":

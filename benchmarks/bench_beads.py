@@ -2,8 +2,10 @@
 
     python benchmarks/bench_beads.py [--repeat 20]
 
-A 1024 x 1024 frame with about 50 noisy beads (radius 18-30 px, some touching).
-Times, in one run, OpenCV's ``HoughCircles`` call alone (on the prepared 8-bit
+Two frames: 1024 x 1024 with 50 noisy beads (radius 18-30 px, some touching), and
+1280 x 720 with about 600 touching dark beads of radius about 18 px with soft,
+defocused edges (a dense brightfield monolayer, as in issue 15). Times, in one run,
+OpenCV's ``HoughCircles`` call alone (on the prepared 8-bit
 frame, with the settings of ``hough_settings``), ``hough_candidates`` (that call
 with its preparation: noise estimate, smoothing, Canny threshold) and the full
 ``detect_beads`` (candidates, refinement, filtering), medians over repeats, and
@@ -27,6 +29,38 @@ def main():
     from scipy.spatial import cKDTree
 
     from labkit.measure.beads import detect_beads, hough_candidates, hough_settings
+
+    def timed(fn):
+        ts = []
+        for _ in range(a.repeat):
+            t0 = time.perf_counter()
+            out = fn()
+            ts.append(time.perf_counter() - t0)
+        timed.mins.append(min(ts))
+        return statistics.median(ts), out
+
+    for title, img, pos, rad, rr, pol in (_sparse(), _dense()):
+        timed.mins = []
+        detect_beads(img, radius_range_px=rr, polarity=pol)  # warm-up
+        u8, kw = hough_settings(img, *rr)
+        tcv, _ = timed(lambda: cv2.HoughCircles(u8, **kw))  # noqa: B023
+        th, cand = timed(lambda: hough_candidates(img, *rr))  # noqa: B023
+        tf, df = timed(lambda: detect_beads(img, radius_range_px=rr, polarity=pol))  # noqa: B023
+        d, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+        hit = d < 0.5 * rad[k]
+        print(f"{title}, {cv2.getNumThreads()} OpenCV threads, radius range {rr[0]:.0f}-{rr[1]:.0f} px:")
+        m = [v * 1e3 for v in timed.mins]
+        print("  (median of the repeats; fastest in brackets)")
+        print(f"  cv2.HoughCircles alone         {tcv * 1e3:6.1f} ms ({m[0]:.1f})")
+        print(f"  hough_candidates (prep + call) {th * 1e3:6.1f} ms ({m[1]:.1f}); {len(cand)} candidates")
+        print(f"  detect_beads with refinement   {tf * 1e3:6.1f} ms ({m[2]:.1f}); {len(df)} beads, "
+              f"{len(set(k[hit]))} of {len(pos)} true beads found")
+        print(f"  ratio detect_beads / cv2.HoughCircles {tf / tcv:.2f}; / hough_candidates {tf / th:.2f}")
+        print(f"  median |radius error|: refined {np.median(np.abs(df.radius_px[hit] - rad[k[hit]])):.3f} px, "
+              f"Hough {np.median(np.abs(df.hough_radius_px[hit] - rad[k[hit]])):.3f} px")
+
+
+def _sparse():
     from labkit.synth import render_beads
 
     rng = np.random.default_rng(0)
@@ -39,32 +73,24 @@ def main():
             rad.append(r)
     pos, rad = np.array(pos), np.array(rad)
     img, _ = render_beads(pos, rad, np.ones(len(pos)), (1024, 1024), photons=200, read_noise=0.01, supersample=2)
+    return "1024 x 1024, 50 beads", img, pos, rad, (15.0, 33.0), "auto"
 
-    def timed(fn):
-        ts = []
-        for _ in range(a.repeat):
-            t0 = time.perf_counter()
-            out = fn()
-            ts.append(time.perf_counter() - t0)
-        timed.mins.append(min(ts))
-        return statistics.median(ts), out
 
-    timed.mins = []
-    detect_beads(img, radius_range_px=(15, 33))  # warm-up
-    u8, kw = hough_settings(img, 15, 33)
-    tcv, _ = timed(lambda: cv2.HoughCircles(u8, **kw))
-    th, cand = timed(lambda: hough_candidates(img, 15, 33))
-    tf, df = timed(lambda: detect_beads(img, radius_range_px=(15, 33)))
-    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
-    print(f"1024 x 1024, {len(pos)} beads, {cv2.getNumThreads()} OpenCV threads:")
-    m = [v * 1e3 for v in timed.mins]
-    print("  (median of the repeats; fastest in brackets)")
-    print(f"  cv2.HoughCircles alone         {tcv * 1e3:6.1f} ms ({m[0]:.1f})")
-    print(f"  hough_candidates (prep + call) {th * 1e3:6.1f} ms ({m[1]:.1f}); {len(cand)} candidates")
-    print(f"  detect_beads with refinement   {tf * 1e3:6.1f} ms ({m[2]:.1f}); {len(df)} beads")
-    print(f"  ratio detect_beads / cv2.HoughCircles {tf / tcv:.2f}; / hough_candidates {tf / th:.2f}")
-    print(f"median |radius error|: refined {np.median(np.abs(df.radius_px - rad[k])):.3f} px, "
-          f"Hough {np.median(np.abs(df.hough_radius_px - rad[k])):.3f} px")
+def _dense():
+    """About 600 touching dark beads, radius 18 +- 1 px, on a jittered hexagonal lattice, blur 3 px."""
+    from labkit.synth import render_beads
+
+    rng = np.random.default_rng(1)
+    R = 18.0
+    pitch = 2 * R + 0.5
+    pos = np.array([[20 + pitch * (j + 0.5 * (i % 2)), 20 + pitch * np.sqrt(3) / 2 * i]
+                    for i in range(23) for j in range(35)])
+    pos = pos[(pos[:, 0] < 1280 - 10) & (pos[:, 1] < 720 - 10)] + rng.normal(0, 0.3, (0, 2)).sum()
+    rad = R + rng.uniform(-1.0, 1.0, len(pos))
+    rad = np.minimum(rad, 0.5 * pitch - 0.1)
+    img, _ = render_beads(pos, rad, np.full(len(pos), 0.6), (720, 1280), polarity="dark", background=1.0,
+                          blur_px=3.0, photons=300, read_noise=0.01, supersample=2)
+    return f"1280 x 720, {len(pos)} touching dark beads (blur 3 px)", img, pos, rad, (12.0, 26.0), "dark"
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@
 What it measures: relaxing a bonded Hertz network of identical beads in 2D
 (``delta_wet = 0.22``, a hexagonal disk of M beads, every coordinate displaced by
 N(0, 0.05^2) with a seeded generator and every radius shrunk by 1 %, so the
-network starts out of equilibrium), once with ``labkit.models.dem.kernels.fire_relax``
+network starts out of equilibrium), once with ``labkit.models.dem._kernels.fire_relax``
 and once with LAMMPS (``min_style fire``), in two modes:
 
 * converge: until the largest per-bead force ``max_i |F_i|`` is below ``--ftol``;
@@ -104,7 +104,7 @@ def candidate_pairs(pos, R):
 
 
 def labkit_forces(prob, pos):
-    from labkit.models.dem import kernels
+    from labkit.models.dem import _kernels as kernels
 
     F = np.zeros_like(pos)
     B = len(prob["bonds"])
@@ -115,7 +115,7 @@ def labkit_forces(prob, pos):
 
 def labkit_relax(prob, pairs, ftol, max_iter):
     """One FIRE relaxation from the initial positions; returns (positions, status, iterations, fmax, seconds)."""
-    from labkit.models.dem import kernels
+    from labkit.models.dem import _kernels as kernels
 
     pos = prob["pos"].copy()
     M, B = len(pos), len(prob["bonds"])

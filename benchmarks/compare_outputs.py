@@ -2,10 +2,10 @@
 
 Usage::
 
-    python benchmarks/compare_outputs.py REV        # e.g. a commit before a refactoring
+    python benchmarks/compare_outputs.py OLD [NEW]   # commits; NEW defaults to this working tree
 
-It checks out REV into a temporary git worktree, runs each command below with
-that code (PYTHONPATH) and with this working tree, and compares every CSV the
+It checks out OLD (and NEW) into temporary git worktrees, runs each command below
+with each version's code on this tree's ``sample_data/``, and compares every CSV the
 commands wrote, byte for byte, and the JSON summaries (minus timings and
 paths). It prints one line per table: ``same`` or ``DIFFERENT``. Issue 12 used
 it to show that moving the workflows out of the CLI changed no table.
@@ -38,8 +38,10 @@ VOLATILE = {"wall_s", "input", "labkit_version", "counters", "source", "notes", 
 
 def _run(code_dir: Path, args: list[str]) -> str:
     env = {**os.environ, "PYTHONPATH": str(code_dir)}
-    cmd = [sys.executable, "-c", "from labkit.cli import main; main()", *args]
-    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+    args = [str(ROOT / a) if a.startswith(("sample_data/", "protocols/")) else a for a in args]
+    cmd = [sys.executable, "-c", "import labkit, sys; assert labkit.__file__.startswith(sys.argv[1]); "
+           "from labkit.cli import main; sys.argv = sys.argv[1:]; main()", str(code_dir), *args]
+    r = subprocess.run(cmd, cwd=code_dir, env=env, capture_output=True, text=True)  # cwd first on sys.path
     if r.returncode != 0:
         raise SystemExit(f"{' '.join(args)} failed with {code_dir}:\n{r.stderr}")
     return r.stdout
@@ -53,15 +55,20 @@ def _strip(d):
     return d
 
 
-def main(rev: str) -> int:
+def main(rev: str, new_rev: str | None = None) -> int:
     tmp = Path(tempfile.mkdtemp(prefix="labkit-compare-"))
     old = tmp / "old"
     subprocess.run(["git", "worktree", "add", "--detach", str(old), rev], cwd=ROOT, check=True, capture_output=True)
+    new = ROOT
+    if new_rev is not None:
+        new = tmp / "new"
+        subprocess.run(["git", "worktree", "add", "--detach", str(new), new_rev], cwd=ROOT, check=True,
+                       capture_output=True)
     different = 0
     try:
         for name, args in COMMANDS.items():
             outs = {}
-            for tag, code in (("old", old), ("new", ROOT)):
+            for tag, code in (("old", old), ("new", new)):
                 outs[tag] = tmp / f"{name}_{tag}"
                 _run(code, [a.format(out=outs[tag]) for a in args])
             for csv in sorted(p.relative_to(outs["old"]) for p in outs["old"].rglob("*.csv")):
@@ -72,15 +79,16 @@ def main(rev: str) -> int:
             different += s_old != s_new
             print(f"{name:18s} {'summary.json':24s} {'same' if s_old == s_new else 'DIFFERENT'}")
         for name, args in PRINTED.items():
-            a, b = (_strip(json.loads(_run(code, args))) for code in (old, ROOT))
+            a, b = (_strip(json.loads(_run(code, args))) for code in (old, new))
             different += a != b
             print(f"{name:18s} {'stdout (JSON)':24s} {'same' if a == b else 'DIFFERENT'}")
     finally:
-        subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT, capture_output=True)
+        for wt in {old, new} - {ROOT}:
+            subprocess.run(["git", "worktree", "remove", "--force", str(wt)], cwd=ROOT, capture_output=True)
     return 1 if different else 0
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3):
         raise SystemExit(__doc__)
-    raise SystemExit(main(sys.argv[1]))
+    raise SystemExit(main(*sys.argv[1:]))

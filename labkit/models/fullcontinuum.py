@@ -64,7 +64,7 @@ from labkit.params import (
     v_hat_dry,
 )
 
-__all__ = ["FullContinuumSolution", "solve", "fig3a_curves"]
+__all__ = ["FullContinuumSolution", "EdgeRingSolution", "solve", "solve_edge_ring", "fig3a_curves"]
 
 _CHOICES = {
     "diffusivity": ("constant", "scaling", "dem"),
@@ -283,3 +283,163 @@ def fig3a_curves(tau, *, Bi: float, S: float = 1.3, delta_wet: float = 0.35, n_c
         "gold": gold.packing_radius,
         "purple": purple.packing_radius,
     }
+
+
+@dataclass(frozen=True)
+class EdgeRingSolution:
+    """Result of :func:`solve_edge_ring`: one column per Biot number.
+
+    Attributes
+    ----------
+    tau : (T,) ndarray
+        Fourier numbers of the continuum (``D_wet t / R_pack^2`` with the DEM's
+        effective diffusivity, ``c_D`` times the DEM's tau).
+    Bi : (B,) ndarray
+        Continuum Biot numbers (``eqn:bc``).
+    packing_radius : (T, B) ndarray
+        ``1 + u_r(1)``, over the wet packing radius (the strain integral, as :func:`solve`).
+    edge_stretch : (T, B) ndarray
+        ``u_r(r_e) / r_e`` at the centre ``r_e`` of the edge ring: the relative
+        displacement of the edge beads' centres.
+    edge_volume : (T, B) ndarray
+        ``V_hat`` of the edge ring (the edge beads); their radius is its cube root.
+    psi_mean : (T, B) ndarray
+        Area-averaged water content.
+    psi : (T, B, N) ndarray
+        Water content per cell.
+    r_faces : (N + 1,) ndarray
+        Cell faces; the last cell ``[1 - ring_width, 1]`` is the edge ring.
+    """
+
+    tau: np.ndarray
+    Bi: np.ndarray
+    packing_radius: np.ndarray
+    edge_stretch: np.ndarray
+    edge_volume: np.ndarray
+    psi_mean: np.ndarray
+    psi: np.ndarray
+    r_faces: np.ndarray
+
+
+def solve_edge_ring(
+    tau,
+    *,
+    Bi,
+    S: float,
+    delta_wet: float,
+    ring_width: float,
+    n_inner: int = 24,
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
+) -> EdgeRingSolution:
+    """The DEM's continuum limit with its edge beads as one ring, for many Biot numbers at once.
+
+    The transport of :func:`solve` with ``diffusivity="dem"``,
+    ``evaporation="dem"``, ``strain="nonlinear"``, ``cell_volume="constant"``
+    (the DEM's continuum limit, docs/physics.md 10), except at the edge: the
+    outermost cell is the ring of edge beads (``ring_width`` = the radial row
+    spacing over the packing radius, ``(sqrt(3)/2) l / rho`` on a hexagonal
+    lattice), and it evaporates from its own water content, as a DEM edge bead
+    does (``eqn:discreteboundaryflow``: flux ``Bi (R - delta/2)^2-factor psi_e``),
+    instead of from the Robin face value of a fine grid. Its volume is then the
+    edge beads' volume, whose radius a camera sees at the outline
+    (docs/physics.md 19). The inner ``n_inner`` cells are equal.
+
+    Parameters
+    ----------
+    tau : (T,) array_like
+        Increasing continuum Fourier numbers (>= 0) at which to save.
+    Bi : (B,) array_like
+        Continuum Biot numbers (``eqn:bc``), finite, >= 0; solved together.
+    S, delta_wet : float
+        Shrink ratio (> 1) and wet precompression (in (0, 2)).
+    ring_width : float
+        Width of the edge ring over the wet packing radius, in (0, 0.5).
+    n_inner : int
+        Number of inner cells (>= 4).
+    rtol, atol : float
+        Tolerances of SciPy's ``Radau`` on psi.
+
+    Returns
+    -------
+    EdgeRingSolution
+
+    Raises
+    ------
+    ParameterError
+        For a Biot number that is negative or infinite, a ring width outside
+        (0, 0.5), fewer than 4 inner cells, or non-increasing ``tau``.
+
+    References
+    ----------
+    Cho et al., Soft Matter 2019: ``eqn:fullcontinuumappendix``, ``eqn:bc``,
+    ``eqn:discreteboundaryflow``, ``eqn:actualshrinkagestrain``.
+
+    Examples
+    --------
+    At the wet state the packing has its wet radius; it ends at ``1 + eps_dry``:
+
+    >>> import numpy as np
+    >>> from labkit.params import eps_dry
+    >>> sol = solve_edge_ring([0.0, 50.0], Bi=[1.0, 10.0], S=1.4, delta_wet=0.22, ring_width=0.12)
+    >>> np.round(sol.packing_radius[0], 6).tolist()
+    [1.0, 1.0]
+    >>> bool(np.allclose(sol.packing_radius[-1], 1 + eps_dry(1.4, 0.22), atol=1e-4))
+    True
+    """
+    tau = checked("tau", tau, lo=0.0, fix="tau is a non-negative Fourier number.")
+    tau = np.atleast_1d(np.asarray(tau, dtype=float))
+    if tau.ndim != 1 or np.any(np.diff(tau) <= 0):
+        raise ParameterError("tau must be a 1-D array of increasing Fourier numbers.")
+    Bi = np.atleast_1d(np.asarray(checked("Bi", Bi, lo=0.0, hi=np.inf, hi_open=True,
+                                          fix="The numerical model needs finite Biot numbers."), dtype=float))
+    S = float(check_S(S))
+    d = float(check_delta_wet(delta_wet))
+    h_e = float(checked("ring_width", ring_width, lo=0.0, hi=0.5, lo_open=True, hi_open=True,
+                        fix="It is the radial row spacing over the packing radius, (sqrt(3)/2) l / rho."))
+    n_in = int(n_inner)
+    if n_in < 4:
+        raise ParameterError(f"n_inner must be at least 4, got {n_inner!r}.")
+    rf = np.concatenate([np.linspace(0.0, 1.0 - h_e, n_in + 1), [1.0]])
+    rc = 0.5 * (rf[:-1] + rf[1:])
+    n = len(rc)
+    dc = np.diff(rc)
+    area = 0.5 * (rf[1:] ** 2 - rf[:-1] ** 2)          # cell area / (2 pi)
+    vd = float(v_hat_dry(S))
+    nb = len(Bi)
+    bcol = Bi[:, None]
+
+    def V_of(psi):
+        return vd + psi * (1.0 - vd)
+
+    def D_of(psi):  # continuum limit of eqn:discretetransportvol (docs/physics.md 10)
+        V = np.maximum(V_of(psi), 1e-12 * vd)
+        return V ** (5 / 6) * (2 - d) / (2 * np.cbrt(V) - d * V**2.25)
+
+    def rhs(_t, y):
+        psi = y.reshape(nb, n)
+        D = D_of(psi)
+        flux = np.zeros((nb, n + 1))
+        flux[:, 1:-1] = -0.5 * (D[:, :-1] + D[:, 1:]) * (psi[:, 1:] - psi[:, :-1]) / dc   # Darcy flux
+        Ve = V_of(psi[:, -1:])
+        area_e = ((np.cbrt(Ve) - d * Ve**2.25 / 2) / (1 - d / 2)) ** 2    # eqn:discreteboundaryflow, (R - delta/2)^2
+        flux[:, -1:] = bcol * area_e * psi[:, -1:]                          # eqn:bc from the edge beads' own psi
+        return (-(rf[1:] * flux[:, 1:] - rf[:-1] * flux[:, :-1]) / area).ravel()  # eqn:fullcontinuumappendix
+
+    block = sparse.diags([1.0, 1.0, 1.0], [-1, 0, 1], shape=(n, n))
+    pattern = sparse.block_diag([block] * nb, format="csr")
+    t_end = float(tau[-1]) if tau[-1] > 0 else 1e-12
+    sol = integrate.solve_ivp(rhs, (0.0, t_end), np.ones(nb * n), method="Radau", t_eval=tau, rtol=rtol,
+                              atol=atol, jac_sparsity=pattern)
+    if not sol.success:  # pragma: no cover - integrator failure is reported, not hidden
+        raise RuntimeError(f"time integration failed: {sol.message}")
+    psi = sol.y.T.reshape(len(tau), nb, n)
+    V = V_of(psi)
+    eps = shrinkage_strain(np.maximum(V, 1e-12 * vd), d)              # eqn:actualshrinkagestrain
+    I1 = np.sum(eps * area, axis=-1)
+    # plane-stress free disk, nu = 1/3 (READINGS 5): u(r) = (4/3) I(r)/r + (2/3) r I(1)
+    I_e = np.sum(eps[..., :-1] * area[:-1], axis=-1) + eps[..., -1] * 0.5 * (rc[-1] ** 2 - rf[-2] ** 2)
+    stretch = (4.0 / 3.0) * I_e / rc[-1] ** 2 + (2.0 / 3.0) * I1
+    return EdgeRingSolution(tau=tau, Bi=Bi, packing_radius=1.0 + 2.0 * I1, edge_stretch=stretch,
+                            edge_volume=V[..., -1], psi_mean=np.sum(psi * area, axis=-1) / 0.5, psi=psi,
+                            r_faces=rf)

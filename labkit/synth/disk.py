@@ -5,7 +5,10 @@ cracks and a step in intensity at ``0.9 R`` (exact truth for radius, crack
 angle and intensity gradient), and :func:`render_beads`, beads as disks (e.g. a
 DEM frame) whose brightness rises as they shrink (the dye concentrates:
 ``I ~ 1 / V_hat``). Both add blur, shot and read noise, a background gradient,
-and accept a centre that drifts from frame to frame. Images are ``(row, col)``;
+vignetting (``vignetting``: the illumination falls radially to ``1 - vignetting``
+at the frame's corners), and accept a centre that drifts from frame to frame.
+:func:`dem_frames_at` interpolates DEM states to the times of a camera;
+:func:`outline_circle` is the exact outline of a set of disks. Images are ``(row, col)``;
 ``x`` is the column, ``y`` the row, pixel centres at integers.
 """
 
@@ -15,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Crack", "render_disk", "render_beads"]
+__all__ = ["Crack", "render_disk", "render_beads", "render_dem_frames", "dem_frames_at", "outline_circle"]
 
 
 @dataclass(frozen=True)
@@ -31,13 +34,17 @@ class Crack:
     reach: float = 0.3
 
 
-def _finish(clean, *, background, gradient, blur_px, photons, read_noise, rng, polarity, center):
+def _finish(clean, *, background, gradient, blur_px, photons, read_noise, rng, polarity, center, vignetting=0.0):
     import cv2
 
     rows, cols = clean.shape
     y, x = np.mgrid[0:rows, 0:cols].astype(np.float32)
     bg = background + gradient[0] * (x - center[0]) + gradient[1] * (y - center[1])
     img = clean + bg if polarity == "bright" else bg - clean
+    if vignetting:
+        # illumination falling off radially from the frame centre: 1 - v at the corners
+        r2 = ((x - (cols - 1) / 2) ** 2 + (y - (rows - 1) / 2) ** 2) / (((cols - 1) / 2) ** 2 + ((rows - 1) / 2) ** 2)
+        img = img * (1.0 - vignetting * r2)
     if blur_px > 0:
         img = cv2.GaussianBlur(img.astype(np.float32), (0, 0), blur_px)
     if photons:
@@ -77,6 +84,7 @@ def render_disk(
     polarity="bright",
     supersample=4,
     seed=0,
+    vignetting=0.0,
 ):
     """A disk of radius ``radius_px`` with cracks; returns ``(image, truth)``.
 
@@ -109,7 +117,7 @@ def render_disk(
     i_out = float(level[inside & (r >= 0.9 * R)].mean())
     clean = _downsample((inside * level).astype(np.float32), supersample)
     img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,
-                  read_noise=read_noise, rng=rng, polarity=polarity, center=center)
+                  read_noise=read_noise, rng=rng, polarity=polarity, center=center, vignetting=vignetting)
     truth = dict(center_x=float(center[0]), center_y=float(center[1]), radius_px=float(R),
                  crack_angle_deg=float(sum(c.width_deg for c in cracks)), n_cracks=len(cracks),
                  intensity_gradient=(i_out - i_in) / i_in)
@@ -132,6 +140,7 @@ def render_beads(
     seed=0,
     rim_px=0.0,
     interior=1.0,
+    vignetting=0.0,
 ):
     """Beads as disks of the given ``brightness`` (e.g. ``1 / V_hat``); returns ``(image, truth)``.
 
@@ -171,10 +180,50 @@ def render_beads(
     clean = _downsample(canvas, ss)
     c = pos.mean(axis=0)
     img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,
-                  read_noise=read_noise, rng=rng, polarity=polarity, center=c)
+                  read_noise=read_noise, rng=rng, polarity=polarity, center=c, vignetting=vignetting)
     cx, cy, R = _outline_circle(pos, rad, c)
     truth = dict(center_x=cx, center_y=cy, radius_px=R)
     return img, truth
+
+
+def outline_circle(positions, radii, center=None, *, n_rays=720):
+    """Circle through the outer envelope of a set of disks, as a camera sees a packing's outline.
+
+    Along ``n_rays`` rays from ``center`` (default: the centroid of the disks'
+    centres), the farthest point of any disk (exact ray-circle intersections);
+    then the algebraic circle fit to those points with the robust rule of
+    :func:`labkit.measure.packing.segment_packing` (points more than 3 robust
+    standard deviations from the circle, crack mouths and deep valleys between
+    edge beads, are dropped and the fit repeated).
+
+    Parameters
+    ----------
+    positions : (M, 2) ndarray
+        Disk centres ``(x, y)``, any length unit.
+    radii : (M,) ndarray
+        Disk radii, same unit.
+    center : (2,) array_like, optional
+        Origin of the rays.
+    n_rays : int
+        Number of rays.
+
+    Returns
+    -------
+    cx, cy, radius : float
+        The fitted circle, in the unit of the input.
+
+    Examples
+    --------
+    One disk is its own outline:
+
+    >>> import numpy as np
+    >>> [round(v, 6) for v in outline_circle(np.array([[2.0, 3.0]]), np.array([1.5]))]
+    [2.0, 3.0, 1.5]
+    """
+    pos = np.asarray(positions, dtype=float)
+    rad = np.asarray(radii, dtype=float)
+    c = pos.mean(axis=0) if center is None else np.asarray(center, dtype=float)
+    return _outline_circle(pos, rad, c, n_rays=n_rays)
 
 
 def _outline_circle(pos, rad, c, n_rays=720):
@@ -201,6 +250,62 @@ def _outline_circle(pos, rad, c, n_rays=720):
     return float(cx), float(cy), float(R)
 
 
+def dem_frames_at(frames, tau):
+    """DEM states at the Fourier numbers ``tau``, interpolated linearly between saved frames.
+
+    A microscope takes frames at a constant interval, while the DEM saves its
+    states where the water content has changed by a step (``simulate(n_frames=)``).
+    Positions, radii and water contents are interpolated linearly in ``tau``
+    between the two saved frames that bracket each requested time (the DEM's own
+    time steps are implicit Euler steps, within which the state moves linearly);
+    ``intact`` is the earlier frame's, so a bond counts as broken from the saved
+    frame after its break.
+
+    Parameters
+    ----------
+    frames : list of dict
+        ``DEMResult.frames``: ``tau``, ``positions`` (M, 2), ``radii`` (M,), ``psi`` (M,), ``intact`` (B,).
+    tau : (T,) array_like
+        Fourier numbers of the DEM (``D_wet t / R_pack^2``) within the saved range.
+
+    Returns
+    -------
+    list of dict
+        One frame per ``tau``, with the keys of the input frames.
+
+    Raises
+    ------
+    ParameterError
+        If a ``tau`` lies outside the saved frames' range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f0 = {"tau": 0.0, "positions": np.zeros((1, 2)), "radii": np.ones(1), "psi": np.ones(1),
+    ...       "intact": np.ones(0, np.uint8)}
+    >>> f1 = {**f0, "tau": 1.0, "radii": np.full(1, 0.8), "psi": np.zeros(1)}
+    >>> float(dem_frames_at([f0, f1], [0.25])[0]["radii"][0])
+    0.95
+    """
+    from labkit.errors import ParameterError
+
+    ft = np.array([f["tau"] for f in frames], dtype=float)
+    tau = np.atleast_1d(np.asarray(tau, dtype=float))
+    if tau.size and (tau.min() < ft[0] - 1e-12 or tau.max() > ft[-1] + 1e-12):
+        raise ParameterError(f"tau must lie within the saved frames' range [{ft[0]:.4g}, {ft[-1]:.4g}], got "
+                             f"[{tau.min():.4g}, {tau.max():.4g}]: run the DEM longer or ask for earlier times.")
+    out = []
+    for t in tau:
+        k = int(np.clip(np.searchsorted(ft, t, side="right") - 1, 0, len(ft) - 2)) if len(ft) > 1 else 0
+        if len(ft) == 1:
+            out.append(dict(frames[0]))
+            continue
+        a, b = frames[k], frames[k + 1]
+        span = ft[k + 1] - ft[k]
+        s = 0.0 if span <= 0 else float(np.clip((t - ft[k]) / span, 0.0, 1.0))
+        out.append({"tau": float(t), "intact": a["intact"].copy(),
+                    **{key: (1 - s) * a[key] + s * b[key] for key in ("positions", "radii", "psi")}})
+    return out
 
 
 def render_dem_frames(frames, *, S, shape=(200, 200), px_per_R=6.5, drift_px=(0.0, 0.0), seed=0, **look):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from labkit.measure.swelling import _model
+from labkit.measure.swelling import swelling_radius as _model
 from labkit.synth.disk import render_beads
 
 __all__ = ["swelling_stack"]

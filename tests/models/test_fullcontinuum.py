@@ -96,3 +96,56 @@ def test_bad_arguments_raise(kw, match):
 def test_tau_must_increase():
     with pytest.raises(ParameterError, match="increasing"):
         fullcontinuum.solve([0.2, 0.1], Bi=1.0, S=S, delta_wet=DW)
+
+
+# ------------------------------------------------------------- solve_edge_ring (the DEM's limit, edge ring)
+
+DEM_LIMIT = dict(diffusivity="dem", evaporation="dem", strain="nonlinear", cell_volume="constant")
+
+
+def test_edge_ring_batched_equals_one_at_a_time():
+    # the Biot numbers are independent systems integrated together: each column equals its own solve
+    tau = np.array([0.0, 0.02, 0.1, 0.4])
+    both = fullcontinuum.solve_edge_ring(tau, Bi=[0.5, 20.0], S=1.4, delta_wet=0.22, ring_width=0.12,
+                                         rtol=1e-9, atol=1e-12)
+    for k, bi in enumerate([0.5, 20.0]):
+        one = fullcontinuum.solve_edge_ring(tau, Bi=[bi], S=1.4, delta_wet=0.22, ring_width=0.12,
+                                            rtol=1e-9, atol=1e-12)
+        # tolerance: the two integrations take different steps; rtol 1e-9 on psi bounds their difference
+        np.testing.assert_allclose(both.packing_radius[:, k], one.packing_radius[:, 0], atol=1e-7)
+        np.testing.assert_allclose(both.edge_volume[:, k], one.edge_volume[:, 0], atol=1e-7)
+
+
+def test_edge_ring_tends_to_the_fine_grid_dem_limit_as_the_ring_narrows():
+    # with a ring as thin as a fine cell the edge cell's value is the boundary value: solve() with the
+    # DEM limit's options. The difference falls with the ring width (first order: the Robin face value
+    # psi_f = psi_N / (1 + Bi h / 2D) differs from psi_N by O(Bi h))
+    tau = np.array([0.01, 0.05, 0.2, 0.5])
+    ref = fullcontinuum.solve(tau, Bi=5.0, S=1.4, delta_wet=0.22, n_cells=400, **DEM_LIMIT).packing_radius
+    errs = []
+    for h in (0.04, 0.02, 0.01):
+        sol = fullcontinuum.solve_edge_ring(tau, Bi=[5.0], S=1.4, delta_wet=0.22, ring_width=h,
+                                            n_inner=round(1 / h), rtol=1e-9, atol=1e-12)
+        errs.append(np.abs(sol.packing_radius[:, 0] - ref).max())
+    assert errs[0] > errs[1] > errs[2]
+    assert errs[2] < 1e-3 * abs(float(eps_dry(1.4, 0.22))) * 10     # below 1 % of |eps_dry| at h = 0.01
+
+
+def test_edge_ring_water_leaves_only_through_the_edge():
+    # d psi_mean / d tau = -2 x (flux through r = 1): integrate the edge flux of the ring's own psi
+    tau = np.concatenate([[0.0], np.geomspace(1e-6, 0.3, 3000)])   # dense where the edge dries fast
+    d = 0.22
+    sol = fullcontinuum.solve_edge_ring(tau, Bi=[10.0], S=1.4, delta_wet=d, ring_width=0.12, rtol=1e-10,
+                                        atol=1e-13)
+    V = sol.edge_volume[:, 0]
+    vd = 1.4**-3
+    psi_e = (V - vd) / (1 - vd)
+    flux = 10.0 * ((np.cbrt(V) - d * V**2.25 / 2) / (1 - d / 2)) ** 2 * psi_e   # eqn:discreteboundaryflow
+    lost = 1.0 - sol.psi_mean[-1, 0]
+    # trapezoid on 3000 log-spaced steps: relative error ~ (dtau)^2 f'' / 12, < 1e-4 here
+    assert lost == pytest.approx(2.0 * np.trapezoid(flux, tau), rel=1e-4)
+
+
+def test_edge_ring_refuses_a_ring_wider_than_half_the_disk():
+    with pytest.raises(ParameterError, match="ring_width"):
+        fullcontinuum.solve_edge_ring([0.0, 0.1], Bi=[1.0], S=1.4, delta_wet=0.22, ring_width=0.6)

@@ -1,0 +1,97 @@
+"""Round trips (issue 14): labkit's DEM and the continuum model rendered by labkit.synth, measured by
+segment_packing, and the designated Bi fitted back; the criteria at the measured state against the DEM's.
+
+The table of every case is docs/biot.md (``benchmarks/biot_roundtrip.py``).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from labkit.inference.biot import TAU_EARLY, BiotTracker
+from labkit.inference.roundtrip import continuum_roundtrip, dem_roundtrip, measure_frames
+from labkit.models.criteria import bi_rc, predict_regime
+from labkit.params import biot_dem_to_continuum, friction_parameter
+
+F_FR = 0.003
+F = float(friction_parameter(187, F_FR, 1))
+D_CM2_S, BEAD_UM = 8.6e-7, 67.0
+
+
+def _away_from_border(S, Bi, d):
+    # docs/physics.md 14: a run is near a border when log10 Bi is within 0.2 of log10 Bi_RC
+    return abs(math.log10(Bi) - math.log10(float(bi_rc(S, d)))) > 0.2
+
+
+def test_dem_round_trip_rc_recovers_bi_and_regime_and_early_prediction():
+    # S = 1.4, delta_wet = 0.22, Bi = 3 (RC; Bi_RC = 1.79): frames every 0.01 tau to 0.3, 8 px per bead
+    # radius, noise, blur, gradient, vignetting. Tolerance: the issue's 25 %.
+    S, Bi, d = 1.4, 3.0, 0.22
+    rt = dem_roundtrip(S, Bi, d, tau_end=0.3, tau_fit=0.3, seed=2)
+    b = rt["biot"]
+    assert rt["truth"]["regime"] == "RC"
+    assert b["method"] == "outline_fit"
+    assert b["Bi"] == pytest.approx(Bi, rel=0.25)
+    assert predict_regime(S, b["Bi"], d, F) == "RC"
+    # the paper formula on the same frames is several times low (docs/biot.md): it would call this NC
+    assert b["paper_formula"]["Bi"] < 0.5 * Bi
+    # early prediction, frame by frame as `labkit watch` feeds it: frames up to tau = 0.1 only
+    tr = BiotTracker(S=S, delta_wet=d, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM, tau_fit=TAU_EARLY)
+    tau = rt["time_s"] * D_CM2_S * 1e8 / (rt["truth"]["rho"] * BEAD_UM) ** 2
+    for t, R in zip(rt["time_s"][tau <= TAU_EARLY + 1e-9], rt["radius_um"][tau <= TAU_EARLY + 1e-9], strict=True):
+        tr.add(t, R)
+    early = tr.estimate()
+    assert early["fit_quality"]["n_frames"] == 11
+    assert predict_regime(S, early["Bi"], d, F) == "RC"
+
+
+def test_measured_outline_follows_the_rendered_disks():
+    # segment_packing on the rendered DEM frames against the exact outline of the disks: within 1 px
+    # (8 px per bead radius: the valleys between shrinking edge beads and the 1 / V brightness shift
+    # the half-level edge by up to 0.9 px, docs/biot.md)
+    rt = dem_roundtrip(1.4, 1.0, 0.22, tau_end=0.1, tau_fit=0.1)
+    px_um = BEAD_UM / 8.0
+    assert np.max(np.abs(rt["radius_um"] - rt["radius_truth_um"])) < 1.0 * px_um
+    assert len(measure_frames([], px_um)) == 0
+
+
+CASES = [(S, d, Bi) for S, d in [(1.3, 0.35), (1.4, 0.22)] for Bi in (1.0, 3.0, 10.0, 30.0, 100.0)]
+# cases where the designated Bi is within 25 % at 8 px per bead radius (docs/biot.md); the others are
+# within a factor 2.3 (S = 1.3, delta_wet = 0.35, Bi = 1: the packing barely moves, 4 um in tau 0.5)
+WITHIN_25 = {(1.3, 0.35, 10.0), (1.3, 0.35, 30.0), (1.4, 0.22, 1.0), (1.4, 0.22, 3.0), (1.4, 0.22, 30.0)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("S, d, Bi", CASES)
+def test_dem_round_trip_regime_and_bi(S, d, Bi):
+    rt = dem_roundtrip(S, Bi, d, F_fr=F_FR)
+    b = rt["biot"]
+    early = BiotTracker(S=S, delta_wet=d, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    for t, R in zip(rt["time_s"], rt["radius_um"], strict=True):
+        early.add(t, R)
+    e = early.estimate()
+    if _away_from_border(S, Bi, d):
+        # the criteria at the DEM's own Bi give the DEM's regime here (docs/biot.md); the measured Bi must too
+        assert predict_regime(S, Bi, d, F) == rt["truth"]["regime"]
+        assert predict_regime(S, b["Bi"], d, F) == rt["truth"]["regime"]
+        assert predict_regime(S, e["Bi"], d, F) == rt["truth"]["regime"]
+    if (S, d, Bi) in WITHIN_25:
+        assert b["Bi"] == pytest.approx(Bi, rel=0.25)
+    else:
+        assert Bi / 2.5 < b["Bi"] < 2.5 * Bi
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("S, d, Bi", CASES)
+def test_continuum_round_trip_regime_and_bi(S, d, Bi):
+    # frames from the continuum model at Bi_c (eqn:bc's convention); the fitted DEM Bi converts back
+    rt = continuum_roundtrip(S, float(biot_dem_to_continuum(Bi, S, d)), d)
+    bi_true = rt["truth"]["Bi"]
+    b = rt["biot"]
+    assert b["Bi_continuum"] == pytest.approx(b["Bi"] * b["model"]["K"], rel=1e-12)
+    if _away_from_border(S, bi_true, d):
+        assert predict_regime(S, b["Bi"], d, F) == predict_regime(S, bi_true, d, F)
+    # within 25 % except S = 1.3, delta_wet = 0.35, Bi = 1, where the packing barely moves (1.44; docs/biot.md)
+    tol = 0.6 if (S == 1.3 and Bi == 1.0) else 0.25
+    assert b["Bi"] == pytest.approx(bi_true, rel=tol)
