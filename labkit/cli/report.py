@@ -31,8 +31,8 @@ def report(analysis_dir, protocol, beads_dir, mc, no_dem, dem_dir, no_pdf, out, 
             pdf=not no_pdf, overwrite=overwrite, progress=lambda m: click.echo(f"  {m} ...", err=True))
     v = r.verdict
     pdf = f" and {r.pdf} ({r.pdf_engine})" if r.pdf else ""
-    click.echo(f"predicted {v['predicted']}, observed {v['observed']}"
-               + (f", DEM {v['dem']}" if v["dem"] else "") + f"; wrote {r.html}{pdf}")
+    click.echo(f"predicted {v.get('most_probable') or v['predicted']} (most probable), observed "
+               f"{v['observed'] or 'not measured'}" + (f", DEM {v['dem']}" if v["dem"] else "") + f"; wrote {r.html}{pdf}")
 
 
 @click.command()
@@ -52,5 +52,5 @@ def demo(out, regime, overwrite):
 
     agg()
     d = run(out, regime=regime, overwrite=overwrite, progress=lambda m: click.echo(m, err=True))
-    click.echo(f"predicted {d.predicted} (most probable), observed {d.observed}, DEM {d.dem}; "
+    click.echo(f"predicted {d.predicted} (most probable), observed {d.observed or 'not measured'}, DEM {d.dem}; "
                f"demo done in {d.wall_s:.0f} s: open {d.out / 'report' / 'report.html'}")
