@@ -31,8 +31,9 @@ def report(analysis_dir, protocol, beads_dir, mc, no_dem, dem_dir, no_pdf, out, 
             pdf=not no_pdf, overwrite=overwrite, progress=lambda m: click.echo(f"  {m} ...", err=True))
     v = r.verdict
     pdf = f" and {r.pdf} ({r.pdf_engine})" if r.pdf else ""
+    dem = f", DEM {v['dem']}" if v["dem"] else ""
     click.echo(f"predicted {v.get('most_probable') or v['predicted']} (most probable), observed "
-               f"{v['observed'] or 'not measured'}" + (f", DEM {v['dem']}" if v["dem"] else "") + f"; wrote {r.html}{pdf}")
+               f"{v['observed'] or 'not measured'}{dem}; wrote {r.html}{pdf}")
 
 
 @click.command()
