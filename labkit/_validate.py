@@ -13,6 +13,29 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
+def range_text(lo: float, hi: float, lo_open: bool = False, hi_open: bool = False) -> str:
+    """The interval ``[lo, hi)`` as the error messages and docstrings write it.
+
+    Parameters
+    ----------
+    lo, hi : float
+        The ends (``inf`` allowed).
+    lo_open, hi_open : bool
+        Whether an end is excluded.
+
+    Returns
+    -------
+    str
+        E.g. ``"(0, inf)"``.
+
+    Examples
+    --------
+    >>> range_text(0.0, math.inf, True, True)
+    '(0, inf)'
+    """
+    return f"{'(' if lo_open else '['}{_fmt(lo)}, {_fmt(hi)}{')' if hi_open else ']'}"
+
+
 def checked(
     name: str,
     value,
@@ -48,7 +71,7 @@ def checked(
     Returns
     -------
     ndarray
-        ``value`` as a float array of its shape.
+        The checked values, as floats.
 
     Raises
     ------
@@ -70,9 +93,7 @@ def checked(
         raise ParameterError(
             f"{name} must be a number or an array of numbers, got {value!r}."
         ) from None
-    left = "(" if lo_open else "["
-    right = ")" if hi_open else "]"
-    rng = f"{left}{_fmt(lo)}, {_fmt(hi)}{right}"
+    rng = range_text(lo, hi, lo_open, hi_open)
     bad = np.isnan(arr)
     bad |= (arr <= lo) if lo_open else (arr < lo)
     bad |= (arr >= hi) if hi_open else (arr > hi)

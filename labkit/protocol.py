@@ -40,9 +40,11 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from labkit._docs import fill_doc
 from labkit._validate import checked
 from labkit.errors import InputFileError, LabkitError, ParameterError
 from labkit.params import (
+    GAMMA_WATER_N_M,
     Material,
     StateVariables,
     check_Bi,
@@ -55,6 +57,7 @@ from labkit.params import (
     state_variables,
     validation,
 )
+from labkit.params.validation import PARAM_DOC
 
 __all__ = ["Protocol", "Measured", "ResolvedProtocol", "load_protocol", "read_summary", "beads_uncertainty",
            "OVERRIDABLE"]
@@ -73,6 +76,16 @@ _MATERIAL_KEYS = ("R_wet_um", "S", "D_wet_cm2_s", "delta_wet", "F_fr_hat")
 _BEADS_KEYS = ("R_wet_um", "S", "D_wet_cm2_s")
 #: The range check of each checked key (labkit.params.validation.RANGES: one definition of each range).
 _CHECKS = {k: getattr(validation, f"check_{k}") for k in validation.RANGES}
+#: The entries of the arguments that the methods (and :func:`labkit.uncertainty.resolved`) share, written once;
+#: ``protocol_doc`` fills the ``{params: ...}`` lines of their docstrings (see :mod:`labkit._docs`).
+PROTOCOL_DOC = {
+    **PARAM_DOC,
+    "packing_radius_um": ("float, optional", "A wet packing radius (um) that replaces the protocol's (exact)."),
+    "analysis+beads": ("dict, str or path-like, optional", "Summaries of ``labkit analyze`` and ``labkit beads`` "
+                       "(their ``summary.json``, or its folder), as in :meth:`labkit.protocol.Protocol.resolve`."),
+    "ResolvedProtocol": ("ResolvedProtocol", "The inputs with their uncertainties and provenance."),
+}
+protocol_doc = fill_doc(PROTOCOL_DOC)
 _FLAG = {"analysis": "--analysis OUT (the -o folder of labkit analyze; Python: analysis=...)",
          "beads": "--beads BEADS (the -o folder of labkit beads; Python: beads=...)"}
 
@@ -165,7 +178,7 @@ class MaterialSpec(_Strict):
             v = getattr(self, k)
             if v is None:
                 out[k] = (getattr(base, k), getattr(base, f"{k}_std", 0.0), "preset", base.name) if base else \
-                    (0.072, 0.0, "default", "water at about 21 C")           # only gamma_n_m can be missing
+                    (GAMMA_WATER_N_M, 0.0, "default", "water at about 21 C")  # only gamma_n_m can be missing
             elif isinstance(v, str):
                 out[k] = (v, None, "measured", None)
             else:
@@ -465,32 +478,23 @@ class Protocol(_Strict):
                                  "or give a value in um.")
         return _val(g), _std(g)
 
+    @protocol_doc
     def state(self, packing_radius_um: float | None = None, *, analysis=None, beads=None) -> StateVariables:
-        """The state variables (S, Bi, delta_wet, f) at the nominal values.
+        """The state variables (S, Bi, delta_wet, f) at the nominal values: ``self.resolve(...).state()``.
 
-        Parameters
-        ----------
-        packing_radius_um : float, optional
-            A wet packing radius (um) that replaces the protocol's (exact).
-        analysis, beads : dict, str or path-like, optional
-            As in :meth:`resolve`.
+        {params: packing_radius_um, analysis+beads}
 
-        Returns
-        -------
-        StateVariables
-            The state variables and the inputs used.
+        {returns: StateVariables}
 
-        Raises
-        ------
-        ParameterError
-            As :meth:`resolve`.
+        {raises: If :meth:`resolve` raises.}
 
-        References
-        ----------
-        Cho et al. (2019), ``eqn:bc``, ``eqn:f``; docs/physics.md 8, 10.
-
-        Examples
+        See Also
         --------
+        ResolvedProtocol.state : the same, for the resolved inputs.
+
+        {refs: eqn:bc, eqn:f}
+
+        {examples}
         >>> p = Protocol.model_validate({"material": {"preset": "sephadex-g50f"},
         ...                              "geometry": {"packing_radius_um": 800, "monolayers": 1},
         ...                              "drying": {"h_um_s": 0.9}})
@@ -499,15 +503,11 @@ class Protocol(_Strict):
         """
         return self.resolve(analysis=analysis, beads=beads, overrides=_radius_override(packing_radius_um)).state()
 
+    @protocol_doc
     def uncertain_inputs(self, packing_radius_um: float | None = None, *, analysis=None, beads=None) -> dict:
         """Every input of the state variables as ``name: (value, std)`` (std 0 when exact).
 
-        Parameters
-        ----------
-        packing_radius_um : float, optional
-            A wet packing radius (um) that replaces the protocol's (exact).
-        analysis, beads : dict, str or path-like, optional
-            As in :meth:`resolve`.
+        {params: packing_radius_um, analysis+beads}
 
         Returns
         -------
@@ -532,6 +532,7 @@ class Protocol(_Strict):
         return self.resolve(analysis=analysis, beads=beads,
                             overrides=_radius_override(packing_radius_um)).uncertain_inputs()
 
+    @protocol_doc
     def resolve(self, *, analysis=None, beads=None, overrides: Mapping | None = None) -> ResolvedProtocol:
         """The protocol with its ``from_analysis`` / ``from_beads`` fields filled from the measurements.
 
@@ -556,10 +557,7 @@ class Protocol(_Strict):
             ``name: (value, std)``, names in :data:`OVERRIDABLE`. ``Bi`` or
             ``h_um_s`` replaces the protocol's drying.
 
-        Returns
-        -------
-        ResolvedProtocol
-            The inputs with their uncertainties and provenance.
+        {returns: ResolvedProtocol}
 
         Raises
         ------
@@ -679,25 +677,17 @@ class ResolvedProtocol:
         """
         return dict(self.inputs)
 
+    @protocol_doc
     def state(self) -> StateVariables:
         """The state variables (S, Bi, delta_wet, f) at the nominal values.
 
-        Returns
-        -------
-        StateVariables
-            The state variables and the inputs used.
+        {returns: StateVariables}
 
-        Raises
-        ------
-        ParameterError
-            If a value is out of range.
+        {raises: If a value is out of range.}
 
-        References
-        ----------
-        Cho et al. (2019), ``eqn:bc``, ``eqn:f``; docs/physics.md 8, 10.
+        {refs: eqn:bc, eqn:f; docs/physics.md 8, 10}
 
-        Examples
-        --------
+        {examples}
         >>> p = Protocol.model_validate({"material": {"preset": "sephadex-g50f"},
         ...                              "geometry": {"packing_radius_um": 856, "monolayers": 1, "M": 187},
         ...                              "drying": {"Bi": 20}, "substrate": {"F_fr_hat": 0.003}})

@@ -30,7 +30,7 @@ import numpy as np
 from labkit.errors import ParameterError
 from labkit.models import criteria
 from labkit.params import biot_number, friction_parameter, monolayer_bead_count
-from labkit.protocol import Protocol, ResolvedProtocol
+from labkit.protocol import Protocol, ResolvedProtocol, protocol_doc
 
 __all__ = ["draw", "state_from_inputs", "predict_mc", "solve_for", "SOLVABLE", "resolved"]
 
@@ -106,23 +106,16 @@ def draw(inputs: dict, n: int, seed: int = 0, fixed: tuple = ()) -> dict:
     return out
 
 
+@protocol_doc
 def resolved(proto, *, packing_radius_um=None, analysis=None, beads=None) -> ResolvedProtocol:
     """A :class:`~labkit.protocol.ResolvedProtocol` of ``proto`` (itself when already resolved).
 
-    Parameters
-    ----------
+    {params: }
     proto : Protocol or ResolvedProtocol
         The experiment.
-    packing_radius_um : float, optional
-        A wet packing radius (um) that replaces the protocol's (exact).
-    analysis, beads : dict, str or path-like, optional
-        Summaries of ``labkit analyze`` and ``labkit beads`` (see
-        :meth:`labkit.protocol.Protocol.resolve`).
+    {entries: packing_radius_um, analysis+beads}
 
-    Returns
-    -------
-    ResolvedProtocol
-        The inputs with their uncertainties and provenance.
+    {returns: ResolvedProtocol}
 
     Raises
     ------

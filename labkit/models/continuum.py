@@ -41,12 +41,12 @@ True
 from __future__ import annotations
 
 import math
-import textwrap
 from functools import lru_cache
 
 import numpy as np
 from scipy import optimize, special
 
+from labkit._docs import fill_doc
 from labkit._validate import checked, scalar_or_array
 from labkit.errors import ParameterError
 from labkit.params import check_Bi, eps_dry
@@ -74,9 +74,8 @@ _TAIL = 30.0
 _CHUNK = 1 << 20  # elements per block when summing scattered (r, tau) pairs
 
 
-# The numpydoc entries of the arguments the field functions share, written once: a line ``{params}`` in a
-# docstring becomes the entries of the names given to ``_with_params``, and ``{raises}`` the Raises section
-# naming them (the docs and the doctests read the filled docstring).
+# The numpydoc entries of the arguments the field functions share, written once: ``_doc`` fills the
+# ``{params: ...}`` lines of their docstrings (see labkit._docs; the docs and the doctests read the filled docstring).
 _PARAM_DOC = {
     "r": ("float or (N,) ndarray", "Lagrangian radius over the wet packing radius (nondimensional), in [0, 1]."),
     "tau": ("float or ndarray", "Fourier number ``D_wet t / R_pack^2`` (nondimensional), >= 0; the arguments "
@@ -86,30 +85,7 @@ _PARAM_DOC = {
     "S": ("float or ndarray", "Shrink ratio ``R_wet / R_dry`` of a bead, > 1."),
     "delta_wet": ("float or ndarray", "Wet precompression over the wet bead radius (``eqn:deltawet``), in (0, 2)."),
 }
-
-
-def _with_params(*names):
-    """Fill the ``{params}`` and ``{raises}`` lines of a docstring (see ``_PARAM_DOC``)."""
-    def fill(fn):
-        if fn.__doc__ is None:  # python -OO
-            return fn
-        out = []
-        for line in fn.__doc__.splitlines():
-            ind = line[: len(line) - len(line.lstrip())]
-            if line.strip() == "{params}":
-                for n in names:
-                    typ, text = _PARAM_DOC[n]
-                    out += [f"{ind}{n} : {typ}",
-                            *textwrap.wrap(text, 104, initial_indent=ind + "    ", subsequent_indent=ind + "    ")]
-            elif line.strip() == "{raises}":
-                listed = ", ".join(f"``{n}``" for n in names[:-1]) + (" or " if len(names) > 1 else "")
-                out += [f"{ind}Raises", f"{ind}------", f"{ind}ParameterError",
-                        f"{ind}    If {listed}``{names[-1]}`` is NaN or out of its range."]
-            else:
-                out.append(line)
-        fn.__doc__ = "\n".join(out)
-        return fn
-    return fill
+_doc = fill_doc(_PARAM_DOC)
 
 
 # --------------------------------------------------------------------------
@@ -130,6 +106,7 @@ def _pow2(n: int) -> int:
     return max(8, 1 << (int(n) - 1).bit_length())
 
 
+@_doc
 def biot_roots(Bi, n: int) -> np.ndarray:
     """First ``n`` roots of ``lambda J1(lambda) / J0(lambda) = Bi``.
 
@@ -139,8 +116,7 @@ def biot_roots(Bi, n: int) -> np.ndarray:
     by Newton's method on ``g = lambda J1 - Bi J0``, safeguarded by bisection
     inside the bracket, to a few ulps.
 
-    Parameters
-    ----------
+    {params: }
     Bi : float or (...) ndarray
         Continuum Biot number(s) (``eqn:bc``), nondimensional, ``0 <= Bi <= inf``
         (``inf``: Dirichlet, roots ``j_{0,k}``; ``0``: sealed, roots ``j_{1,k-1}``).
@@ -153,18 +129,11 @@ def biot_roots(Bi, n: int) -> np.ndarray:
         The roots ``lambda_1 < lambda_2 < ...`` (nondimensional), of shape
         ``np.shape(Bi) + (n,)``.
 
-    Raises
-    ------
-    ParameterError
-        If ``Bi`` is NaN or negative, or ``n < 1``.
+    {raises: If ``Bi`` is NaN or negative, or ``n < 1``.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:simpletransportsolution`` (``sec:transport``);
-    docs/physics.md section 5.
+    {refs: ``eqn:simpletransportsolution`` (``sec:transport``); docs/physics.md section 5.}
 
-    Examples
-    --------
+    {examples}
     The roots satisfy their equation, and ``Bi = inf`` gives the zeros of J0:
 
     >>> from scipy import special
@@ -214,33 +183,27 @@ def biot_roots(Bi, n: int) -> np.ndarray:
     return lam
 
 
+@_doc
 def series_coefficients(lam: np.ndarray) -> np.ndarray:
     """Series coefficients ``C_n = 2 J1(l) / (l (J0(l)^2 + J1(l)^2))``, ``eqn:simpletransportsolution``.
 
     ``C -> 1`` as ``l -> 0`` (the ``Bi = 0`` first mode); the limit is taken
     without dividing by zero.
 
-    Parameters
-    ----------
+    {params: }
     lam : float or (...) ndarray
         Eigenvalues ``lambda_n`` (nondimensional), usually from :func:`biot_roots`.
 
-    Returns
-    -------
-    C : (...) ndarray
-        The coefficients, nondimensional, of the shape of ``lam``.
+    {returns: C : (...) ndarray | The coefficients, nondimensional, of the shape of ``lam``.}
 
     Raises
     ------
     ValueError
         If ``lam`` cannot be converted to a float array.
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:simpletransportsolution`` (``sec:transport``).
+    {refs: ``eqn:simpletransportsolution`` (``sec:transport``).}
 
-    Examples
-    --------
+    {examples}
     At ``Bi = inf`` (``J0(lambda_n) = 0``) the coefficients reduce to
     ``2 / (lambda_n J1(lambda_n))``, and ``C -> 1`` at ``lambda -> 0``:
 
@@ -265,6 +228,7 @@ def _j1x(x: np.ndarray) -> np.ndarray:
     return np.where(small, 0.5 - x**2 / 16.0 + x**4 / 384.0, special.j1(xs) / xs)
 
 
+@_doc
 def n_terms(tau_min: float) -> int:
     """Number of series terms for an absolute truncation error ~1e-11 at ``tau >= tau_min``.
 
@@ -273,28 +237,21 @@ def n_terms(tau_min: float) -> int:
     a geometric series with ratio ``exp(-2 pi lambda_N tau)``, which at
     ``tau = 1e-4`` adds a factor 3.4.
 
-    Parameters
-    ----------
+    {params: }
     tau_min : float
         Smallest Fourier number ``D_wet t / R_pack^2`` (nondimensional) to be
         evaluated; ``<= 0`` (only the exact initial state) gives the minimum, 8.
 
-    Returns
-    -------
-    int
-        Number of terms, between 8 and :data:`MAX_TERMS`.
+    {returns: int | Number of terms, between 8 and :data:`MAX_TERMS`.}
 
     Raises
     ------
     TypeError
         If ``tau_min`` is not a real number.
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:simpletransportsolution``; docs/physics.md section 5.
+    {refs: ``eqn:simpletransportsolution``; docs/physics.md section 5.}
 
-    Examples
-    --------
+    {examples}
     The first omitted mode has decayed by ``exp(-30)`` at ``tau_min``, even for
     the slowest-decaying roots (``lambda_N`` is smallest at ``Bi = 0``):
 
@@ -397,15 +354,13 @@ def _check_tau(tau):
 # fields
 # --------------------------------------------------------------------------
 
-@_with_params('r', 'tau', 'Bi')
+@_doc
 def water_content(r, tau, Bi):
     """Fractional water content ``psi(r, tau)``, ``eqn:simpletransportsolution``.
 
     ``psi = sum_n C_n exp(-lambda_n^2 tau) J0(lambda_n r)``.
 
-    Parameters
-    ----------
-    {params}
+    {params: r, tau, Bi}
 
     Returns
     -------
@@ -415,13 +370,9 @@ def water_content(r, tau, Bi):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:simpletransport``, ``eqn:bc``,
-    ``eqn:simpletransportsolution`` (``sec:transport``).
+    {refs: ``eqn:simpletransport``, ``eqn:bc``, ``eqn:simpletransportsolution`` (``sec:transport``).}
 
-    Examples
-    --------
+    {examples}
     A sealed packing (``Bi = 0``) stays wet; at small Bi the packing dries
     uniformly, ``psi ~ exp(-2 Bi tau)`` (the lumped limit, ``lambda_1^2 ~ 2 Bi``):
 
@@ -437,16 +388,14 @@ def water_content(r, tau, Bi):
     return scalar_or_array(_series(r, tau, Bi, _kernel_psi, np.ones_like))
 
 
-@_with_params('tau', 'Bi')
+@_doc
 def mean_water_content(tau, Bi):
     """Area-averaged water content ``psi_mean = 2 int_0^1 psi r dr``.
 
     ``psi_mean = sum_n 2 C_n J1(lambda_n) / lambda_n exp(-lambda_n^2 tau)``, the
     area average of ``eqn:simpletransportsolution``.
 
-    Parameters
-    ----------
-    {params}
+    {params: tau, Bi}
 
     Returns
     -------
@@ -455,12 +404,9 @@ def mean_water_content(tau, Bi):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:simpletransportsolution`` (``sec:transport``); READINGS 5.
+    {refs: ``eqn:simpletransportsolution`` (``sec:transport``); READINGS 5.}
 
-    Examples
-    --------
+    {examples}
     The area average of :func:`water_content`, by quadrature:
 
     >>> from scipy.integrate import quad
@@ -476,16 +422,14 @@ def mean_water_content(tau, Bi):
     return scalar_or_array(_series(0.0, tau, Bi, kern, np.ones_like))
 
 
-@_with_params('r', 'tau', 'Bi', 'S', 'delta_wet')
+@_doc
 def displacement(r, tau, Bi, S, delta_wet):
     """Radial displacement over the wet packing radius, ``eqn:analyticalur``.
 
     ``u_r = eps_dry (r - sum_n 2 C_n / (3 lambda_n) (r J1(lambda_n) + 2 J1(lambda_n r)) exp(-lambda_n^2 tau))``.
     Negative (inward) while drying; ``eps_dry r`` at the dry state.
 
-    Parameters
-    ----------
-    {params}
+    {params: r, tau, Bi, S, delta_wet}
 
     Returns
     -------
@@ -495,13 +439,9 @@ def displacement(r, tau, Bi, S, delta_wet):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:analyticalur`` (``sec:forces``, derived in
-    ``sec:continuumshrinkage``), ``eqn:edry``; READINGS 5.
+    {refs: ``eqn:analyticalur`` (``sec:forces``, derived in ``sec:continuumshrinkage``), ``eqn:edry``; READINGS 5.}
 
-    Examples
-    --------
+    {examples}
     No displacement at the wet state; a uniform dry strain at the end:
 
     >>> from labkit.params import eps_dry
@@ -517,7 +457,7 @@ def displacement(r, tau, Bi, S, delta_wet):
     return scalar_or_array(e * (r - s))  # eqn:analyticalur
 
 
-@_with_params('r', 'tau', 'Bi', 'S', 'delta_wet')
+@_doc
 def hoop_stress(r, tau, Bi, S, delta_wet):
     """Hoop stress over the effective modulus, ``sigma_tt / E``, ``eqn:stress``.
 
@@ -526,9 +466,7 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
     evaluated in the form ``-eps_dry sum_n C_n (J1(l)/l + J1(l r)/(l r) - J0(l r))``,
     which is regular at ``r = 0``. Positive is tensile.
 
-    Parameters
-    ----------
-    {params}
+    {params: r, tau, Bi, S, delta_wet}
 
     Returns
     -------
@@ -538,13 +476,9 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:stress`` (``sec:forces``, derived in
-    ``sec:continuumshrinkage``); READINGS 5.
+    {refs: ``eqn:stress`` (``sec:forces``, derived in ``sec:continuumshrinkage``); READINGS 5.}
 
-    Examples
-    --------
+    {examples}
     At the rim the stress is ``-eps_dry (psi_mean - psi(1))`` (READINGS 5),
     tensile while the rim is drier than the mean:
 
@@ -562,15 +496,13 @@ def hoop_stress(r, tau, Bi, S, delta_wet):
     return scalar_or_array(-e * s)  # eqn:stress
 
 
-@_with_params('tau', 'Bi', 'S', 'delta_wet')
+@_doc
 def edge_hoop_stress(tau, Bi, S, delta_wet):
     """Peripheral hoop stress ``sigma_tt(1, tau) / E = -eps_dry (psi_mean - psi(1))`` (READINGS 5).
 
     :func:`hoop_stress` at ``r = 1`` (``eqn:stress``).
 
-    Parameters
-    ----------
-    {params}
+    {params: tau, Bi, S, delta_wet}
 
     Returns
     -------
@@ -580,12 +512,9 @@ def edge_hoop_stress(tau, Bi, S, delta_wet):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:stress`` (``sec:forces``); READINGS 5.
+    {refs: ``eqn:stress`` (``sec:forces``); READINGS 5.}
 
-    Examples
-    --------
+    {examples}
     Zero at the wet and at the dry state, tensile in between:
 
     >>> s = edge_hoop_stress(np.array([0.0, 0.05, 1e3]), 3.0, 1.3, 0.35)
@@ -595,15 +524,13 @@ def edge_hoop_stress(tau, Bi, S, delta_wet):
     return hoop_stress(1.0, tau, Bi, S, delta_wet)
 
 
-@_with_params('tau', 'Bi', 'S', 'delta_wet')
+@_doc
 def packing_radius(tau, Bi, S, delta_wet):
     """Packing radius over its wet value, ``1 + u_r(1, tau)`` (``eqn:analyticalur``).
 
     Equals ``1 + eps_dry (1 - psi_mean)`` (READINGS 5).
 
-    Parameters
-    ----------
-    {params}
+    {params: tau, Bi, S, delta_wet}
 
     Returns
     -------
@@ -612,12 +539,9 @@ def packing_radius(tau, Bi, S, delta_wet):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:analyticalur`` (``sec:forces``); READINGS 5.
+    {refs: ``eqn:analyticalur`` (``sec:forces``); READINGS 5.}
 
-    Examples
-    --------
+    {examples}
     The identity with the mean water content (READINGS 5):
 
     >>> from labkit.params import eps_dry
@@ -669,7 +593,7 @@ def _peak_array(Bi: np.ndarray, which: int) -> np.ndarray:
     return out.reshape(Bi.shape)
 
 
-@_with_params('Bi', 'S', 'delta_wet')
+@_doc
 def max_hoop_stress(Bi, S, delta_wet):
     """Exact maximum over tau of the peripheral hoop stress, ``max sigma_tt(1, tau) / E``.
 
@@ -679,9 +603,7 @@ def max_hoop_stress(Bi, S, delta_wet):
     ``eps_dry >= 0`` (possible only below ``S_NC``) the edge is never in
     tension and the maximum is 0, at the wet state.
 
-    Parameters
-    ----------
-    {params}
+    {params: Bi, S, delta_wet}
 
     Returns
     -------
@@ -691,13 +613,9 @@ def max_hoop_stress(Bi, S, delta_wet):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:stress`` at ``r = 1``, ``eqn:genericstress``
-    (``sec:forces``); READINGS 7; docs/physics.md section 6.
+    {refs: ``eqn:stress`` at ``r = 1``, ``eqn:genericstress`` (``sec:forces``); READINGS 7; docs/physics.md section 6.}
 
-    Examples
-    --------
+    {examples}
     Instant drying (``Bi = inf``) reaches ``-eps_dry``, sealed drying (``Bi = 0``)
     none; at ``Bi = 100`` the approximation is within 15 % (READINGS 7):
 
@@ -714,16 +632,14 @@ def max_hoop_stress(Bi, S, delta_wet):
     return scalar_or_array(np.where(e < 0, -e * _peak_array(Bi, 0), 0.0))
 
 
-@_with_params('Bi')
+@_doc
 def time_of_max_hoop_stress(Bi):
     """Fourier number tau at which the peripheral hoop stress peaks (inf for Bi = 0).
 
     The maximiser of ``psi_mean - psi(1)``, the same search as
     :func:`max_hoop_stress`; 0 for ``Bi = inf`` (the rim is dry at once).
 
-    Parameters
-    ----------
-    {params}
+    {params: Bi}
 
     Returns
     -------
@@ -733,12 +649,9 @@ def time_of_max_hoop_stress(Bi):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:stress`` at ``r = 1`` (``sec:forces``); READINGS 5.
+    {refs: ``eqn:stress`` at ``r = 1`` (``sec:forces``); READINGS 5.}
 
-    Examples
-    --------
+    {examples}
     The rim stress is largest there, and at large Bi the peak comes at
     ``tau = 1 / (4 Bi)``: at short times the rim is a Robin half-space,
     ``psi(1) = F(Bi^2 tau)`` with ``F(x) = exp(x) erfc(sqrt(x)) ~ (pi x)^-1/2``,
@@ -758,16 +671,14 @@ def time_of_max_hoop_stress(Bi):
     return scalar_or_array(_peak_array(check_Bi(Bi), 1))
 
 
-@_with_params('Bi', 'S', 'delta_wet')
+@_doc
 def max_hoop_stress_approx(Bi, S, delta_wet):
     """Approximate peak hoop stress, ``eqn:genericstress``.
 
     ``sigma_max / E = -eps_dry / (1 + 10 / Bi)``. Within about 15 % of
     :func:`max_hoop_stress` only for roughly 5 < Bi < 1e4 (READINGS 7).
 
-    Parameters
-    ----------
-    {params}
+    {params: Bi, S, delta_wet}
 
     Returns
     -------
@@ -777,12 +688,9 @@ def max_hoop_stress_approx(Bi, S, delta_wet):
 
     {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:genericstress`` (``sec:forces``); READINGS 7.
+    {refs: ``eqn:genericstress`` (``sec:forces``); READINGS 7.}
 
-    Examples
-    --------
+    {examples}
     Half the dry strain at ``Bi = 10``, all of it at ``Bi = inf``:
 
     >>> from labkit.params import eps_dry

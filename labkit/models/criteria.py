@@ -38,8 +38,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from labkit._docs import fill_doc
 from labkit._validate import scalar_or_array
 from labkit.params import check_Bi, check_delta_wet, check_f, check_S, e_hat, eps_dry, s_nc
+
+_doc = fill_doc()  # the Raises / References / Examples headings (labkit._docs)
 
 __all__ = [
     "REGIMES",
@@ -95,13 +98,13 @@ def _x_ic_raw(S, delta_wet, f, c_ic):
             * np.asarray(eps_dry(S, delta_wet)) / delta_wet ** (48 / 31))
 
 
+@_doc
 def s_ic(delta_wet, f):
     """NC-IC border, ``S_IC = 1.35 delta_wet^(4/31) / f^(8/31)`` (``eqn:SIC``); inf at f = 0.
 
     Above it friction breaks the packing into clusters (IC) whatever the Biot number.
 
-    Parameters
-    ----------
+    {params: }
     delta_wet : float or ndarray
         Wet precompression over the wet bead radius (nondimensional), in (0, 2).
     f : float or ndarray
@@ -113,17 +116,11 @@ def s_ic(delta_wet, f):
     S_IC : float or ndarray
         The shrink ratio of the border, of the broadcast shape; ``inf`` where ``f = 0``.
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` lies outside (0, 2) or ``f`` is negative, infinite or NaN.
+    {raises: If ``delta_wet`` lies outside (0, 2) or ``f`` is negative, infinite or NaN.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:SIC`` (``sec:criteria``), ``eqn:f``.
+    {refs: ``eqn:SIC`` (``sec:criteria``), ``eqn:f``.}
 
-    Examples
-    --------
+    {examples}
     The border falls as friction grows and vanishes to infinity without it:
 
     >>> s_ic(0.22, 0.0)
@@ -138,6 +135,7 @@ def s_ic(delta_wet, f):
         return scalar_or_array(C_SIC * d ** (4 / 31) / f ** (8 / 31))  # eqn:SIC
 
 
+@_doc
 def bi_rc(S, delta_wet):
     """NC-RC border, ``eqn:BiRC`` (infinite where the stress can never win).
 
@@ -146,8 +144,7 @@ def bi_rc(S, delta_wet):
     not positive the drying stress never overcomes the capillary cohesion and
     the border is infinite (READINGS 6).
 
-    Parameters
-    ----------
+    {params: }
     S : float or ndarray
         Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
     delta_wet : float or ndarray
@@ -160,18 +157,11 @@ def bi_rc(S, delta_wet):
         The paper's Biot number of the NC-RC border (nondimensional), of the
         broadcast shape; ``inf`` where no Biot number cracks the packing.
 
-    Raises
-    ------
-    ParameterError
-        If ``S <= 1`` or ``delta_wet`` lies outside (0, 2), or either is NaN.
+    {raises: If ``S <= 1`` or ``delta_wet`` lies outside (0, 2), or either is NaN.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:BiRC`` (``sec:criteria``), ``eqn:effmodulus``,
-    ``eqn:edry``; READINGS 1 and 6.
+    {refs: ``eqn:BiRC`` (``sec:criteria``), ``eqn:effmodulus``, ``eqn:edry``; READINGS 1 and 6.}
 
-    Examples
-    --------
+    {examples}
     The value of READINGS 1 for the paper's Sephadex beads, and no border for
     beads that barely shrink (``S < S_NC``, where ``eps_dry > 0``):
 
@@ -185,14 +175,14 @@ def bi_rc(S, delta_wet):
     return scalar_or_array(_inverse_threshold(_x_rc(S, d)))  # eqn:BiRC; READINGS 6
 
 
+@_doc
 def bi_ic(S, delta_wet, f):
     """RC-IC border, ``eqn:BiIC`` (infinite where the bracket is not positive).
 
     ``Bi_IC = (-0.1 - 0.192 E_hat f^(65/31) S^12 eps_dry / delta_wet^(48/31))^-1``
     (READINGS 6 for the infinite case, e.g. without friction).
 
-    Parameters
-    ----------
+    {params: }
     S : float or ndarray
         Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
     delta_wet : float or ndarray
@@ -207,18 +197,11 @@ def bi_ic(S, delta_wet, f):
         The paper's Biot number of the RC-IC border (nondimensional), of the
         broadcast shape; ``inf`` where friction can never hold clusters.
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of its range or NaN.
+    {raises: If an input is out of its range or NaN.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:BiIC`` (``sec:criteria``), ``eqn:effmodulus``,
-    ``eqn:edry``; READINGS 1 and 6.
+    {refs: ``eqn:BiIC`` (``sec:criteria``), ``eqn:effmodulus``, ``eqn:edry``; READINGS 1 and 6.}
 
-    Examples
-    --------
+    {examples}
     No border without friction; and the paper chose the constants so that the
     three borders meet where ``S = S_IC``: there the brackets of ``eqn:BiIC``
     and ``eqn:BiRC`` stand in the ratio ``(0.192 / 2.22) 1.35^(65/8) = 0.9906``
@@ -237,11 +220,11 @@ def bi_ic(S, delta_wet, f):
     return scalar_or_array(_inverse_threshold(_x_ic(S, d, f)))  # eqn:BiIC; READINGS 6
 
 
+@_doc
 def regime_codes(S, Bi, delta_wet, f, constants=None):
     """Regime codes (0 NC, 1 RC, 2 IC) and the four borders of every point (READINGS 6).
 
-    Parameters
-    ----------
+    {params: }
     S, Bi, delta_wet, f : float or ndarray
         State variables (nondimensional): shrink ratio (> 1), the paper's Biot
         number (>= 0), wet precompression (in (0, 2)) and friction parameter
@@ -259,18 +242,11 @@ def regime_codes(S, Bi, delta_wet, f, constants=None):
         ``S_NC`` (eqn:Smin), ``S_IC`` (eqn:SIC), ``Bi_RC`` (eqn:BiRC), ``Bi_IC`` (eqn:BiIC),
         each of the broadcast shape.
 
-    Raises
-    ------
-    ParameterError
-        If a state variable is out of its range or NaN.
+    {raises: If a state variable is out of its range or NaN.}
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``,
-    ``eqn:BiIC``); READINGS 6.
+    {refs: ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``, ``eqn:BiIC``); READINGS 6.}
 
-    Examples
-    --------
+    {examples}
     >>> code, b = regime_codes(1.4, 3.0, 0.22, 0.3)
     >>> int(code), round(float(b["Bi_RC"]), 3)
     (1, 1.788)
@@ -299,14 +275,14 @@ def regime_codes(S, Bi, delta_wet, f, constants=None):
 _regime_codes = regime_codes  # the former private name, for callers not yet updated
 
 
+@_doc
 def predict_regime(S, Bi, delta_wet, f):
     """Predicted cracking regime, ``"NC"``, ``"RC"`` or ``"IC"`` (READINGS 6).
 
     Arrays broadcast; a scalar input returns a ``str``, an array input an array
     of strings.
 
-    Parameters
-    ----------
+    {params: }
     S, Bi, delta_wet, f : float or ndarray
         State variables (nondimensional): shrink ratio (> 1), the paper's Biot
         number (>= 0), wet precompression (in (0, 2)) and friction parameter (>= 0).
@@ -316,17 +292,11 @@ def predict_regime(S, Bi, delta_wet, f):
     regime : str or ndarray of str
         ``"NC"``, ``"RC"`` or ``"IC"``; an array of the broadcast shape for array inputs.
 
-    Raises
-    ------
-    ParameterError
-        If ``S``, ``Bi``, ``delta_wet`` or ``f`` is out of its range or NaN.
+    {raises: If ``S``, ``Bi``, ``delta_wet`` or ``f`` is out of its range or NaN.}
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:criteria``; READINGS 6, the rule of :func:`regime_codes`.
+    {refs: ``sec:criteria``; READINGS 6, the rule of :func:`regime_codes`.}
 
-    Examples
-    --------
+    {examples}
     Below ``S_NC = 1 / (1 - delta_wet / 2) = 1.21`` nothing cracks; above it a
     frictionless packing cracks and self-closes once ``Bi > Bi_RC = 18.7``:
 
@@ -387,16 +357,13 @@ class Prediction:
     margin_Bi_IC: float
     controlling: str
 
+    @_doc
     def to_dict(self) -> dict:
         """The fields as a plain dict (for JSON summaries).
 
-        Returns
-        -------
-        dict
-            ``{field name: value}``, in the order of the fields.
+        {returns: dict | ``{field name: value}``, in the order of the fields.}
 
-        Examples
-        --------
+        {examples}
         >>> d = predict(1.3, 30.0, 0.35, 0.0).to_dict()
         >>> d["regime"], d["S_IC"]
         ('RC', inf)
@@ -415,11 +382,11 @@ def _log_ratio(a, b):
         return float(np.log10(r)) if np.isfinite(r) and r > 0 else float(np.log10(a) - np.log10(b))
 
 
+@_doc
 def predict(S: float, Bi: float, delta_wet: float, f: float) -> Prediction:
     """Regime, borders and margins of one state point (scalars).
 
-    Parameters
-    ----------
+    {params: }
     S : float
         Shrink ratio ``R_wet / R_dry`` of a bead, > 1.
     Bi : float
@@ -429,24 +396,13 @@ def predict(S: float, Bi: float, delta_wet: float, f: float) -> Prediction:
     f : float
         Packing friction parameter ``sqrt(M) F_fr_hat / H`` (``eqn:f``), >= 0.
 
-    Returns
-    -------
-    Prediction
-        The regime, the four borders, the margins and the controlling criterion.
+    {returns: Prediction | The regime, the four borders, the margins and the controlling criterion.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is not a scalar (use :func:`predict_regime` for arrays), or
-        out of its range.
+    {raises: If an input is not a scalar (use :func:`predict_regime` for arrays), or out of its range.}
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``,
-    ``eqn:BiIC``); READINGS 6.
+    {refs: ``sec:criteria`` (``eqn:Smin``, ``eqn:SIC``, ``eqn:BiRC``, ``eqn:BiIC``); READINGS 6.}
 
-    Examples
-    --------
+    {examples}
     The paper's DEM state (S = 1.4, delta_wet = 0.22, M = 187, F_fr_hat = 0.053)
     dried fast breaks into clusters; its S lies above S_NC = 1 / (1 - 0.11):
 

@@ -49,10 +49,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from labkit._docs import fill_doc
 from labkit.errors import ParameterError
 from labkit.params import NU  # Poisson's ratio of the continuum model, 1/3 (READINGS 5): defined once
 
 __all__ = ["NU", "Slit", "disk_mesh", "PrecrackedDisk", "hoop_edge_indices", "run"]
+
+# the entries of the arguments the methods of PrecrackedDisk share, written once (labkit._docs)
+_PARAMS = {
+    "u": ("(basis.N,) ndarray", "Displacement dofs over the packing radius, from :meth:`PrecrackedDisk.solve`."),
+}
+_doc = fill_doc(_PARAMS)
 
 
 @dataclass(frozen=True)
@@ -98,6 +105,7 @@ def _wrap(a):
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
+@_doc
 def disk_mesh(n: int = 16, slits: tuple[Slit, ...] = ()):
     """A ``skfem.MeshTri`` of the unit disk with free slit faces; ``n`` rings (about ``2 pi n^2`` triangles).
 
@@ -105,8 +113,7 @@ def disk_mesh(n: int = 16, slits: tuple[Slit, ...] = ()):
     about ``2 pi i`` nodes, every slit angle a node on every ring. The nodes on
     a slit (tip excluded) are duplicated, so its two faces are free.
 
-    Parameters
-    ----------
+    {params: }
     n : int
         Number of rings, >= 3.
     slits : tuple of Slit
@@ -118,17 +125,11 @@ def disk_mesh(n: int = 16, slits: tuple[Slit, ...] = ()):
         The mesh: ``p`` of shape ``(2, n_vertices)`` (lengths over the packing
         radius), ``t`` of shape ``(3, n_triangles)``, counter-clockwise.
 
-    Raises
-    ------
-    ParameterError
-        If ``n`` is not an integer >= 3.
+    {raises: If ``n`` is not an integer >= 3.}
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:control``.
+    {refs: ``sec:control``.}
 
-    Examples
-    --------
+    {examples}
     The rim is a regular polygon of ``m = round(2 pi n)`` sides, so the mesh's
     area is ``(m / 2) sin(2 pi / m)``:
 
@@ -289,11 +290,11 @@ class PrecrackedDisk:
             # the copy used by the elements above the slit is the original (lower index)
             self.mouths.append((int(pair.min()), int(pair.max()), th))
 
+    @_doc
     def solve(self, psi, *, eps_dry: float = -0.15):
         """Displacement (dof vector) for the water content ``psi(r, theta)`` (a callable on arrays).
 
-        Parameters
-        ----------
+        {params: }
         psi : callable
             ``psi(r, theta)`` on arrays of radii (over the packing radius) and
             angles (radians) of any shape: the water content (nondimensional).
@@ -302,22 +303,16 @@ class PrecrackedDisk:
             the beads shrink); the eigenstrain is ``eps_dry (1 - psi)``
             (``eqn:shrinkagestrain``).
 
-        Returns
-        -------
-        u : (basis.N,) ndarray
-            Displacement dofs over the packing radius (see :meth:`nodal`).
+        {returns: u : (basis.N,) ndarray | Displacement dofs over the packing radius (see :meth:`nodal`).}
 
         Raises
         ------
         ValueError
             If ``psi`` returns values that do not broadcast to the quadrature points' shape.
 
-        References
-        ----------
-        Cho et al. (2019), ``eqn:elasticity1``, ``eqn:shrinkagestrain``.
+        {refs: ``eqn:elasticity1``, ``eqn:shrinkagestrain``.}
 
-        Examples
-        --------
+        {examples}
         A wet disk does not move:
 
         >>> disk = PrecrackedDisk(n=4)
@@ -338,33 +333,25 @@ class PrecrackedDisk:
         u[self.free] = self.lu.solve(f[self.free])
         return u
 
+    @_doc
     def openings(self, u):
         """Crack-mouth openings (over the packing radius), one per slit: + opening, - closing.
 
         The jump of the tangential displacement across each slit at the rim,
         ``(u_upper - u_lower) . e_theta``.
 
-        Parameters
-        ----------
-        u : (basis.N,) ndarray
-            Displacement dofs from :meth:`solve`.
+        {params: u}
 
-        Returns
-        -------
-        (n_slits,) ndarray
-            Openings over the packing radius, in the order of ``slits``.
+        {returns: (n_slits,) ndarray | Openings over the packing radius, in the order of ``slits``.}
 
         Raises
         ------
         IndexError
             If ``u`` is shorter than ``basis.N`` (with at least one slit).
 
-        References
-        ----------
-        Cho et al. (2019), ``sec:control`` (Fig. 6a).
+        {refs: ``sec:control`` (Fig. 6a).}
 
-        Examples
-        --------
+        {examples}
         Drying from the periphery opens the slit:
 
         >>> from labkit.models.profiles import periphery
@@ -380,42 +367,34 @@ class PrecrackedDisk:
             out.append(float(du @ np.array([-np.sin(th), np.cos(th)])))
         return np.array(out)
 
+    @_doc
     def nodal(self, u):
         """Vertex displacements ``(2, n_vertices)`` (over the packing radius).
 
-        Parameters
-        ----------
-        u : (basis.N,) ndarray
-            Displacement dofs from :meth:`solve`.
+        {params: u}
 
-        Returns
-        -------
-        (2, n_vertices) ndarray
-            ``u_x, u_y`` at the vertices ``mesh.p``.
+        {returns: (2, n_vertices) ndarray | ``u_x, u_y`` at the vertices ``mesh.p``.}
 
         Raises
         ------
         IndexError
             If ``u`` is shorter than ``basis.N``.
 
-        Examples
-        --------
+        {examples}
         >>> disk = PrecrackedDisk(n=4)
         >>> disk.nodal(np.zeros(disk.basis.N)).shape == disk.mesh.p.shape
         True
         """
         return u[self.basis.nodal_dofs]
 
+    @_doc
     def stress(self, u, psi, *, eps_dry: float = -0.15):
         """Stress over E at the vertices: ``sigma_xx, sigma_yy, sigma_xy, sigma_rr, sigma_tt`` (P1 projection).
 
         ``sigma = C : (grad_s u - eps_s I)`` at the quadrature points
         (``eqn:elasticity1`` solved for the stress), projected onto P1 in L2.
 
-        Parameters
-        ----------
-        u : (basis.N,) ndarray
-            Displacement dofs from :meth:`solve`.
+        {params: u}
         psi : callable
             The water content ``psi(r, theta)`` that ``u`` was solved for.
         eps_dry : float
@@ -432,12 +411,9 @@ class PrecrackedDisk:
         RuntimeError
             If the quadrature rules of the P2 and P1 bases differ.
 
-        References
-        ----------
-        Cho et al. (2019), ``eqn:elasticity1``, ``eqn:stress``; READINGS 5.
+        {refs: ``eqn:elasticity1``, ``eqn:stress``; READINGS 5.}
 
-        Examples
-        --------
+        {examples}
         An intact disk dried from the rim has the series' rim hoop stress
         ``-eps_dry (psi_mean - psi(1))`` (READINGS 5):
 
@@ -498,11 +474,11 @@ def _project(src_basis, b1, values):
     return spsolve(M.tocsc(), rhs)
 
 
+@_doc
 def hoop_edge_indices(mesh):
     """Vertices on the rim (r = 1) in order of angle.
 
-    Parameters
-    ----------
+    {params: }
     mesh : skfem.MeshTri
         A mesh of the unit disk (:func:`disk_mesh`).
 
@@ -512,8 +488,7 @@ def hoop_edge_indices(mesh):
         Indices into ``mesh.p`` of the vertices at ``r = 1`` (to 1e-9), sorted
         by polar angle in ``(-pi, pi]``; the two copies of a slit mouth both appear.
 
-    Examples
-    --------
+    {examples}
     >>> m = disk_mesh(8)
     >>> idx = hoop_edge_indices(m)
     >>> bool(np.allclose(np.hypot(*m.p[:, idx]), 1.0)), len(idx) == round(2 * np.pi * 8)
@@ -525,11 +500,11 @@ def hoop_edge_indices(mesh):
 
 
 
+@_doc
 def run(disk: PrecrackedDisk, psi, taus, *, eps_dry: float, progress=None) -> dict:
     """Follow the slits' openings over time for ``psi(r, theta, tau)``; a dict of arrays.
 
-    Parameters
-    ----------
+    {params: }
     disk : PrecrackedDisk
         The assembled disk.
     psi : callable
@@ -557,12 +532,9 @@ def run(disk: PrecrackedDisk, psi, taus, *, eps_dry: float, progress=None) -> di
     ValueError
         If ``psi`` returns values that do not broadcast to the quadrature points' shape.
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:control`` (Fig. 6a), ``eqn:shrinkagestrain``.
+    {refs: ``sec:control`` (Fig. 6a), ``eqn:shrinkagestrain``.}
 
-    Examples
-    --------
+    {examples}
     Without slits the rim's hoop stress is the series' (``eqn:stress``, READINGS 5):
 
     >>> from labkit.models import continuum

@@ -8,11 +8,12 @@ import numpy as np
 
 from labkit._validate import checked, scalar_or_array
 from labkit.params.state import GAMMA_WATER_N_M
-from labkit.params.validation import check_gamma_n_m, check_R_wet_um
+from labkit.params.validation import check_gamma_n_m, check_R_wet_um, params_doc
 
 __all__ = ["friction_from_tilt", "precompression_from_bridges"]
 
 
+@params_doc
 def friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um, *, gamma_n_m=GAMMA_WATER_N_M):
     """Bead friction threshold ``F_fr_hat`` from a tilt test (Materials and Methods, "Friction measurement").
 
@@ -20,8 +21,7 @@ def friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um, *, g
     divided by the number of beads on the contact area, ``A / (2 sqrt(3) R^2)``
     (hexagonal close packing), and by ``2 pi gamma R``.
 
-    Parameters
-    ----------
+    {params: }
     mass_g : float or ndarray
         Mass of the sliding packing, g.
     angle_deg : float or ndarray
@@ -33,22 +33,13 @@ def friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um, *, g
     gamma_n_m : float
         Surface tension, N/m.
 
-    Returns
-    -------
-    float or ndarray
-        ``F_fr_hat``, dimensionless.
+    {returns: float or ndarray | ``F_fr_hat``, dimensionless.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises: If an input is out of range.}
 
-    References
-    ----------
-    Cho et al. (2019), Materials and Methods ("Friction measurement"); ``eqn:f``.
+    {refs: Materials and Methods ("Friction measurement"); eqn:f}
 
-    Examples
-    --------
+    {examples}
     >>> round(friction_from_tilt(0.5, 10.0, 100.0, 67.0), 4)
     0.0044
     """
@@ -63,14 +54,14 @@ def friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um, *, g
     return scalar_or_array(force / n_beads / (2.0 * math.pi * g * R * 1e-6))
 
 
+@params_doc
 def precompression_from_bridges(bridge_lengths_um, bead_radius_um):
     """``delta_wet`` from measured bridge lengths ``2a`` (``eqn:capbridgeradius``).
 
     ``a = sqrt(delta R_bar)`` with ``R_bar = R / 2`` for identical beads, so
     ``delta_hat = 2 (a / R)^2``.
 
-    Parameters
-    ----------
+    {params: }
     bridge_lengths_um : float or array_like, shape (n,)
         Measured lengths ``2a`` of the lines between touching beads, um.
     bead_radius_um : float
@@ -85,17 +76,11 @@ def precompression_from_bridges(bridge_lengths_um, bead_radius_um):
     values : ndarray, shape (n,)
         ``delta_wet`` of each bridge.
 
-    Raises
-    ------
-    ParameterError
-        If a length or the radius is not positive.
+    {raises: If a length or the radius is not positive.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:capbridgeradius``; Materials and Methods.
+    {refs: eqn:capbridgeradius; Materials and Methods}
 
-    Examples
-    --------
+    {examples}
     >>> mean, std, _ = precompression_from_bridges([56.0, 56.0], 67.0)
     >>> round(mean, 4), std
     (0.3493, 0.0)

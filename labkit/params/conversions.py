@@ -14,7 +14,7 @@ import numpy as np
 
 from labkit._validate import checked, scalar_or_array
 from labkit.params.state import biot_number_continuum, eps_dry
-from labkit.params.validation import check_Bi, check_delta_wet
+from labkit.params.validation import check_Bi, check_delta_wet, params_doc
 
 __all__ = [
     "dem_diffusivity_factor",
@@ -27,6 +27,7 @@ __all__ = [
 ]
 
 
+@params_doc
 def dem_diffusivity_factor(delta_wet):
     """Effective diffusivity of the DEM's Darcy law over ``D_wet`` at the wet state, ``c_D``.
 
@@ -37,27 +38,15 @@ def dem_diffusivity_factor(delta_wet):
     0.325 at ``delta_wet = 0.35`` (READINGS, open questions). DEM time converts
     as ``tau_continuum = c_D tau_DEM``.
 
-    Parameters
-    ----------
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``c_D``, dimensionless.
+    {returns: float or ndarray | ``c_D``, dimensionless.}
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:discretetransportvol``, ``eqn:capbridgeradius``; docs/physics.md 10.
+    {refs: eqn:discretetransportvol, eqn:capbridgeradius; docs/physics.md 10}
 
-    Examples
-    --------
+    {examples}
     >>> round(dem_diffusivity_factor(0.35), 4)
     0.3248
     """
@@ -65,6 +54,7 @@ def dem_diffusivity_factor(delta_wet):
     return scalar_or_array(9.0 / 16.0 * d * (2.0 - d))  # eqn:discretetransportvol, docs/physics.md 10
 
 
+@params_doc
 def flat_edge_exposure(delta_wet):
     """Line-of-sight exposure of a bead on a straight edge of a hexagonal monolayer.
 
@@ -72,27 +62,15 @@ def flat_edge_exposure(delta_wet):
     neighbour (at ``l = 2 - delta_wet``) a further ``asin(1/l)``:
     ``omega = (pi - 2 asin(1 / l)) / (2 pi)`` (READINGS 2), 1/3 for touching beads.
 
-    Parameters
-    ----------
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``omega``, a fraction of the full angle.
+    {returns: float or ndarray | ``omega``, a fraction of the full angle.}
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:discreteboundaryflow``; READINGS 2.
+    {refs: eqn:discreteboundaryflow; READINGS 2}
 
-    Examples
-    --------
+    {examples}
     >>> round(flat_edge_exposure(0.35), 4)
     0.2927
     """
@@ -111,6 +89,7 @@ def _biot_factor(S, delta_wet, edge_exposure):
     return 1.5 * math.sqrt(3.0) * (2.0 - d) * om * (1.0 - d / 2.0) ** 2 * (-e) / np.asarray(dem_diffusivity_factor(d))
 
 
+@params_doc
 def biot_dem_to_continuum(Bi, S, delta_wet, *, edge_exposure=None):
     """Continuum Biot number (``eqn:bc``) of the DEM's continuum limit, ``Bi_c = K Bi``.
 
@@ -120,35 +99,22 @@ def biot_dem_to_continuum(Bi, S, delta_wet, *, edge_exposure=None):
     with the DEM's diffusivity ``c_D`` (:func:`dem_diffusivity_factor`). 0 where
     ``eps_dry >= 0`` (below ``S_NC`` only).
 
-    Parameters
-    ----------
+    {params: }
     Bi : float or ndarray
         The paper's (the DEM's) Biot number, >= 0.
-    S : float or ndarray
-        Shrink ratio, > 1.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {entries: S, delta_wet}
     edge_exposure : float or ndarray, optional
         Mean exposure ``omega_e`` of the edge beads; the flat-edge value
         (:func:`flat_edge_exposure`, the large-packing limit) by default. A DEM
         run reports its own (``DEMResult.inputs["edge_exposure"]``).
 
-    Returns
-    -------
-    float or ndarray
-        ``Bi_c``.
+    {returns: Bi_c}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises: Bi, S, delta_wet, edge_exposure}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:discreteboundaryflow``, ``eqn:bc``; docs/physics.md 10.
+    {refs: eqn:discreteboundaryflow, eqn:bc; docs/physics.md 10}
 
-    Examples
-    --------
+    {examples}
     >>> round(biot_dem_to_continuum(biot_continuum_to_dem(8.0, 1.3, 0.35), 1.3, 0.35), 12)
     8.0
     """
@@ -158,13 +124,13 @@ def biot_dem_to_continuum(Bi, S, delta_wet, *, edge_exposure=None):
         return scalar_or_array(np.where(K > 0, Bi * np.where(K > 0, K, 0.0), 0.0))  # docs/physics.md 10
 
 
+@params_doc
 def biot_continuum_to_dem(Bi_continuum, S, delta_wet, *, edge_exposure=None):
     """The paper's (the DEM's) Biot number of a continuum Biot number, ``Bi = Bi_c / K``.
 
     Inverse of :func:`biot_dem_to_continuum`; infinite where ``eps_dry >= 0``.
 
-    Parameters
-    ----------
+    {params: }
     Bi_continuum : float or ndarray
         Continuum Biot number ``h R_pack / D_wet`` (``eqn:bc``), >= 0.
     S : float or ndarray
@@ -174,22 +140,13 @@ def biot_continuum_to_dem(Bi_continuum, S, delta_wet, *, edge_exposure=None):
     edge_exposure : float or ndarray, optional
         As in :func:`biot_dem_to_continuum`.
 
-    Returns
-    -------
-    float or ndarray
-        The paper's Bi.
+    {returns: float or ndarray | The paper's Bi.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises: If an input is out of range.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:bc``, ``eqn:discreteboundaryflow``; docs/physics.md 10.
+    {refs: eqn:bc, eqn:discreteboundaryflow; docs/physics.md 10}
 
-    Examples
-    --------
+    {examples}
     >>> round(biot_continuum_to_dem(8.372, 1.3, 0.35), 1)
     30.7
     """
@@ -199,70 +156,57 @@ def biot_continuum_to_dem(Bi_continuum, S, delta_wet, *, edge_exposure=None):
         return scalar_or_array(np.where(K > 0, Bi / np.where(K > 0, K, 1.0), np.inf))  # docs/physics.md 10
 
 
+@params_doc
 def tau_dem_to_continuum(tau, delta_wet):
     """Continuum time of a DEM time, ``tau_continuum = c_D tau_DEM`` (:func:`dem_diffusivity_factor`).
 
-    Parameters
-    ----------
+    {params: }
     tau : float or ndarray
         DEM time ``D_wet t / R_pack^2``.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {entries: delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        The continuum's ``tau``.
+    {returns: float or ndarray | The continuum's ``tau``.}
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` is out of range.
+    {raises: delta_wet}
 
     References
     ----------
     docs/physics.md 10 (the continuum limit of ``eqn:discretetransportvol``).
 
-    Examples
-    --------
+    {examples}
     >>> round(tau_dem_to_continuum(1.0, 0.35), 4)
     0.3248
     """
     return scalar_or_array(np.asarray(tau, dtype=float) * np.asarray(dem_diffusivity_factor(delta_wet)))
 
 
+@params_doc
 def tau_continuum_to_dem(tau, delta_wet):
     """DEM time of a continuum time, ``tau_DEM = tau_continuum / c_D``.
 
-    Parameters
-    ----------
+    {params: }
     tau : float or ndarray
-        Continuum time.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+        Continuum time (the Fourier number of :func:`labkit.models.continuum.water_content`).
+    {entries: delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        The DEM's ``tau``.
+    {returns: tau_DEM}
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` is out of range.
+    {raises: delta_wet}
 
-    References
-    ----------
-    docs/physics.md 10.
-
-    Examples
+    See Also
     --------
+    tau_dem_to_continuum : the inverse.
+
+    {refs: eqn:discretetransportvol; docs/physics.md 10}
+
+    {examples}
     >>> round(tau_continuum_to_dem(tau_dem_to_continuum(2.0, 0.3), 0.3), 12)
     2.0
     """
     return scalar_or_array(np.asarray(tau, dtype=float) / np.asarray(dem_diffusivity_factor(delta_wet)))
 
 
+@params_doc
 def biot_number(h_um_s, packing_radius_um, D_wet_cm2_s, S, delta_wet):
     """labkit's public (the paper's, the DEM's) Biot number from a mass-transfer coefficient.
 
@@ -274,35 +218,15 @@ def biot_number(h_um_s, packing_radius_um, D_wet_cm2_s, S, delta_wet):
     ``eps_dry >= 0`` (possible only below ``S_NC``, where the regime is NC
     whatever Bi).
 
-    Parameters
-    ----------
-    h_um_s : float or ndarray
-        Mass-transfer coefficient of the periphery, um/s.
-    packing_radius_um : float or ndarray
-        Packing radius at the wet state, um.
-    D_wet_cm2_s : float or ndarray
-        Poroelastic diffusion coefficient at the wet state, cm^2/s.
-    S : float or ndarray
-        Shrink ratio, > 1.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: h_um_s, packing_radius_um, D_wet_cm2_s, S, delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        The paper's Bi.
+    {returns: float or ndarray | The paper's Bi.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:bc``, ``eqn:discreteboundaryflow``; docs/physics.md 8, 10.
+    {refs: eqn:bc, eqn:discreteboundaryflow; docs/physics.md 8, 10}
 
-    Examples
-    --------
+    {examples}
     >>> round(biot_number(0.9, 800.0, 8.6e-7, 1.3, 0.35), 1)
     30.7
     """

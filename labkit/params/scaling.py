@@ -13,7 +13,7 @@ import numpy as np
 
 from labkit._validate import scalar_or_array
 from labkit.params.state import eps_dry, k_hat_wet
-from labkit.params.validation import check_delta_wet, check_S, check_V_hat
+from labkit.params.validation import check_delta_wet, check_S, check_V_hat, params_doc
 
 __all__ = [
     "v_hat_dry",
@@ -29,62 +29,38 @@ __all__ = [
 ]
 
 
+@params_doc
 def v_hat_dry(S):
     """Dry bead volume over the wet volume, ``V_hat_dry = S^-3`` (``sec:shrinkage``).
 
-    Parameters
-    ----------
-    S : float or ndarray
-        Shrink ratio, > 1.
+    {params: S}
 
-    Returns
-    -------
-    float or ndarray
-        ``V_hat_dry``.
+    {returns: V_hat_dry}
 
-    Raises
-    ------
-    ParameterError
-        If ``S`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:shrinkage``.
+    {refs: sec:shrinkage}
 
-    Examples
-    --------
+    {examples}
     >>> v_hat_dry(2.0)
     0.125
     """
     return scalar_or_array(check_S(S) ** -3.0)  # sec:shrinkage, V_dry / V_wet = S^-3
 
 
+@params_doc
 def water_content_from_volume(V_hat, S):
     """Water content ``psi = (V_hat - V_hat_dry) / (1 - V_hat_dry)`` (``eqn:bc``).
 
-    Parameters
-    ----------
-    V_hat : float or ndarray
-        Bead volume over its wet volume.
-    S : float or ndarray
-        Shrink ratio, > 1.
+    {params: V_hat, S}
 
-    Returns
-    -------
-    float or ndarray
-        ``psi``: 1 wet, 0 dry.
+    {returns: float or ndarray | ``psi``: 1 wet, 0 dry.}
 
-    Raises
-    ------
-    ParameterError
-        If ``S`` is out of range.
+    {raises: S}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:bc``.
+    {refs: eqn:bc}
 
-    Examples
-    --------
+    {examples}
     >>> water_content_from_volume(1.0, 1.3)
     1.0
     """
@@ -92,65 +68,39 @@ def water_content_from_volume(V_hat, S):
     return scalar_or_array((np.asarray(V_hat, dtype=float) - vd) / (1.0 - vd))  # eqn:bc
 
 
+@params_doc
 def volume_from_water_content(psi, S):
     """``V_hat = V_hat_dry + psi (1 - V_hat_dry)``, the inverse of :func:`water_content_from_volume`.
 
-    Parameters
-    ----------
-    psi : float or ndarray
-        Water content, 1 wet, 0 dry.
-    S : float or ndarray
-        Shrink ratio, > 1.
+    {params: psi, S}
 
-    Returns
-    -------
-    float or ndarray
-        ``V_hat``.
+    {returns: V_hat}
 
-    Raises
-    ------
-    ParameterError
-        If ``S`` is out of range.
+    {raises: S}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:bc``.
+    {refs: eqn:bc}
 
-    Examples
-    --------
-    >>> volume_from_water_content(0.0, 2.0)
-    0.125
+    {examples}
+    >>> volume_from_water_content(np.array([0.0, 1.0]), 2.0)  # dry, wet
+    array([0.125, 1.   ])
     """
     vd = np.asarray(v_hat_dry(S))
     return scalar_or_array(vd + np.asarray(psi, dtype=float) * (1.0 - vd))  # eqn:bc
 
 
+@params_doc
 def k_hat(V_hat, delta_wet):
     """Bulk modulus at swelling ``V_hat``: ``K_hat = K_hat_wet V_hat^(-9/4)``, ``eqn:Khat``.
 
-    Parameters
-    ----------
-    V_hat : float or ndarray
-        Bead volume over its wet volume, > 0.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: V_hat, delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``K_hat``.
+    {returns: K_hat}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:Khat``.
+    {refs: eqn:Khat}
 
-    Examples
-    --------
+    {examples}
     >>> round(k_hat(1.0, 0.35), 4)
     3.8095
     """
@@ -158,92 +108,57 @@ def k_hat(V_hat, delta_wet):
     return scalar_or_array(np.asarray(k_hat_wet(delta_wet)) * V ** (-9.0 / 4.0))  # eqn:Khat
 
 
+@params_doc
 def permeability_ratio(V_hat):
     """Permeability over its wet value, ``kappa / kappa_wet = V_hat^(3/2)``, ``eqn:kappa``.
 
-    Parameters
-    ----------
-    V_hat : float or ndarray
-        Bead volume over its wet volume, > 0.
+    {params: V_hat}
 
-    Returns
-    -------
-    float or ndarray
-        ``kappa / kappa_wet``.
+    {returns: float or ndarray | ``kappa / kappa_wet``.}
 
-    Raises
-    ------
-    ParameterError
-        If ``V_hat`` is not positive.
+    {raises: If ``V_hat`` is not positive.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:kappa``.
+    {refs: eqn:kappa}
 
-    Examples
-    --------
+    {examples}
     >>> permeability_ratio(0.25)
     0.125
     """
     return scalar_or_array(check_V_hat(V_hat) ** 1.5)  # eqn:kappa
 
 
+@params_doc
 def d_hat(V_hat):
     """Diffusivity over its wet value, ``D / D_wet = V_hat^(-7/4)`` (``D = kappa K / (mu V_hat)``).
 
-    Parameters
-    ----------
-    V_hat : float or ndarray
-        Bead volume over its wet volume, > 0.
+    {params: V_hat}
 
-    Returns
-    -------
-    float or ndarray
-        ``D / D_wet``.
+    {returns: float or ndarray | ``D / D_wet``.}
 
-    Raises
-    ------
-    ParameterError
-        If ``V_hat`` is not positive.
+    {raises: If ``V_hat`` is not positive.}
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:scaling`` (with ``eqn:Khat`` and ``eqn:kappa``).
+    {refs: sec:scaling (with eqn:Khat and eqn:kappa)}
 
-    Examples
-    --------
+    {examples}
     >>> d_hat(1.0)
     1.0
     """
     return scalar_or_array(check_V_hat(V_hat) ** (-7.0 / 4.0))  # sec:scaling, D ~ V^(-7/4)
 
 
+@params_doc
 def delta_hat(V_hat, delta_wet):
     """Equilibrium precompression of two equal beads at swelling ``V_hat``: ``delta_wet V_hat^(9/4)``.
 
-    Parameters
-    ----------
-    V_hat : float or ndarray
-        Bead volume over its wet volume, > 0.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: V_hat, delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``delta_hat``.
+    {returns: delta_hat}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:delta``.
+    {refs: eqn:delta}
 
-    Examples
-    --------
+    {examples}
     >>> delta_hat(1.0, 0.35)
     0.35
     """
@@ -251,35 +166,26 @@ def delta_hat(V_hat, delta_wet):
     return scalar_or_array(check_delta_wet(delta_wet) * V ** (9.0 / 4.0))  # eqn:delta
 
 
+@params_doc
 def delta_hat_pair(V_hat_i, V_hat_j, delta_wet):
     """Pair precompression ``delta_ij = (delta_wet / 2)(V_hat_i^(9/4) + V_hat_j^(9/4))``.
 
     ``eqn:dimensionaldelta`` and the line after it,
     ``(delta_wet / 2)(K_wet / K_i + K_wet / K_j)`` with ``K_wet / K = V_hat^(9/4)``.
 
-    Parameters
-    ----------
+    {params: }
     V_hat_i, V_hat_j : float or ndarray
         Volumes of the two beads over the wet volume, > 0.
     delta_wet : float or ndarray
         Wet precompression, in (0, 2).
 
-    Returns
-    -------
-    float or ndarray
-        ``delta_ij`` over ``R_wet``.
+    {returns: float or ndarray | ``delta_ij`` over ``R_wet``.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises: If an input is out of range.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:dimensionaldelta``, ``eqn:Khat``.
+    {refs: eqn:dimensionaldelta, eqn:Khat}
 
-    Examples
-    --------
+    {examples}
     >>> delta_hat_pair(1.0, 1.0, 0.35)
     0.35
     """
@@ -289,6 +195,7 @@ def delta_hat_pair(V_hat_i, V_hat_j, delta_wet):
     return scalar_or_array(d / 2.0 * (Vi ** 2.25 + Vj ** 2.25))  # eqn:dimensionaldelta
 
 
+@params_doc
 def shrinkage_strain(V_hat, delta_wet):
     """Nonlinear shrinkage strain, ``eqn:actualshrinkagestrain``.
 
@@ -296,65 +203,38 @@ def shrinkage_strain(V_hat, delta_wet):
     ``R_hat = V_hat^(1/3)``: 0 at the wet state, :func:`labkit.params.eps_dry` at
     the dry one.
 
-    Parameters
-    ----------
-    V_hat : float or ndarray
-        Bead volume over its wet volume, > 0.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: V_hat, delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``eps_s``.
+    {returns: eps_s}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:actualshrinkagestrain``.
+    {refs: eqn:actualshrinkagestrain}
 
-    Examples
-    --------
-    >>> shrinkage_strain(1.0, 0.35)
+    {examples}
+    >>> shrinkage_strain(1.0, 0.35)  # wet
     0.0
+    >>> round(float(shrinkage_strain(1.3 ** -3, 0.35)), 4) == round(eps_dry(1.3, 0.35), 4)  # dry
+    True
     """
     V = check_V_hat(V_hat)
     d = check_delta_wet(delta_wet)
     return scalar_or_array((np.cbrt(V) - d * V**2.25 / 2.0) / (1.0 - d / 2.0) - 1.0)  # eqn:actualshrinkagestrain
 
 
+@params_doc
 def shrinkage_strain_linear(psi, S, delta_wet):
     """Linearised shrinkage strain ``eps_s = eps_dry (1 - psi)``, ``eqn:shrinkagestrain``.
 
-    Parameters
-    ----------
-    psi : float or ndarray
-        Water content, 1 wet, 0 dry.
-    S : float or ndarray
-        Shrink ratio, > 1.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: psi, S, delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``eps_s``.
+    {returns: eps_s}
 
-    Raises
-    ------
-    ParameterError
-        If ``S`` or ``delta_wet`` is out of range.
+    {raises: S, delta_wet}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:shrinkagestrain``, ``eqn:edry``.
+    {refs: eqn:shrinkagestrain, eqn:edry}
 
-    Examples
-    --------
+    {examples}
     >>> round(shrinkage_strain_linear(0.0, 1.3, 0.35), 4)
     -0.1037
     """

@@ -10,9 +10,11 @@ import math
 
 import numpy as np
 
+from labkit._docs import fill_doc
 from labkit._validate import checked, scalar_or_array
 from labkit.errors import ParameterError
 from labkit.params.validation import (
+    PARAM_DOC,
     check_D_wet_cm2_s,
     check_delta_wet,
     check_F_fr_hat,
@@ -47,7 +49,25 @@ NU = 1.0 / 3.0
 #: Surface tension of water at about 21 C used by the paper (Materials and Methods), N/m.
 GAMMA_WATER_N_M = 0.072
 
+# the entries of the shared arguments, written once (see labkit._docs)
+_PARAMS = {
+    **PARAM_DOC,
+    "K_wet_pa": ("float or ndarray", "Bulk modulus of a wet bead, Pa, > 0."),
+    "gamma_n_m": ("float", "Surface tension, N/m."),
+    "M": ("float or ndarray", "Number of beads making up the packing's area (see :func:`monolayer_bead_count`), >= 1."),
+    "F_fr_hat": ("float or ndarray", "Static friction threshold of one bead over ``2 pi gamma R_wet`` "
+                 "(``labkit friction`` measures it; PTFE: 0.053), >= 0."),
+}
+_doc = fill_doc(_PARAMS)
 
+
+def _modulus_inputs(K_wet_pa, R_wet_um, gamma_n_m):
+    """The checked ``(K_wet_pa, R_wet_um, gamma_n_m)`` of the two bulk-modulus conversions."""
+    K = checked("K_wet_pa", K_wet_pa, lo=0.0, lo_open=True, fix="Pass the wet bulk modulus in Pa.")
+    return K, check_R_wet_um(R_wet_um), check_gamma_n_m(gamma_n_m)
+
+
+@_doc
 def eps_dry(S, delta_wet):
     """Shrinkage strain of the dry state, ``eqn:edry``.
 
@@ -58,29 +78,15 @@ def eps_dry(S, delta_wet):
     ``S_NC`` (the precompression relaxes faster than the radius shrinks,
     docs/physics.md section 4).
 
-    Parameters
-    ----------
-    S : float or ndarray
-        Shrink ratio ``R_wet / R_dry``, > 1.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: S, delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``eps_dry`` (dimensionless), broadcast over the inputs.
+    {returns: float or ndarray | ``eps_dry`` (dimensionless), broadcast over the inputs.}
 
-    Raises
-    ------
-    ParameterError
-        If ``S`` or ``delta_wet`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al., Soft Matter 15, 4689 (2019), ``eqn:edry``, ``eqn:delta``.
+    {refs: eqn:edry, eqn:delta}
 
-    Examples
-    --------
+    {examples}
     >>> round(eps_dry(1.3, 0.35), 4)
     -0.1037
     """
@@ -90,74 +96,49 @@ def eps_dry(S, delta_wet):
     return scalar_or_array(out)
 
 
+@_doc
 def k_hat_wet(delta_wet):
     """Nondimensional wet bulk modulus ``K_hat_wet = 4 / (3 delta_wet)``, ``eqn:deltawet``.
 
-    Parameters
-    ----------
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``K_wet R_wet / (2 pi gamma)``.
+    {returns: float or ndarray | ``K_wet R_wet / (2 pi gamma)``.}
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:deltawet``; READINGS 4.
+    {refs: eqn:deltawet; READINGS 4}
 
-    Examples
-    --------
+    {examples}
     >>> round(k_hat_wet(0.35), 4)
     3.8095
+    >>> k_hat_wet(np.array([0.5, 2.0 / 3.0])).round(4)
+    array([2.6667, 2.    ])
     """
     d = check_delta_wet(delta_wet)
     return scalar_or_array(4.0 / (3.0 * d))  # eqn:deltawet
 
 
+@_doc
 def delta_wet_from_modulus(K_wet_pa, R_wet_um, *, gamma_n_m=GAMMA_WATER_N_M):
     """Wet precompression from the bulk modulus, ``delta_wet = 8 pi gamma / (3 K_wet R_wet)``.
 
-    Parameters
-    ----------
-    K_wet_pa : float or ndarray
-        Bulk modulus of a wet bead, Pa.
-    R_wet_um : float or ndarray
-        Wet bead radius, um.
-    gamma_n_m : float
-        Surface tension, N/m.
+    {params: K_wet_pa, R_wet_um, gamma_n_m}
 
-    Returns
-    -------
-    float or ndarray
-        ``delta_wet``, dimensionless.
+    {returns: float or ndarray | ``delta_wet``, dimensionless.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is not positive.
+    {raises: If an input is not positive.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:deltawet``; READINGS 4.
+    {refs: eqn:deltawet; READINGS 4}
 
-    Examples
-    --------
+    {examples}
     >>> round(delta_wet_from_modulus(25e3, 67.0), 3)
     0.36
     """
-    K = checked("K_wet_pa", K_wet_pa, lo=0.0, lo_open=True, fix="Pass the wet bulk modulus in Pa.")
-    R = check_R_wet_um(R_wet_um)
-    g = check_gamma_n_m(gamma_n_m)
+    K, R, g = _modulus_inputs(K_wet_pa, R_wet_um, gamma_n_m)
     return scalar_or_array(8.0 * math.pi * g / (3.0 * K * R * 1e-6))  # eqn:deltawet
 
 
+@_doc
 def e_hat(delta_wet):
     """Nondimensional effective Young's modulus, ``eqn:effmodulus`` with READINGS 1.
 
@@ -165,97 +146,57 @@ def e_hat(delta_wet):
     ``K_hat_wet = 4 / (3 delta_wet)``. (The paper writes
     ``E / (2 pi gamma R_wet)``, which has units of 1/m^2; see docs/physics.md.)
 
-    Parameters
-    ----------
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``E_hat``, dimensionless.
+    {returns: float or ndarray | ``E_hat``, dimensionless.}
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:effmodulus``; READINGS 1.
+    {refs: eqn:effmodulus; READINGS 1}
 
-    Examples
-    --------
+    {examples}
     >>> round(e_hat(0.35), 4)
     0.1427
     """
     return scalar_or_array(3.0 * np.sqrt(6.0 * np.asarray(k_hat_wet(delta_wet))) / (32.0 * math.pi))  # READINGS 1
 
 
+@_doc
 def effective_modulus_pa(K_wet_pa, R_wet_um, *, gamma_n_m=GAMMA_WATER_N_M):
     """Effective Young's modulus of the packing, ``E = (3/16) sqrt(3 K_wet gamma / (pi R_wet))``.
 
-    Parameters
-    ----------
-    K_wet_pa : float or ndarray
-        Bulk modulus of a wet bead, Pa.
-    R_wet_um : float or ndarray
-        Wet bead radius, um.
-    gamma_n_m : float
-        Surface tension, N/m.
+    {params: K_wet_pa, R_wet_um, gamma_n_m}
 
-    Returns
-    -------
-    float or ndarray
-        ``E`` in Pa.
+    {returns: float or ndarray | ``E`` in Pa.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is not positive.
+    {raises: If an input is not positive.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:effmodulus``.
+    {refs: eqn:effmodulus}
 
-    Examples
-    --------
+    {examples}
     >>> round(effective_modulus_pa(25e3, 67.0))
     950
     """
-    K = checked("K_wet_pa", K_wet_pa, lo=0.0, lo_open=True, fix="Pass the wet bulk modulus in Pa.")
-    R = check_R_wet_um(R_wet_um)
-    g = check_gamma_n_m(gamma_n_m)
+    K, R, g = _modulus_inputs(K_wet_pa, R_wet_um, gamma_n_m)
     return scalar_or_array(3.0 / 16.0 * np.sqrt(3.0 * K * g / (math.pi * R * 1e-6)))  # eqn:effmodulus
 
 
+@_doc
 def s_nc(delta_wet):
     """Shrink ratio below which no crack can form, ``S_NC = 1 / (1 - delta_wet / 2)``, ``eqn:Smin``.
 
     Below it the bead radius shrinks by less than the initial precompression
     ``delta_wet / 2``.
 
-    Parameters
-    ----------
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``S_NC``.
+    {returns: S_NC}
 
-    Raises
-    ------
-    ParameterError
-        If ``delta_wet`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:Smin``.
+    {refs: eqn:Smin}
 
-    Examples
-    --------
+    {examples}
     >>> round(s_nc(0.22), 4)
     1.1236
     """
@@ -263,6 +204,7 @@ def s_nc(delta_wet):
     return scalar_or_array(1.0 / (1.0 - d / 2.0))  # eqn:Smin
 
 
+@_doc
 def f_cap_dry_hat(S, delta_wet):
     """Capillary force of a bond at the dry state over ``2 pi gamma R_wet``.
 
@@ -270,29 +212,15 @@ def f_cap_dry_hat(S, delta_wet):
     ``a = sqrt(delta_dry R_dry / 2)``, ``delta_dry = delta_wet S^(-27/4)``,
     ``R_dry = 1/S``, hence ``F_hat_cap,dry = sqrt(delta_wet / 2) S^(-31/8)``.
 
-    Parameters
-    ----------
-    S : float or ndarray
-        Shrink ratio, > 1.
-    delta_wet : float or ndarray
-        Wet precompression, in (0, 2).
+    {params: S, delta_wet}
 
-    Returns
-    -------
-    float or ndarray
-        ``F_hat_cap,dry``.
+    {returns: float or ndarray | ``F_hat_cap,dry``.}
 
-    Raises
-    ------
-    ParameterError
-        If ``S`` or ``delta_wet`` is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:cap``, ``eqn:capbridgeradius``, ``eqn:delta``.
+    {refs: eqn:cap, eqn:capbridgeradius, eqn:delta}
 
-    Examples
-    --------
+    {examples}
     >>> round(f_cap_dry_hat(1.3, 0.35), 4)
     0.1514
     """
@@ -301,34 +229,25 @@ def f_cap_dry_hat(S, delta_wet):
     return scalar_or_array(np.sqrt(d / 2.0) * S ** (-31.0 / 8.0))  # eqn:cap, eqn:capbridgeradius
 
 
+@_doc
 def capillary_force_hat(R_hat_i, R_hat_j, delta_hat_ij):
     """Capillary force ``2 pi a gamma`` of one bond over ``2 pi gamma R_wet``.
 
     ``F_hat = a_hat = sqrt(delta_hat R_bar)``, ``1 / R_bar = 1 / R_i + 1 / R_j``.
 
-    Parameters
-    ----------
+    {params: }
     R_hat_i, R_hat_j : float or ndarray
         Radii of the two beads over ``R_wet``, > 0.
     delta_hat_ij : float or ndarray
         Their precompression over ``R_wet``, >= 0.
 
-    Returns
-    -------
-    float or ndarray
-        The bond's capillary force over ``2 pi gamma R_wet``.
+    {returns: float or ndarray | The bond's capillary force over ``2 pi gamma R_wet``.}
 
-    Raises
-    ------
-    ParameterError
-        If a radius is not positive or the precompression negative.
+    {raises: If a radius is not positive or the precompression negative.}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:cap``, ``eqn:capbridgeradius``.
+    {refs: eqn:cap, eqn:capbridgeradius}
 
-    Examples
-    --------
+    {examples}
     >>> round(capillary_force_hat(1.0, 1.0, 0.35), 4)
     0.4183
     """
@@ -339,39 +258,22 @@ def capillary_force_hat(R_hat_i, R_hat_j, delta_hat_ij):
     return scalar_or_array(np.sqrt(dij * r_bar))  # eqn:capbridgeradius
 
 
+@_doc
 def friction_parameter(M, F_fr_hat, H):
     """Packing friction parameter ``f = M^(1/2) F_fr_hat / H``, ``eqn:f``.
 
     ``H`` has no default: ``f`` scales as ``1 / H`` and the paper gives no ``H``
     for its experiments (issue 16; docs/physics.md).
 
-    Parameters
-    ----------
-    M : float or ndarray
-        Number of beads making up the packing's area (see
-        :func:`monolayer_bead_count`), >= 1.
-    F_fr_hat : float or ndarray
-        Static friction threshold of one bead over ``2 pi gamma R_wet``
-        (``labkit friction`` measures it; PTFE: 0.053), >= 0.
-    H : float or ndarray
-        Number of monolayers (packing height over bead diameter), >= 1.
+    {params: M, F_fr_hat, H}
 
-    Returns
-    -------
-    float or ndarray
-        ``f``, dimensionless.
+    {returns: float or ndarray | ``f``, dimensionless.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:f``.
+    {refs: eqn:f}
 
-    Examples
-    --------
+    {examples}
     >>> round(friction_parameter(187, 0.003, 1), 4)
     0.041
     """
@@ -381,6 +283,7 @@ def friction_parameter(M, F_fr_hat, H):
     return scalar_or_array(np.sqrt(M) * F / H)  # eqn:f
 
 
+@_doc
 def biot_number_continuum(h_um_s, packing_radius_um, D_wet_cm2_s):
     """Biot number of the continuum boundary condition, ``Bi_c = h R_pack / D_wet`` (``eqn:bc``).
 
@@ -388,32 +291,15 @@ def biot_number_continuum(h_um_s, packing_radius_um, D_wet_cm2_s):
     criteria and the DEM take the paper's, :func:`labkit.params.biot_number`
     (READINGS, open questions; docs/physics.md sections 8 and 10).
 
-    Parameters
-    ----------
-    h_um_s : float or ndarray
-        Mass-transfer coefficient of the periphery, um/s (volumetric flux per
-        unit area per unit of ``V_hat - V_hat_dry``).
-    packing_radius_um : float or ndarray
-        Packing radius at the wet state, um.
-    D_wet_cm2_s : float or ndarray
-        Poroelastic diffusion coefficient at the wet state, cm^2/s.
+    {params: h_um_s, packing_radius_um, D_wet_cm2_s}
 
-    Returns
-    -------
-    float or ndarray
-        ``Bi_c``, dimensionless.
+    {returns: float or ndarray | ``Bi_c``, dimensionless.}
 
-    Raises
-    ------
-    ParameterError
-        If an input is out of range.
+    {raises}
 
-    References
-    ----------
-    Cho et al. (2019), ``eqn:bc``.
+    {refs: eqn:bc}
 
-    Examples
-    --------
+    {examples}
     >>> round(biot_number_continuum(0.9, 800.0, 8.6e-7), 3)
     8.372
     """
@@ -423,6 +309,7 @@ def biot_number_continuum(h_um_s, packing_radius_um, D_wet_cm2_s):
     return scalar_or_array(h * 1e-6 * R * 1e-6 / (D * 1e-4))  # eqn:bc
 
 
+@_doc
 def monolayer_bead_count(packing_radius_um, bead_radius_um, *, delta_wet=0.0):
     """Number of beads ``M`` in a hexagonal monolayer disk.
 
@@ -434,31 +321,19 @@ def monolayer_bead_count(packing_radius_um, bead_radius_um, *, delta_wet=0.0):
     (touching beads) is the hexagonal close packing that the paper's friction
     measurement assumes (Materials and Methods).
 
-    Parameters
-    ----------
-    packing_radius_um : float or ndarray
-        Packing radius, um.
+    {params: packing_radius_um}
     bead_radius_um : float or ndarray
         Wet bead radius, um; smaller than the packing radius.
     delta_wet : float or ndarray
         Precompression setting the lattice spacing, in [0, 2).
 
-    Returns
-    -------
-    float or ndarray
-        ``M`` (at least 1).
+    {returns: float or ndarray | ``M`` (at least 1).}
 
-    Raises
-    ------
-    ParameterError
-        If a radius is not positive, or the packing is smaller than a bead.
+    {raises: If a radius is not positive, or the packing is smaller than a bead.}
 
-    References
-    ----------
-    Cho et al. (2019), ``sec:criteria`` (M) and Materials and Methods (friction measurement).
+    {refs: sec:criteria (M) and Materials and Methods (friction measurement)}
 
-    Examples
-    --------
+    {examples}
     >>> round(monolayer_bead_count(871.0, 67.0), 1)
     130.6
     """

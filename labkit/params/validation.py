@@ -14,7 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from labkit._validate import checked
+from labkit._docs import fill_doc
+from labkit._validate import checked, range_text
 
 __all__ = [
     "RANGES",
@@ -99,26 +100,17 @@ RANGES: dict[str, Range] = {
 
 _DOC = """Validate {what_l}: it must lie in {rng}.
 
-    Parameters
-    ----------
+    {{params: }}
     value : float or ndarray
         {what}.
     name : str
         The argument's name in the error message (default ``"{key}"``).
 
-    Returns
-    -------
-    ndarray
-        ``value`` as a float array of its shape.
+    {{returns: ndarray | ``value`` as a float array of its shape.}}
 
-    Raises
-    ------
-    ParameterError
-        If an element is NaN or outside {rng}.
+    {{raises: If an element is NaN or outside {rng}.}}
 
-    References
-    ----------
-    Cho et al., Soft Matter 15, 4689 (2019), ``{ref}``; the range is ``RANGES["{key}"]``.
+    {{refs: {ref}; the range is ``RANGES["{key}"]``}}
 
     Examples
     --------
@@ -128,8 +120,26 @@ _DOC = """Validate {what_l}: it must lie in {rng}.
 
 
 def _range_text(r: Range) -> str:
-    hi = "inf" if math.isinf(r.hi) else f"{r.hi:g}"
-    return f"{'(' if r.lo_open else '['}{r.lo:g}, {hi}{')' if r.hi_open else ']'}"
+    return range_text(r.lo, r.hi, r.lo_open, r.hi_open)
+
+
+#: Numpydoc entries ``name -> (type, description)`` of the checked quantities (and a few more), written
+#: from :data:`RANGES`; docstrings of :mod:`labkit.params` name them in ``{params: ...}`` lines.
+PARAM_DOC: dict[str, tuple[str, str]] = {
+    key: ("float or ndarray", f"{r.what}, in {_range_text(r)}.") for key, r in RANGES.items()
+}
+PARAM_DOC |= {
+    "h_um_s": ("float or ndarray", "Mass-transfer coefficient of the periphery, um/s (volumetric flux per unit area "
+               "per unit of ``V_hat - V_hat_dry``), >= 0."),
+    "psi": ("float or ndarray", "Water content, 1 wet, 0 dry (``eqn:bc``)."),
+    # a return value
+    "StateVariables": ("StateVariables", "The state variables (``S``, ``Bi``, ``delta_wet``, ``f``) and the inputs "
+                       "they were computed from."),
+    "H": ("float or ndarray", RANGES["monolayers"].what + f", in {_range_text(RANGES['monolayers'])}."),
+}
+#: The decorator that fills the ``{params: ...}``, ``{returns: ...}``, ``{raises: ...}`` and ``{refs: ...}``
+#: lines of a docstring from :data:`PARAM_DOC` (see :mod:`labkit._docs`).
+params_doc = fill_doc(PARAM_DOC)
 
 
 def _make_check(key: str):
@@ -142,47 +152,30 @@ def _make_check(key: str):
     check.__name__ = check.__qualname__ = f"check_{key}"
     check.__doc__ = _DOC.format(key=key, what=r.what, what_l=r.what[0].lower() + r.what[1:], rng=_range_text(r),
                                 ref=r.ref, example=r.example)
-    return check
+    return params_doc(check)
 
 
-check_S = _make_check("S")
-check_delta_wet = _make_check("delta_wet")
-check_Bi = _make_check("Bi")
-check_f = _make_check("f")
-check_R_wet_um = _make_check("R_wet_um")
-check_D_wet_cm2_s = _make_check("D_wet_cm2_s")
-check_F_fr_hat = _make_check("F_fr_hat")
-check_gamma_n_m = _make_check("gamma_n_m")
-check_packing_radius_um = _make_check("packing_radius_um")
-check_h_um_s = _make_check("h_um_s")
-check_monolayers = _make_check("monolayers")
-check_M = _make_check("M")
-check_V_hat = _make_check("V_hat")
-check_flow_ml_min = _make_check("flow_ml_min")
+# one check per entry of RANGES, in its order
+(check_S, check_delta_wet, check_Bi, check_f, check_R_wet_um, check_D_wet_cm2_s, check_F_fr_hat, check_gamma_n_m,
+ check_packing_radius_um, check_h_um_s, check_monolayers, check_M, check_V_hat, check_flow_ml_min) = map(
+    _make_check, RANGES)
 
 
+@params_doc
 def check_std(std, name: str) -> np.ndarray:
     """Validate a standard deviation (of the value named ``name``), in [0, inf).
 
-    Parameters
-    ----------
+    {params: }
     std : float or ndarray
         A standard deviation, in the unit of its value.
     name : str
         The argument's name in the error message (e.g. ``"S_std"``).
 
-    Returns
-    -------
-    ndarray
-        ``std`` as a float array.
+    {returns: ndarray | ``std`` as a float array.}
 
-    Raises
-    ------
-    ParameterError
-        If an element is NaN, negative or infinite.
+    {raises: If an element is NaN, negative or infinite.}
 
-    Examples
-    --------
+    {examples}
     >>> float(check_std(0.16, "S_std"))
     0.16
     """
