@@ -96,7 +96,9 @@ def nice_length(target_um: float) -> float:
 
 
 def plain_labels(text: str) -> str:
-    """Replace the paper's LaTeX labels (``eqn:BiRC``) in ``text`` by its equation numbers (``Eq. (13)``).
+    """Replace the paper's LaTeX labels in ``text`` by its equation numbers.
+
+    ``eqn:BiRC`` becomes ``Eq. (13)``.
 
     Parameters
     ----------

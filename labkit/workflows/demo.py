@@ -93,22 +93,26 @@ def demo(out="labkit_demo", *, regime="rc", overwrite=False, progress=None) -> D
     say = progress or (lambda msg: None)
     data = sample_data_dir()
     check_output_folder(out, overwrite=overwrite)
-    proto = data / f"protocol_{regime}.yaml"
-    if not proto.is_file():
-        proto = data / "protocol.yaml"
+    from labkit.protocol import load_protocol
+
+    proto_file = data / f"protocol_{regime}.yaml"
+    base = load_protocol(proto_file)
+    # what a lab does: S from its beads, Bi from its time-lapse (the protocol keeps the rest)
+    proto = base.model_copy(update={"material": base.material.model_copy(update={"S": "from_beads"}),
+                                    "drying": None})
     t0 = time.perf_counter()
     with atomic_folder(out, overwrite=overwrite) as tmp:
         say(f"[1/5] bead sizing and swelling fits: {data / 'swelling.tif'}")
         size_beads(data / "swelling.tif", radius_range_um=(40.0, 110.0)).write(tmp / "beads")
         say(f"[2/5] drying time-lapse: {data / (regime + '.tif')}")
-        analyze(data / f"{regime}.tif", protocol=proto, workers=2).write(tmp / "analysis")
-        say("[3/5] prediction with uncertainty")
-        pred = predict(protocol=proto, analysis=tmp / "analysis")
+        analyze(data / f"{regime}.tif", protocol=base, workers=2).write(tmp / "analysis")
+        say("[3/5] prediction with uncertainty, from the measured S (beads) and Bi (time-lapse)")
+        pred = predict(protocol=proto, analysis=tmp / "analysis", beads=tmp / "beads")
         pred._write_into(tmp)
         from labkit.plot.diagrams import save_figure
 
         save_figure(pred.plot_state_diagram(), tmp / "state_diagram.png")
-        say("[4/5] DEM at the protocol's state (S, Bi, delta_wet, f)")
+        say("[4/5] DEM at the measured state (S, Bi, delta_wet, f)")
         i = pred.inputs
         run = simulate(pred.point.S, pred.point.Bi, pred.point.delta_wet, M=round(i["M"]), F_fr=i["F_fr_hat"],
                        H=i["H"], n_frames=30)

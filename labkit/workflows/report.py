@@ -391,12 +391,11 @@ def _methods(has_dem: bool) -> list[str]:
 # figures
 # --------------------------------------------------------------------------------------------------------------
 
-def _mc_cloud(proto, R_pack, mc):
+def _mc_cloud(r, mc):
     """The Monte Carlo draws' S, Bi and regime (the same draws as `uncertainty.predict_mc`: same seed, same n)."""
     from labkit import uncertainty
     from labkit.models import criteria
 
-    r = uncertainty.resolved(proto, packing_radius_um=R_pack)
     x = uncertainty.draw(r.uncertain_inputs(), int(mc["n"]), int(mc["seed"]))
     s = uncertainty.state_from_inputs(x, r)
     s["regime"] = np.asarray(criteria.predict_regime(s["S"], s["Bi"], s["delta_wet"], s["f"]))
@@ -540,11 +539,11 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     from labkit.models import criteria
     from labkit.plot import compare
     from labkit.plot import report_figures as rf
-    from labkit.protocol import load_protocol
+    from labkit.protocol import Protocol, load_protocol
 
     step = progress or (lambda msg: None)
     out = Path(out)
-    proto = load_protocol(protocol_path)
+    proto = protocol_path if isinstance(protocol_path, Protocol) else load_protocol(protocol_path)
     summary, ts = _read_analysis(analysis_dir)
     if dem and dem_dir is not None:
         _check_dem_run(dem_dir)
@@ -564,13 +563,17 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
             for q in ("mean", "std"):
                 _check_number(bp, beads, (k, q))
     R_pack = float(summary["packing_radius_wet_um"])
-    state = proto.state(R_pack)
+    # the protocol's from_analysis / from_beads fields filled from these measurements (issue 14)
+    resolved = proto.resolve(analysis=summary, beads=beads,
+                             overrides=None if proto.geometry.packing_radius_um == "from_analysis"
+                             else {"packing_radius_um": R_pack})
+    state = resolved.state()
     pred = criteria.predict(state.S, state.Bi, state.delta_wet, state.f)
-    mat = proto.material_resolved()
+    mat = resolved.material
     step("Monte Carlo")
     n_mc = proto.uncertainty.samples if mc_samples is None else mc_samples
-    mc = uncertainty.predict_mc(proto, n=n_mc, packing_radius_um=R_pack) if n_mc else None
-    cloud = _mc_cloud(proto, R_pack, mc) if mc is not None else None
+    mc = uncertainty.predict_mc(resolved, n=n_mc) if n_mc else None
+    cloud = _mc_cloud(resolved, mc) if mc is not None else None
     observed, reason = _observed(summary)
     dem_res = None
     if dem:
@@ -666,6 +669,11 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
         mrows.append(("DEM run", f"M = {dem_res['M']} beads, F_fr = {_num(dem_res['F_fr'])}: {dem_res['regime']}, "
                                  f"{dem_res['n_broken']} of {dem_res['n_bonds']} bonds broken, "
                                  f"{_num(dem_res['wall_s'], 's', digits=3)} of computing"))
+    input_rows = [(_INPUT_NAMES.get(row["variable"], (row["variable"], ""))[0],
+                   _num(row["value"], row["unit"]) + ("" if not row.get("std") else
+                                                      f" ± {_num(row['std'], row['unit'], digits=2)}"),
+                   " ".join(x for x in (row["source"] + ":", row.get("origin") or "", row.get("method") or "") if x))
+                  for row in resolved.provenance]
     sens_rows = []
     if mc is not None:
         for e in mc["sensitivity"]:
@@ -675,7 +683,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
                               f"{e['spearman']:+.2f}"))
     methods = _methods(dem_res is not None)
 
-    files = [(str(protocol_path), "protocol"), (str(Path(analysis_dir) / "summary.json"), "analysis summary"),
+    files = ([(str(protocol_path), "protocol")] if isinstance(protocol_path, str | Path) else []) + [
+             (str(Path(analysis_dir) / "summary.json"), "analysis summary"),
              (str(Path(analysis_dir) / "timeseries.csv"), "analysis time series")]
     if summary.get("input"):
         files.append((summary["input"], "time-lapse (analysed)"))     # absolute since labkit 0.1 analyze
@@ -686,6 +695,7 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
                   (str(Path(beads_dir) / "beads.csv"), "bead fits")]
     prov = provenance(files)
     params = {"protocol": json.loads(proto.model_dump_json()), "state": state.to_dict(), "prediction": pred.to_dict(),
+              "inputs_provenance": list(resolved.provenance), "notes": list(resolved.notes),
               "monte_carlo": None if mc is None else {k: v for k, v in mc.items() if k != "point"},
               "observed": {"regime": observed, "reason": reason},
               "dem": None if dem_res is None else {k: v for k, v in dem_res.items()
@@ -695,8 +705,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     env = Environment(loader=PackageLoader("labkit.workflows", "templates"), autoescape=select_autoescape(["j2"]))
     html = env.get_template("report.html.j2").render(
         title=title, protocol_name=proto.name, verdict=verdict, state_rows=state_rows, mc=mc, sens_rows=sens_rows,
-        measurement_rows=mrows, figures=figs, methods=methods, prov=prov,
-        protocol_text=Path(protocol_path).read_text(encoding="utf-8"),
+        measurement_rows=mrows, input_rows=input_rows, notes=list(resolved.notes), figures=figs, methods=methods,
+        prov=prov, protocol_text=_protocol_text(protocol_path, proto),
         parameters_json=rf.plain_labels(json.dumps(json_clean(params), indent=1)))
     out.mkdir(parents=True, exist_ok=True)
     inputs = tuple(f for f, _ in files)
@@ -717,10 +727,20 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     result = {"html": out / "report.html", "verdict": rep_verdict, "pdf": None, "pdf_engine": None}
     if pdf:
         step("PDF")
-        doc = {"title": title, "verdict": verdict, "state_rows": state_rows, "mrows": mrows, "sens_rows": sens_rows,
+        doc = {"title": title, "verdict": verdict, "state_rows": state_rows,
+               "mrows": mrows + [(f"{a} ({c})", b) for a, b, c in input_rows], "sens_rows": sens_rows,
                "mc": mc, "methods": methods, "prov": prov, "figs": figs}
         result["pdf"], result["pdf_engine"] = _write_pdf(out, html_path=out / "report.html", doc=doc, inputs=inputs)
     return result
+
+
+def _protocol_text(protocol, proto) -> str:
+    """The protocol as the user wrote it (its file), or as labkit holds it (YAML of the object)."""
+    import yaml
+
+    if isinstance(protocol, str | Path):
+        return Path(protocol).read_text(encoding="utf-8")
+    return yaml.safe_dump(json.loads(proto.model_dump_json()), sort_keys=False)
 
 
 class _NoPdf(Exception):
@@ -863,7 +883,7 @@ def report(analysis, *, protocol, out, beads=None, dem=True, dem_dir=None, mc=No
     if not dem and dem_dir:
         raise ParameterError("dem=False (--no-dem) and dem_dir (--dem) exclude each other.")
     out = Path(out)
-    inputs = tuple(p for p in (analysis, protocol, beads, dem_dir) if p is not None)
+    inputs = tuple(p for p in (analysis, protocol, beads, dem_dir) if isinstance(p, str | Path))
     with atomic_folder(out, overwrite=overwrite, inputs=inputs) as tmp:
         res = build_report(analysis, protocol, tmp, beads_dir=beads, dem=dem, dem_dir=dem_dir, mc_samples=mc,
                            pdf=pdf, progress=progress)
