@@ -1222,8 +1222,14 @@ def load_protocol(path: str | os.PathLike) -> Protocol:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputFileError(f"protocol {str(path)!r} cannot be read: {exc.strerror or exc}.") from None
+    except UnicodeDecodeError:
+        raise InputFileError(f"protocol {str(path)!r} is not UTF-8 text (a binary file, or another encoding); "
+                             "give the YAML protocol, saved as UTF-8.") from None
     try:
         data = yaml.safe_load(text)
+    except RecursionError:
+        raise InputFileError(f"protocol {str(path)!r} is nested too deeply to be a protocol; give the YAML "
+                             "protocol (see protocols/).") from None
     except yaml.YAMLError as exc:
         line = getattr(getattr(exc, "problem_mark", None), "line", None)
         where = f" at line {line + 1}" if line is not None else ""

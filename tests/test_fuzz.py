@@ -58,7 +58,9 @@ def test_continuum_packing_radius(tau, Bi, S, delta_wet):
     R = _ok_or_labkit_error(continuum.packing_radius, tau, Bi, S, delta_wet)
     if R is not None:
         R = float(R)
-        assert math.isfinite(R) and 0 <= R <= 1 + 1e-12         # shrinks from its wet size (to ~1/S at huge S)
+        # finite and not negative; above 1 where the precompression relaxes faster than the beads shrink
+        # (eps_dry > 0 at large delta_wet: eqn:shrinkagestrain), to ~1/S at huge S
+        assert math.isfinite(R) and R >= 0
 
 
 @SETTINGS

@@ -296,6 +296,14 @@ def _kernel_stress(lam, C, r):
     return C * (_j1x(lam) + _j1x(lr) - special.j0(lr))  # eqn:stress
 
 
+def _decay(tau, lam):
+    """``exp(-lambda^2 tau)`` for every (tau, lambda); 1 for the mode ``lambda = 0`` (Bi = 0) even at tau = inf."""
+    with np.errstate(invalid="ignore"):
+        E = np.exp(-np.multiply.outer(tau, lam**2))
+    E[..., lam == 0] = 1.0
+    return E
+
+
 def _series(r, tau, Bi, kernel, at_zero):
     """Evaluate ``sum_k A_k(r) exp(-lambda_k^2 tau)`` with broadcasting.
 
@@ -317,7 +325,7 @@ def _series(r, tau, Bi, kernel, at_zero):
         N = n_terms(pos[0]) if pos.size else 8
         lam, C = _modes(float(b), N)
         if ur.size * ut.size <= 4 * rr.size + 65536:
-            E = np.exp(-np.multiply.outer(ut, lam**2))   # (n_tau, N)
+            E = _decay(ut, lam)                          # (n_tau, N)
             A = kernel(lam, C, ur)                       # (n_r, N)
             vals = (A @ E.T)[ir, it]
         else:
@@ -331,7 +339,7 @@ def _series(r, tau, Bi, kernel, at_zero):
                 for s in range(0, idx.size, step):
                     k = idx[s:s + step]
                     A = kernel(lam[:nb], C[:nb], rr[k])
-                    E = np.exp(-np.multiply.outer(tt[k], lam[:nb] ** 2))
+                    E = _decay(tt[k], lam[:nb])
                     vals[k] = np.einsum("ij,ij->i", A, E)
         zero = tt == 0
         if np.any(zero):

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from labkit._validate import checked, scalar_or_array
+from labkit.errors import ParameterError
 from labkit.params.state import GAMMA_WATER_N_M
 from labkit.params.validation import check_gamma_n_m, check_R_wet_um, params_doc
 
@@ -50,8 +51,15 @@ def friction_from_tilt(mass_g, angle_deg, contact_area_mm2, bead_radius_um, *, g
     R = check_R_wet_um(bead_radius_um, name="bead_radius_um")
     g = check_gamma_n_m(gamma_n_m)
     force = m * 1e-3 * 9.80665 * np.sin(np.deg2rad(a))
-    n_beads = A * 1e-6 / (2.0 * math.sqrt(3.0) * (R * 1e-6) ** 2)  # hexagonal close packing
-    return scalar_or_array(force / n_beads / (2.0 * math.pi * g * R * 1e-6))
+    # per bead of a hexagonal close packing (area 2 sqrt(3) R^2 each), over 2 pi gamma R; the factors of R and
+    # of the area are cancelled first so that no power of a huge or tiny radius overflows
+    with np.errstate(over="ignore", invalid="ignore"):
+        F = force * math.sqrt(3.0) * R / (math.pi * g * A)   # (2 sqrt3 R^2 / A) / (2 pi g R), um / mm^2 -> 1e0
+    if not np.all(np.isfinite(F)):
+        raise ParameterError(f"the tilt test gives a friction threshold that is not a finite number (mass_g "
+                             f"{mass_g!r}, contact_area_mm2 {contact_area_mm2!r}, bead_radius_um {bead_radius_um!r});"
+                             " check the units: g, mm^2 and um.")
+    return scalar_or_array(F)
 
 
 @params_doc
@@ -76,7 +84,7 @@ def precompression_from_bridges(bridge_lengths_um, bead_radius_um):
     values : ndarray, shape (n,)
         ``delta_wet`` of each bridge.
 
-    {raises: If a length or the radius is not positive.}
+    {raises: If there is no length, a length or the radius is not positive, or delta_wet is outside (0, 2).}
 
     {refs: eqn:capbridgeradius; Materials and Methods}
 
@@ -88,5 +96,14 @@ def precompression_from_bridges(bridge_lengths_um, bead_radius_um):
     L = checked("bridge_lengths_um", bridge_lengths_um, lo=0.0, lo_open=True,
                 fix="Pass the measured lengths 2a of the lines between beads, in um.")
     R = float(check_R_wet_um(bead_radius_um, name="bead_radius_um"))
-    vals = 2.0 * (np.atleast_1d(L) / 2.0 / R) ** 2  # eqn:capbridgeradius
+    L = np.atleast_1d(L)
+    if L.size == 0:
+        raise ParameterError("bridge_lengths_um is empty: give at least one measured bridge length 2a, in um.")
+    with np.errstate(over="ignore"):
+        vals = 2.0 * (L / 2.0 / R) ** 2  # eqn:capbridgeradius
+    bad = ~(np.isfinite(vals) & (vals > 0) & (vals < 2.0))
+    if bad.any():
+        raise ParameterError(f"bridge_lengths_um: {L[bad][0]:g} um gives delta_wet = {vals[bad][0]:.3g}, outside "
+                             f"(0, 2) for beads of {R:g} um (a bridge 2a is shorter than 2 sqrt(2) R = "
+                             f"{2 * np.sqrt(2) * R:.4g} um); check the lengths and the bead radius.")
     return float(vals.mean()), float(vals.std(ddof=1)) if vals.size > 1 else 0.0, vals
