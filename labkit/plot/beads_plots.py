@@ -28,7 +28,7 @@ def fits_figure(det, beads, *, max_beads=24):
     """A grid of radius-against-time panels with the fitted swelling curve (poor fits in red)."""
     import matplotlib.pyplot as plt
 
-    from labkit.measure.swelling import _model
+    from labkit.measure.swelling import swelling_radius
 
     ids = list(beads.particle[:max_beads])
     n = max(1, len(ids))
@@ -42,7 +42,7 @@ def fits_figure(det, beads, *, max_beads=24):
         if np.isfinite(b.R_wet_um):
             t = np.linspace(g.time_s.min(), g.time_s.max(), 200)
             sw = g.radius_um.iloc[-3:].median() > g.radius_um.iloc[:3].median()
-            ax.plot(t, _model(t, b.R_dry_um, b.R_wet_um, b.D_wet_cm2_s * 1e8, b.t0_s, sw),
+            ax.plot(t, swelling_radius(t, b.R_dry_um, b.R_wet_um, b.D_wet_cm2_s * 1e8, b.t0_s, sw),
                     color="tab:blue" if b.good else "tab:red", lw=1)
         ax.set_title(f"#{pid} S={b.S:.3f}" if np.isfinite(b.S) else f"#{pid}", fontsize=7)
         ax.tick_params(labelsize=6)

@@ -147,7 +147,7 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
     D_wet_cm2_s : float
         Wet diffusivity, cm^2/s: converts time to the paper's tau.
     dem : dict, optional
-        `labkit.plot.compare.dem_prediction` (its radius is over the wet radius).
+        `labkit.inference.predictions.dem_prediction` (its radius is over the wet radius).
     fig : Figure or SubFigure, optional
         Where to draw (default: a new 6.4 x 4.4 in figure).
 
@@ -170,7 +170,7 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
     >>> f.axes[0].get_xlabel(), float(f.axes[0].get_xlim()[0])
     ('time (min)', 0.0)
     """
-    from labkit.plot.compare import continuum_prediction
+    from labkit.inference.predictions import continuum_prediction
 
     fig = _new(fig, (6.4, 4.4))
     ax = fig.subplots()
@@ -223,7 +223,7 @@ def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
     D_wet_cm2_s : float
         Wet diffusivity, cm^2/s (DEM tau to time).
     dem : dict, optional
-        `labkit.plot.compare.dem_prediction`.
+        `labkit.inference.predictions.dem_prediction`.
     fig : Figure or SubFigure, optional
         Where to draw (default: a new 6.4 x 5.2 in figure).
 

@@ -299,9 +299,9 @@ def _observed(summary):
 
     ``labkit analyze`` writes ``observed_regime`` (``"NC"``, ``"RC"``, ``"IC"`` or null) with the rule it used
     in ``observed_regime_rule`` and the thresholds' effect in ``regime_sensitivity``; older analyses have only
-    their crack events (`labkit.plot.compare.observed_regime`).
+    their crack events (`labkit.inference.predictions.observed_regime`).
     """
-    from labkit.plot import compare
+    from labkit.inference import predictions as compare
 
     if "observed_regime" not in summary:
         return compare.observed_regime(summary)
@@ -536,8 +536,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     from labkit._atomic import atomic_path, write_text
     from labkit._equations import eq
     from labkit._json import json_clean
+    from labkit.inference import predictions as compare
     from labkit.models import criteria
-    from labkit.plot import compare
     from labkit.plot import report_figures as rf
     from labkit.protocol import Protocol, load_protocol
 

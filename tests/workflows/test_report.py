@@ -17,7 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from labkit.cli import main
-from labkit.plot import compare
+from labkit.inference import predictions as compare
 from labkit.plot import report_figures as rf
 from labkit.workflows import report as html
 
