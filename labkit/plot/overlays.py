@@ -80,11 +80,21 @@ def annotate(img, result, *, segmentation=None, time_s=None, pixel_size_um=None,
     if ring is not None:
         cv2.circle(rgb, c, round(ring * result.radius_px * s), (255, 210, 0), 1, cv2.LINE_AA, shift=4)
     # caption: time, crack count, angle, clusters, and the event of this frame
-    cap = (f"{when}  cracks {result.n_cracks}  {result.crack_angle_deg:.1f} deg  clusters {result.n_clusters}"
-           + (f"  [{label}]" if label else "") + ("" if result.status == "ok" else f"  ({result.status})"))
-    y0 = round(20 * fs / 0.55)
-    cv2.putText(rgb, cap, (6, y0), cv2.FONT_HERSHEY_SIMPLEX, fs, (0, 0, 0), th + 2, cv2.LINE_AA)
-    cv2.putText(rgb, cap, (6, y0), cv2.FONT_HERSHEY_SIMPLEX, fs, (255, 255, 255), th, cv2.LINE_AA)
+    words = [when, f"cracks {result.n_cracks}", f"{result.crack_angle_deg:.1f} deg", f"clusters {result.n_clusters}"]
+    words += ([f"[{label}]"] if label else []) + ([f"({result.status})"] if result.status != "ok" else [])
+    lines, cur = [], ""
+    for wd in words:                                                     # wrap to the frame's width
+        nxt = f"{cur}  {wd}" if cur else wd
+        if cur and cv2.getTextSize(nxt, cv2.FONT_HERSHEY_SIMPLEX, fs, th)[0][0] > w - 12:
+            lines.append(cur)
+            nxt = wd
+        cur = nxt
+    lines.append(cur)
+    step = round(20 * fs / 0.55)
+    for i, line in enumerate(lines):
+        y0 = step * (i + 1)
+        cv2.putText(rgb, line, (6, y0), cv2.FONT_HERSHEY_SIMPLEX, fs, (0, 0, 0), th + 2, cv2.LINE_AA)
+        cv2.putText(rgb, line, (6, y0), cv2.FONT_HERSHEY_SIMPLEX, fs, (255, 255, 255), th, cv2.LINE_AA)
     # scale bar: a round length near a fifth of the width, bottom left
     px = pixel_size_um if pixel_size_um else 1.0
     unit = "um" if pixel_size_um else "px"

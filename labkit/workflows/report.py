@@ -672,7 +672,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     input_rows = [(_INPUT_NAMES.get(row["variable"], (row["variable"], ""))[0],
                    _num(row["value"], row["unit"]) + ("" if not row.get("std") else
                                                       f" ± {_num(row['std'], row['unit'], digits=2)}"),
-                   " ".join(x for x in (row["source"] + ":", row.get("origin") or "", row.get("method") or "") if x))
+                   rf.plain_labels(" ".join(x for x in (row["source"] + ":", row.get("origin") or "",
+                                                         row.get("method") or "") if x)))
                   for row in resolved.provenance]
     sens_rows = []
     if mc is not None:
@@ -705,7 +706,8 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
     env = Environment(loader=PackageLoader("labkit.workflows", "templates"), autoescape=select_autoescape(["j2"]))
     html = env.get_template("report.html.j2").render(
         title=title, protocol_name=proto.name, verdict=verdict, state_rows=state_rows, mc=mc, sens_rows=sens_rows,
-        measurement_rows=mrows, input_rows=input_rows, notes=list(resolved.notes), figures=figs, methods=methods,
+        measurement_rows=mrows, input_rows=input_rows, notes=[rf.plain_labels(n) for n in resolved.notes],
+        figures=figs, methods=methods,
         prov=prov, protocol_text=_protocol_text(protocol_path, proto),
         parameters_json=rf.plain_labels(json.dumps(json_clean(params), indent=1)))
     out.mkdir(parents=True, exist_ok=True)

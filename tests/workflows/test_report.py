@@ -442,8 +442,8 @@ def test_the_cloud_is_the_monte_carlo_draws_themselves(tmp_path):
         assert a in text
         text = text.replace(a, b)
     (tmp_path / "p.yaml").write_text(text)
-    proto = load_protocol(tmp_path / "p.yaml")
-    mc = uncertainty.predict_mc(proto, n=400, packing_radius_um=860.0)
-    cloud = html._mc_cloud(proto, 860.0, mc)
+    resolved = load_protocol(tmp_path / "p.yaml").resolve(overrides={"packing_radius_um": 860.0})
+    mc = uncertainty.predict_mc(resolved, n=400)
+    cloud = html._mc_cloud(resolved, mc)
     assert len(cloud["S"]) == 400 and np.ptp(cloud["S"]) > 0
     assert {r: float(np.mean(cloud["regime"] == r)) for r in ("NC", "RC", "IC")} == mc["P"]
