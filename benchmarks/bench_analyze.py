@@ -1,6 +1,7 @@
 """Benchmark of `labkit analyze`: frames per second of the whole run, and memory against stack length.
 
     python benchmarks/bench_analyze.py [--frames 300] [--workers 2]
+    python benchmarks/bench_analyze.py --stages     # CPU time of each stage of one frame
 
 Writes synthetic TIFF stacks of a drying bead packing (labkit's DEM run of the
 Fig. 4 IC state, S = 1.4, Bi = 20, F_fr = 0.05, rendered with noise and blur at
@@ -72,6 +73,51 @@ def make_stack(path, size, n):
             tw.write(base[i % 8], contiguous=True)
 
 
+def stages(size, repeat=3):
+    """CPU time (``time.process_time``, so less moved by other users than the wall time) of each stage of
+    ``measure_frame`` on the benchmark's 8 frames, ms per frame."""
+    from labkit.measure.cracks import find_cracks, measure_cracks
+    from labkit.measure.fluorescence import _radius_map, intensity_gradient, radial_profile
+    from labkit.measure.packing import segment_packing
+    from labkit.measure.scale import bead_scale
+    from labkit.measure.timelapse import AnalysisOptions, measure_frame
+    from labkit.synth import render_dem_frames
+
+    run_ = _dem()
+    pick = np.linspace(len(run_.frames) // 4, len(run_.frames) - 1, 8).round().astype(int)
+    ppr = size * 0.33 / 14.0
+    imgs, _ = render_dem_frames([run_.frames[k] for k in pick], S=1.4, shape=(size, size), px_per_R=ppr,
+                                photons=300, read_noise=0.01, seed=3)
+    rb = 0.8 * ppr
+    opts = AnalysisOptions(bead_radius_px=rb)
+    measure_frame(imgs[0], 0, opts)                                   # imports, first calls
+    T = {}
+
+    def tm(name, f, *a, **k):
+        t0 = time.process_time()
+        r = f(*a, **k)
+        T[name] = T.get(name, 0.0) + time.process_time() - t0
+        return r
+
+    for _ in range(repeat):
+        for im in imgs:
+            tm("measure_frame (all)", measure_frame, im, 0, opts)
+            m = tm("segment_packing", segment_packing, im)
+            rm = _radius_map(im.shape, m.center_x, m.center_y, m.radius_px)
+            tm("gradient", intensity_gradient, im, m.mask, m.center_x, m.center_y, m.radius_px, r_map=rm)
+            tm("profile", radial_profile, im, m.mask, m.center_x, m.center_y, m.radius_px, r_map=rm)
+            tm("legacy ring", find_cracks, m.solid, m.center_x, m.center_y, m.radius_px)
+            tm("bead_scale", bead_scale, m.flat, m.center_x, m.center_y, m.radius_px)
+            kw = dict(radius_px=m.radius_px, parts=m.parts, blur_sigma_px=m.edge_sigma_px)
+            tm("measure_cracks, no network", measure_cracks, m.flat, m.solid, m.center_x, m.center_y, rb,
+               network=False, **kw)
+            tm("measure_cracks + network", measure_cracks, m.flat, m.solid, m.center_x, m.center_y, rb, **kw)
+            tm("measure_cracks + network + sensitivity", measure_cracks, m.flat, m.solid, m.center_x, m.center_y,
+               rb, sensitivity=(-1, 1), **kw)
+    n = repeat * len(imgs)
+    return {k: 1e3 * v / n for k, v in T.items()}
+
+
 def run(stack, out, workers):
     code = (f"import resource, sys; from labkit.cli import main; sys.argv = ['labkit', 'analyze', {str(stack)!r}, "
             f"'-o', {str(out)!r}, '--pixel-size', '2', '--interval', '60', '--workers', '{workers}']\n"
@@ -95,8 +141,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--stages", action="store_true", help="only the CPU time of each stage of measure_frame")
     a = ap.parse_args()
     print(f"machine: {os.cpu_count()} cores; workers {a.workers}")
+    if a.stages:
+        for size in (448, 1024):
+            ref = reference_ms()
+            print(f"{size} x {size}: reference {ref:.2f} ms; CPU ms per frame: "
+                  + ", ".join(f"{k} {v:.1f}" for k, v in stages(size).items()), flush=True)
+        return
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
         for size, n, mults in ((448, a.frames, (1, 4)), (1024, a.frames, (1,))):

@@ -1,28 +1,663 @@
-"""Cracks at the periphery: angular intervals where the ring r = 0.9 R(t) crosses void (Figs. 1-2).
+"""Cracks, voids and clusters of a bead packing as the eye sees them (Figs. 1 f-h and 2), and crack networks.
 
-The ring is sampled on the packing mask of :func:`labkit.measure.packing.segment_packing`
-before hole filling (``solid``: gaps between beads closed, voids inside the
-packing kept, so a crack that has not reached the edge counts where it crosses
-the ring); runs of void wider than ``min_angle_deg``
-are cracks. For each crack: its centre angle, width and its depth, how far
-inward from the periphery the void reaches along its centre line (over R).
+Definitions (docs/cracks.md, with a figure):
+
+* **outline**: the packing's silhouette with gaps narrower than about one bead
+  radius bridged (a morphological closing with a disk of ``0.6 R_b``, ``R_b``
+  the bead scale) and its holes filled, joined with the fitted circle shrunk by
+  one bead radius (so that a crack with a wide mouth still lies inside). The
+  notches between the edge beads stay outside; the mouth of a crack is bridged.
+* **void**: a pixel of the outline darker than the void level (the dip in the
+  middle of a gap of a quarter bead radius under the image's blur, measured at
+  the outline's edge; :class:`CrackThresholds`) of the way from the background
+  to the local bead level (the brightest pixel in a square of half-side
+  ``1.2 R_b``, floored at half the packing's median level so that a void wider
+  than the beads still reads as void).
+* **pore** and **crack**: each connected void is a pore (the gap between
+  touching beads) unless it is longer than ``crack_length R_b`` (its major axis)
+  or larger than ``crack_area R_b^2``: an opened contact joins the two pores on
+  either side of it into one void about ``1.15 R_b`` long, a pore of touching
+  beads is at most ``0.3 R_b`` across. A void that meets the outline's edge but
+  reaches in by less than ``crack_depth R_b`` is a notch between edge beads.
+* **rim**: the outline's outer ``max(2, 0.35 R_b)`` px, cut off the voids before
+  they are joined into components, so that the notches along the edge do not
+  join the cracks into a ring.
+* **crack angle**: the angular sectors (seen from the outline's centre) where
+  each crack meets the outline (its pixels within 1.5 px inside the rim),
+  whatever its depth; the total is the sum over cracks, so the rows of
+  ``cracks.csv`` add up to the headline total.
+* **cluster**: a connected part of the outline minus the cracks and the rim's
+  voids (pores do not separate; 4-connected, so a diagonal crack one pixel wide
+  separates), of at least half a bead area.
+
+:func:`crack_network` is the generic part: skeleton segments, junctions and
+closed cells of any crack mask or image (mud cracks, coatings).
+:func:`find_cracks` is the legacy readout on a ring ``r = ring R`` (issue 4),
+kept for comparison only; nothing depends on it.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Crack", "find_cracks", "crack_events"]
+from labkit.errors import ParameterError
+
+__all__ = ["Crack", "CrackFrame", "CrackNetwork", "CrackThresholds", "measure_cracks", "crack_network",
+           "find_cracks", "crack_events", "observed_regime", "segment_crack_image"]
+
+#: Stated uncertainty of the segmentation thresholds, moved together for the regime's sensitivity:
+#: the smallest gap by +-25 % (the blur measured at the outline is within 10 % of the rendered one, and
+#: the dip of a gap depends on it through erf), a fixed void level by +-0.1, the crack length and area
+#: by +-25 % (the bead scale from the autocorrelation is within 10 % of the DEM radius; the shortest
+#: opened contact is 1.15 R_b against the 0.8 R_b threshold).
+THRESHOLD_UNCERTAINTY = {"min_gap": 0.25, "void_level": 0.1, "crack_length": 0.25, "crack_area": 0.25}
+
+
+@dataclass(frozen=True)
+class CrackThresholds:
+    """Segmentation thresholds (see the module docstring); lengths over the bead scale ``R_b``.
+
+    ``min_gap``: the narrowest gap between beads that counts as void (0.25 R_b, the issue's
+    quarter of a bead radius). Under a Gaussian blur ``sigma`` the middle of a gap ``w`` wide dips
+    to ``1 - erf(w / (2 sqrt(2) sigma))`` of the beads' level, so the void level is that dip at
+    ``w = min_gap R_b`` (clipped to 0.15-0.55: at 8 px per bead radius the dips of 1.5 and 2 px
+    gaps differ by less than the noise); ``void_level`` set fixes it instead (and is used
+    where the blur is unknown, default 0.5).
+    """
+
+    min_gap: float = 0.25
+    void_level: float | None = None
+    crack_length: float = 0.8
+    crack_area: float = 0.6
+    outline_close: float = 0.6
+    crack_depth: float = 0.5
+    min_cluster_beads: float = 0.5
+
+    def level(self, bead_radius_px, blur_sigma_px=None) -> float:
+        """The void level: fixed, or the dip of a ``min_gap`` gap under the blur (class docstring)."""
+        from scipy.special import erf
+
+        if self.void_level is not None:
+            return float(self.void_level)
+        if blur_sigma_px is None or not np.isfinite(blur_sigma_px) or blur_sigma_px <= 0:
+            return 0.5
+        w = self.min_gap * bead_radius_px
+        return float(np.clip(1.0 - erf(w / (2 * np.sqrt(2) * blur_sigma_px)), 0.15, 0.55))
+
+    def moved(self, sign: int) -> CrackThresholds:
+        """The thresholds moved by their stated uncertainty: ``sign=+1`` finds fewer cracks, ``-1`` more."""
+        u = THRESHOLD_UNCERTAINTY
+        vl = None if self.void_level is None else self.void_level - sign * u["void_level"]
+        return CrackThresholds(min_gap=self.min_gap * (1 + sign * u["min_gap"]), void_level=vl,
+                               crack_length=self.crack_length * (1 + sign * u["crack_length"]),
+                               crack_area=self.crack_area * (1 + sign * u["crack_area"]),
+                               outline_close=self.outline_close, crack_depth=self.crack_depth,
+                               min_cluster_beads=self.min_cluster_beads)
 
 
 @dataclass(frozen=True)
 class Crack:
+    """A legacy ring crack (:func:`find_cracks`)."""
+
     angle_deg: float
     width_deg: float
     depth: float   # how far inward from the periphery the void reaches on the centre line, over R
 
+
+@dataclass
+class CrackFrame:
+    """Cracks, pores and clusters of one frame (pixel units; see the module docstring).
+
+    ``cracks`` holds one dict per crack: ``crack``, ``angle_deg`` and
+    ``width_deg`` (its sector at the outline, 0 if it does not meet it),
+    ``meets_outline``, ``area_px``, ``length_px`` (skeleton), ``mean_width_px``,
+    ``orientation_deg``, ``depth_px`` (deepest point from the outline's edge),
+    ``centroid_x_px``, ``centroid_y_px``. ``clusters`` one dict per cluster:
+    ``cluster``, ``area_px``, ``size_beads``.
+    """
+
+    bead_radius_px: float
+    outline: np.ndarray
+    void: np.ndarray
+    crack_mask: np.ndarray
+    cluster_labels: np.ndarray
+    cracks: list = field(default_factory=list)
+    clusters: list = field(default_factory=list)
+    outline_area_px: float = 0.0
+    crack_area_px: float = 0.0
+    pore_area_px: float = 0.0
+    crack_angle_deg: float = 0.0
+    n_segments: int = 0
+    n_junctions: int = 0
+    skeleton_length_px: float = 0.0
+    moved: dict = field(default_factory=dict)   # {sign: {"n_cracks", "n_clusters", "crack_area_fraction"}}
+    sectors: list = field(default_factory=list)  # (crack, start_deg, width_deg): each mouth on the outline
+
+    @property
+    def n_cracks(self) -> int:
+        return len(self.cracks)
+
+    @property
+    def n_clusters(self) -> int:
+        return len(self.clusters)
+
+    @property
+    def crack_area_fraction(self) -> float:
+        return self.crack_area_px / self.outline_area_px if self.outline_area_px > 0 else float("nan")
+
+
+def _disk(r):
+    import cv2
+
+    r = max(round(r), 1)
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+
+
+def _close_filled(mask, r):
+    """Closing with a disk of radius ``r`` px (padded, so the frame's edge does not bias it), holes filled."""
+    import cv2
+
+    from labkit.measure.packing import _fill_holes
+
+    p = round(r) + 2
+    pad = cv2.copyMakeBorder(mask.astype(np.uint8), p, p, p, p, cv2.BORDER_CONSTANT, value=0)
+    pad = cv2.morphologyEx(pad, cv2.MORPH_CLOSE, _disk(r))
+    return _fill_holes(pad[p:-p, p:-p] > 0)
+
+
+def _orientation(yx):
+    """Direction of the major axis of ``(row, col)`` pixels: degrees in [0, 180) from +x, y up."""
+    if len(yx) < 2:
+        return float("nan")
+    _, evec = np.linalg.eigh(np.cov(yx[:, 1].astype(float), -yx[:, 0].astype(float)))
+    return float(np.degrees(np.arctan2(evec[1, 1], evec[0, 1])) % 180.0)
+
+
+def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px=None, level=None, parts=None,
+                   blur_sigma_px=None, thresholds=CrackThresholds(), network=True, sensitivity=()) -> CrackFrame:
+    """Cracks, pores and clusters inside a packing's outline in one frame.
+
+    Parameters
+    ----------
+    flat : (M, N) ndarray
+        The frame, background-flattened with the packing bright (``PackingMeasurement.flat``).
+    solid : (M, N) bool ndarray
+        The packing's pixels (``PackingMeasurement.solid``): the largest bright component.
+    center_x, center_y : float
+        The outline's centre (px), for the crack angles.
+    bead_radius_px : float
+        The bead scale ``R_b`` (px): given, or from :func:`labkit.measure.scale.bead_scale`.
+    radius_px : float, optional
+        The packing's fitted outer radius (px): the disk of radius ``radius_px - R_b`` joins the
+        outline, so that a crack whose mouth is wider than the closing bridges is still inside.
+    level : float, optional
+        The packing's threshold in ``flat`` (``PackingMeasurement.level``): with it, the bright
+        parts within ``1.5 R_b`` of ``solid`` join it (clusters that have separated from it).
+    parts : (labels, areas), optional
+        The components of ``flat > level`` if already labelled (``PackingMeasurement.parts``);
+        used instead of labelling them again.
+    blur_sigma_px : float, optional
+        The image's blur (``PackingMeasurement.edge_sigma_px``), for the void level of
+        :meth:`CrackThresholds.level`.
+    thresholds : CrackThresholds
+        Segmentation thresholds over ``R_b`` (module docstring).
+    network : bool
+        Also skeletonize the cracks (segment and junction counts, skeleton length).
+    sensitivity : tuple of {-1, +1}
+        Also count cracks and clusters with the thresholds moved by their stated
+        uncertainty (:data:`THRESHOLD_UNCERTAINTY`; -1: more cracks, +1: fewer), into ``moved``.
+
+    Returns
+    -------
+    CrackFrame
+
+    Raises
+    ------
+    ParameterError
+        ``bead_radius_px`` not a finite number > 0.5, or masks of the wrong shape.
+
+    References
+    ----------
+    Cho et al., Soft Matter 2019, Fig. 1 f-h (crack patterns) and Fig. 2 (total
+    crack angle at the periphery); docs/cracks.md.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.synth import render_beads
+    >>> d = 16.0                        # a hexagonal patch of touching beads (R = 8 px), a column pulled apart
+    >>> pos = np.array([[40 + d * i + d / 2 * (j % 2), 40 + d * np.sqrt(3) / 2 * j] for i in range(10)
+    ...                 for j in range(11)])
+    >>> pos[pos[:, 0] > 110, 0] += 6.0
+    >>> img, _ = render_beads(pos, np.full(len(pos), 8.0), np.ones(len(pos)), (240, 240), seed=2)
+    >>> from labkit.measure.packing import segment_packing
+    >>> m = segment_packing(img)
+    >>> cf = measure_cracks(m.flat, m.solid, m.center_x, m.center_y, 8.0, level=m.level,
+    ...                     blur_sigma_px=m.edge_sigma_px)
+    >>> cf.n_clusters, cf.n_cracks >= 1
+    (2, True)
+    """
+    import cv2
+    R = float(bead_radius_px)
+    if not (np.isfinite(R) and R > 0.5):
+        raise ParameterError(f"bead_radius_px must be a finite number > 0.5 px, got {bead_radius_px!r}; give "
+                             "the bead radius (bead_radius_um) or let it be measured from the image.")
+    g_full = np.asarray(flat, dtype=np.float32)
+    solid_full = np.asarray(solid, bool)
+    if g_full.shape != solid_full.shape or g_full.ndim != 2:
+        raise ParameterError(f"flat and solid must be 2-D of the same shape, got {g_full.shape} and "
+                             f"{solid_full.shape}.")
+    th = thresholds
+    shape = g_full.shape
+    z = np.zeros(shape, bool)
+    if not solid_full.any():
+        return CrackFrame(R, z, z, z, np.zeros(shape, np.int32))
+    if level is not None or parts is not None:
+        k = 2 * round(1.5 * R) + 1
+        near = cv2.dilate(solid_full.astype(np.uint8), np.ones((k, k), np.uint8)) > 0   # a square: separable
+        if parts is None:
+            _, lab0, st0, _ = cv2.connectedComponentsWithStats((g_full > level).astype(np.uint8), connectivity=8)
+            parts = (lab0, st0[:, cv2.CC_STAT_AREA])
+        lab0, a0 = parts
+        ring = near & ~solid_full & (lab0 > 0)
+        if ring.any():
+            ids = np.unique(lab0[ring])
+            ids = ids[a0[ids] >= 0.5 * np.pi * R * R]
+            if ids.size:
+                solid_full = solid_full | np.isin(lab0, ids)
+    # work in the packing's bounding box (with a margin of 2 R_b + 6 px): most of a frame is background
+    ys, xs = np.nonzero(solid_full[::2, ::2])
+    mg = int(2 * R + 6)
+    y0, y1 = max(2 * ys.min() - mg, 0), min(2 * ys.max() + mg + 2, shape[0])
+    x0, x1 = max(2 * xs.min() - mg, 0), min(2 * xs.max() + mg + 2, shape[1])
+    box = (slice(y0, y1), slice(x0, x1))
+    g, solid = g_full[box], solid_full[box]
+    cy, cx = center_y - y0, center_x - x0
+    sub = (slice(None, None, 4), slice(None, None, 4))
+    outline = _close_filled(solid, th.outline_close * R)
+    if radius_px is not None and np.isfinite(radius_px) and radius_px > 2 * R:
+        rr2 = (np.arange(y0, y1)[:, None] - center_y) ** 2 + (np.arange(x0, x1)[None, :] - center_x) ** 2
+        outline |= rr2 <= (radius_px - R) ** 2                          # the fitted circle, one bead in
+    out_area = float(outline.sum())
+    outside = ~outline[sub]
+    bg = float(np.median(g[sub][outside])) if outside.any() else 0.0
+    fg = float(np.median(g[sub][solid[sub]])) if solid[sub].any() else float(g.max())
+    k = 2 * round(1.2 * R) + 1
+    local = cv2.dilate(g, np.ones((k, k), np.uint8))                    # local bead level (a square: separable)
+    local = np.maximum(local, bg + 0.5 * (fg - bg))                     # floor: voids wider than the beads
+    dist = cv2.distanceTransform(np.pad(outline, 1).astype(np.uint8), cv2.DIST_L2, 3)[1:-1, 1:-1]
+    mouth_px = max(2.0, 0.35 * R)                                      # the rim: an edge band cut off the voids
+    v = _voids(g, outline, local, bg, dist, mouth_px, R, th, blur_sigma_px)
+    void, lab, ids, relabel = v["void"], v["lab"], v["ids"], v["relabel"]
+    yy, xx, ll, dl, area, dmax = v["yy"], v["xx"], v["ll"], v["dl"], v["area"], v["dmax"]
+    mx, my, cxx, cyy, cxy = v["mx"], v["my"], v["cxx"], v["cyy"], v["cxy"]
+    clab = relabel[lab]
+    crack = clab > 0
+    pore_area = float(area[1:].sum() - area[ids].sum())
+    # sectors where each crack meets the outline: its pixels within mouth_px of the edge, binned in angle
+    nbin = int(min(max(2 * np.pi * np.sqrt(out_area / np.pi), 360), 2880))   # about a pixel of arc per bin
+    sel = crack[yy, xx] & (dl <= mouth_px + 1.5)
+    kb = (np.mod(np.arctan2(yy[sel] - cy, xx[sel] - cx), 2 * np.pi) / (2 * np.pi) * nbin).astype(np.int64) % nbin
+    kc = relabel[ll[sel]]
+    rows, sectors = [], []
+    for j, lid in enumerate(ids, start=1):
+        occ = np.zeros(nbin, bool)
+        occ[kb[kc == j]] = True
+        width, centre, n_mouths = 0.0, float("nan"), 0
+        if occ.any():
+            runs = _runs(occ)
+            n_mouths = len(runs)
+            sectors += [(j, (360.0 * b0 / nbin) % 360.0, 360.0 * (b1 - b0 + 1) / nbin) for b0, b1 in runs]
+            width = 360.0 * occ.sum() / nbin
+            b0, b1 = max(runs, key=lambda r: r[1] - r[0])
+            centre = (360.0 * ((b0 + b1) / 2 + 0.5) / nbin) % 360.0
+        c = np.array([[cxx[lid], cxy[lid]], [cxy[lid], cyy[lid]]])
+        _, ev = np.linalg.eigh(c)
+        rows.append({"crack": j, "angle_deg": centre, "width_deg": width, "n_mouths": n_mouths,
+                     "meets_outline": bool(n_mouths), "area_px": float(area[lid]), "depth_px": float(dmax[lid]),
+                     "orientation_deg": float(np.degrees(np.arctan2(-ev[1, 1], ev[0, 1])) % 180.0),
+                     "centroid_x_px": float(mx[lid] + x0), "centroid_y_px": float(my[lid] + y0)})
+    rim_void = void & (dist <= mouth_px)          # the rim's voids separate clusters too (not counted as cracks)
+    clus, areas = _clusters(outline, crack | rim_void, R, th)
+    clusters = [{"cluster": i + 1, "area_px": float(a), "size_beads": float(a / (np.pi * R * R))}
+                for i, a in enumerate(areas)]
+    moved = {}
+    for sign in sensitivity:
+        tm = th.moved(sign)
+        vm = _voids(g, outline, local, bg, dist, mouth_px, R, tm, blur_sigma_px)
+        cm = vm["relabel"][vm["lab"]] > 0
+        sep = cm | (vm["void"] & (dist <= mouth_px))
+        moved[sign] = {"n_cracks": len(vm["ids"]), "n_clusters": len(_clusters(outline, sep, R, tm, labels=False)[1]),
+                       "crack_area_fraction": float(cm.sum()) / out_area}
+    for r in rows:
+        r["length_px"], r["mean_width_px"] = float("nan"), float("nan")
+    nseg = njun = 0
+    sk_len = 0.0
+    if network and crack.any():
+        net = _skeleton_graph(crack, dt=cv2.distanceTransform(np.pad(crack, 1).astype(np.uint8), cv2.DIST_L2,
+                                                               3)[1:-1, 1:-1], labels=clab)
+        nseg, njun = len(net["segments"]), len(net["junctions"])
+        per = np.bincount([s["component"] for s in net["segments"]], [s["length_px"] for s in net["segments"]],
+                          minlength=len(ids) + 1)
+        sk_len = float(per.sum())
+        for r in rows:
+            L = float(per[r["crack"]])
+            r["length_px"], r["mean_width_px"] = L, (r["area_px"] / L if L > 0 else float("nan"))
+
+    def full(a, dtype=bool):
+        out = np.zeros(shape, dtype)
+        out[box] = a
+        return out
+
+    return CrackFrame(R, full(outline), full(void), full(crack), full(clus, np.int32), rows, clusters, out_area,
+                      float(crack.sum()), pore_area, float(sum(r["width_deg"] for r in rows)), nseg, njun, sk_len,
+                      moved, sectors)
+
+
+def _voids(g, outline, local, bg, dist, mouth_px, R, th, blur_sigma_px):
+    """Void pixels, their components and which are cracks (module docstring), with per-component moments."""
+    import cv2
+
+    void = outline & (g < bg + th.level(R, blur_sigma_px) * (local - bg))
+    # the outline's rim is cut off, so that the notches between edge beads do not join the voids into a
+    # ring along the edge; a void reaching the rim meets the outline there
+    n, lab = cv2.connectedComponents((void & (dist > mouth_px)).astype(np.uint8), connectivity=8)
+    # second moments of every void (bincount over the labels): the major axis of its ellipse
+    yy, xx = np.nonzero(lab)
+    ll = lab[yy, xx]
+    area = np.bincount(ll, minlength=n).astype(float)
+    a1 = np.maximum(area, 1)
+    mx, my = np.bincount(ll, xx, n) / a1, np.bincount(ll, yy, n) / a1
+    cxx = np.bincount(ll, xx * xx, n) / a1 - mx * mx + 1 / 12
+    cyy = np.bincount(ll, yy * yy, n) / a1 - my * my + 1 / 12
+    cxy = np.bincount(ll, xx * yy, n) / a1 - mx * my
+    major = 4 * np.sqrt(0.5 * (cxx + cyy) + np.sqrt(0.25 * (cxx - cyy) ** 2 + cxy**2))   # as skimage's
+    dl = dist[yy, xx]
+    dmax = np.zeros(n)
+    np.maximum.at(dmax, ll, dl)
+    at_edge = np.bincount(ll, dl <= mouth_px + 1.5, n) > 0
+    cand = (area >= th.crack_area * R * R) | (major >= th.crack_length * R)
+    notch = at_edge & (dmax <= mouth_px + th.crack_depth * R)      # an edge void not reaching in: a notch
+    is_crack = cand & ~notch
+    is_crack[0] = False
+    ids = np.flatnonzero(is_crack)
+    relabel = np.zeros(n, np.int32)
+    relabel[ids] = np.arange(1, len(ids) + 1)
+    return {"void": void, "lab": lab, "n": n, "ids": ids, "relabel": relabel, "yy": yy, "xx": xx, "ll": ll, "dl": dl,
+            "area": area, "dmax": dmax, "mx": mx, "my": my, "cxx": cxx, "cyy": cyy, "cxy": cxy}
+
+
+def _clusters(outline, crack, R, th, *, labels=True):
+    """Clusters: 4-connected parts of the outline minus the cracks of at least ``min_cluster_beads`` beads.
+
+    Returns ``(labels or None, areas)``."""
+    import cv2
+
+    n, clus, st, _ = cv2.connectedComponentsWithStats((outline & ~crack).astype(np.uint8), connectivity=4)
+    areas = st[1:, cv2.CC_STAT_AREA]
+    keep = np.flatnonzero(areas >= th.min_cluster_beads * np.pi * R * R) + 1
+    if not labels:
+        return None, areas[keep - 1].astype(float)
+    remap = np.zeros(n, np.int32)
+    remap[keep] = np.arange(1, len(keep) + 1)
+    return remap[clus], areas[keep - 1].astype(float)
+
+
+def _runs(occ):
+    """Runs of True in a circular boolean array: ``[(first, last), ...]``, joined across the end
+    (``last`` may exceed ``len(occ) - 1``: take it modulo the length)."""
+    if occ.all():
+        return [(0, len(occ) - 1)]
+    start = int(np.argmin(occ))                                   # rotate so that it starts on False
+    v = np.roll(occ, -start).astype(np.int8)
+    d = np.diff(np.concatenate([[0], v, [0]]))
+    b, e = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    return [(int(bb + start), int(ee + start)) for bb, ee in zip(b, e, strict=True)]   # may run past the end
+
+
+# -- generic crack networks ----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class CrackNetwork:
+    """Segments, junctions and closed cells of a crack network (:func:`crack_network`).
+
+    ``segments``: ``segment``, ``length_px``, ``mean_width_px``, ``orientation_deg`` (0-180, from the
+    image's x axis, counter-clockwise as seen with y up), ``x_px``, ``y_px`` (a point on the segment),
+    ``n_px``; with ``pixel_size_um`` also ``length_um``, ``mean_width_um``. ``junctions``: ``junction``,
+    ``x_px``, ``y_px``, ``degree``, ``kind`` (T, Y or X; ``X`` for degree 4 or more). ``cells``: ``cell``,
+    ``area_px``, ``centroid_x_px``, ``centroid_y_px``, ``polygon`` (an ``(K, 2)`` array of x, y
+    vertices); with ``pixel_size_um`` also ``area_um2``. ``mask`` is the crack mask used.
+    """
+
+    segments: object
+    junctions: object
+    cells: object
+    mask: np.ndarray
+
+
+_NB = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], np.float32)
+
+
+def _skeleton_graph(mask, *, dt=None, labels=None):
+    """Skeleton segments and junctions of a boolean mask, as lists of dicts (pixel units).
+
+    Segments are the 8-connected runs of skeleton pixels between junction pixels (those with 3 or
+    more skeleton neighbours); a segment's length counts orthogonal steps 1 and diagonal steps
+    sqrt(2) (a diagonal step is not counted where an orthogonal pair already joins the two pixels),
+    plus one pixel; its width is ``2 d - 1`` averaged along it, ``d`` the distance to the mask's edge.
+    ``labels`` (an int image) gives each segment the ``component`` it lies in.
+    """
+    import cv2
+    from skimage.measure import label, regionprops
+    from skimage.morphology import skeletonize
+
+    sk = skeletonize(mask)
+    if not sk.any():
+        return {"segments": [], "junctions": [], "skeleton": sk}
+    nb = cv2.filter2D(sk.astype(np.float32), -1, _NB, borderType=cv2.BORDER_CONSTANT)
+    junc = sk & (nb >= 3)
+    bl = label(sk & ~junc, connectivity=2)
+    n = int(bl.max()) + 1
+    if dt is None:
+        dt = cv2.distanceTransform(np.pad(mask, 1).astype(np.uint8), cv2.DIST_L2, 3)[1:-1, 1:-1]
+    p = np.pad(bl, 1)
+    c = p[1:-1, 1:-1]
+
+    def same(dy, dx):
+        o = p[1 + dy:p.shape[0] - 1 + dy, 1 + dx:p.shape[1] - 1 + dx]
+        return (c > 0) & (o == c)
+
+    right, down = same(0, 1), same(1, 0)
+    dr = same(1, 1) & ~same(0, 1) & ~same(1, 0)
+    dlft = same(1, -1) & ~same(0, -1) & ~same(1, 0)
+    n_o = np.bincount(c[right | down], minlength=n) + np.bincount(c[right & down], minlength=n)
+    n_d = np.bincount(c[dr], minlength=n) + np.bincount(c[dlft], minlength=n)
+    yy, xx = np.nonzero(bl)
+    ll = bl[yy, xx]
+    npx = np.bincount(ll, minlength=n)
+    a1 = np.maximum(npx, 1)
+    mx, my = np.bincount(ll, xx, n) / a1, np.bincount(ll, yy, n) / a1
+    cxx = np.bincount(ll, xx * xx, n) / a1 - mx * mx
+    cyy = np.bincount(ll, yy * yy, n) / a1 - my * my
+    cxy = np.bincount(ll, xx * yy, n) / a1 - mx * my
+    ori = np.degrees(0.5 * np.arctan2(-2 * cxy, cxx - cyy)) % 180.0      # major axis, y up
+    width = np.bincount(ll, 2 * dt[yy, xx] - 1, n) / a1
+    # a point on each segment (its pixel nearest the centroid) and its component
+    dd = (xx - mx[ll]) ** 2 + (yy - my[ll]) ** 2
+    order = np.lexsort((dd, ll))
+    first = order[np.r_[True, ll[order][1:] != ll[order][:-1]]]
+    segs = []
+    for k in first:
+        lb = int(ll[k])
+        segs.append({"segment": len(segs), "length_px": float(n_o[lb] + np.sqrt(2) * n_d[lb] + 1.0),
+                     "mean_width_px": float(max(width[lb], 1.0)),
+                     "orientation_deg": float(ori[lb]) if npx[lb] > 1 else float("nan"),
+                     "x_px": float(xx[k]), "y_px": float(yy[k]), "n_px": int(npx[lb]),
+                     "component": int(labels[yy[k], xx[k]]) if labels is not None else 0})
+    juncs = []
+    jl = label(junc, connectivity=2)
+    for q in regionprops(jl):
+        r0, c0, r1, c1 = q.bbox
+        r0, c0 = max(r0 - 1, 0), max(c0 - 1, 0)
+        win_b = bl[r0:r1 + 1, c0:c1 + 1]
+        win_j = cv2.dilate((jl[r0:r1 + 1, c0:c1 + 1] == q.label).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+        touching = np.unique(win_b[win_j & (win_b > 0)])
+        deg = len(touching)
+        if deg < 3:
+            continue
+        jy, jx = q.centroid
+        if deg >= 4:
+            kind = "X"
+        else:
+            # direction of each branch: the mean of its pixels within 6 px of the junction
+            ya, xa = max(int(jy) - 6, 0), max(int(jx) - 6, 0)
+            win = bl[ya:int(jy) + 7, xa:int(jx) + 7]
+            dirs = []
+            for lb in touching:
+                wy, wx = np.nonzero(win == lb)
+                dirs.append(np.arctan2(wy.mean() + ya - jy, wx.mean() + xa - jx))
+            a = np.sort(np.mod(dirs, 2 * np.pi))
+            gaps = np.diff(np.concatenate([a, [a[0] + 2 * np.pi]]))
+            kind = "T" if np.degrees(gaps.max()) > 150.0 else "Y"             # T: two branches in line
+        juncs.append({"junction": len(juncs), "x_px": float(jx), "y_px": float(jy), "degree": int(deg), "kind": kind})
+    return {"segments": segs, "junctions": juncs, "skeleton": sk}
+
+
+def segment_crack_image(image, *, width_px=None):
+    """A crack mask of a photograph or micrograph: thin structures darker than their surroundings.
+
+    The image (colour as luminance) is flattened by a median background
+    (``cv2.medianBlur`` at ``6 width_px + 1``), and a pixel is crack where it
+    lies below the background by more than 4 robust standard deviations of the
+    flattened image; components of fewer than ``4 width_px^2`` px, or round
+    ones (axis ratio under 3: pores and dust), are dropped.
+
+    Parameters
+    ----------
+    image : (M, N) or (M, N, 3) ndarray
+        The picture; cracks darker than the matrix.
+    width_px : float, optional
+        A typical crack width (px); default ``max(M, N) / 100``.
+
+    Returns
+    -------
+    (M, N) bool ndarray
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> img = np.full((120, 160), 200.0) + np.random.default_rng(0).normal(0, 5, (120, 160))
+    >>> img[58:62, 10:150] = 60.0                     # a dark line 4 px wide
+    >>> m = segment_crack_image(img, width_px=4)
+    >>> bool(m[60, 80]), bool(m[20, 80])
+    (True, False)
+    """
+    import cv2
+    from skimage.measure import label, regionprops
+
+    a = np.asarray(image, dtype=np.float32)
+    if a.ndim == 3:
+        a = a[..., :3] @ np.array([0.299, 0.587, 0.114], np.float32)
+    if a.ndim != 2:
+        raise ParameterError(f"image must be (M, N) or (M, N, 3), got shape {np.shape(image)}.")
+    w = float(width_px) if width_px is not None else max(a.shape) / 100
+    if not (np.isfinite(w) and w > 0):
+        raise ParameterError(f"width_px must be a finite number > 0 (a crack width in px), got {width_px!r}.")
+    lo, hi = np.percentile(a, [0.5, 99.5])
+    u8 = np.clip((a - lo) / max(hi - lo, 1e-9) * 255, 0, 255).astype(np.uint8)
+    k = int(6 * w) | 1
+    bgd = cv2.medianBlur(u8, min(k, 255))
+    d = bgd.astype(np.float32) - cv2.GaussianBlur(u8.astype(np.float32), (0, 0), max(w / 4, 0.7))
+    s = 1.4826 * np.median(np.abs(d - np.median(d))) + 1e-6
+    m = d > 4 * s
+    lab = label(m, connectivity=2)
+    out = np.zeros(a.shape, bool)
+    for p in regionprops(lab):
+        if p.area < 4 * w * w:
+            continue
+        if p.axis_minor_length > 0 and p.axis_major_length / p.axis_minor_length < 3:
+            continue
+        out[p.slice] |= p.image
+    return out
+
+
+def crack_network(mask_or_image, *, pixel_size_um=None, width_px=None) -> CrackNetwork:
+    """Segments, junctions (T, Y, X) and closed cells of a crack network in a mask or an image.
+
+    Parameters
+    ----------
+    mask_or_image : (M, N) bool ndarray, or (M, N) / (M, N, 3) image
+        A crack mask (True on cracks), or a picture in which cracks are darker
+        than the matrix (segmented with :func:`segment_crack_image`).
+    pixel_size_um : float, optional
+        Adds ``length_um``, ``mean_width_um`` and ``area_um2`` columns.
+    width_px : float, optional
+        Typical crack width for :func:`segment_crack_image` (images only).
+
+    Returns
+    -------
+    CrackNetwork
+        ``segments``, ``junctions`` and ``cells`` as pandas DataFrames, and the mask.
+
+    Raises
+    ------
+    ParameterError
+        ``pixel_size_um`` not a finite number > 0, or an input that is not 2-D.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = np.zeros((100, 100), bool)
+    >>> m[49:52, 5:95] = True                       # a horizontal crack
+    >>> m[5:50, 49:52] = True                       # a vertical one ending on it: a T
+    >>> net = crack_network(m, pixel_size_um=2.0)
+    >>> net.junctions["kind"].tolist(), len(net.segments)
+    (['T'], 3)
+    >>> m[5:95, 5:8] = m[5:95, 92:95] = m[5:8, 5:95] = m[92:95, 5:95] = True    # a frame around: closed cells
+    >>> sorted(crack_network(m).cells["area_px"].astype(int).tolist())      # 40 x 41, 41 x 41, 40 x 84 px
+    [1640, 1681, 3360]
+    """
+    import cv2
+    import pandas as pd
+    from skimage.measure import label, regionprops
+
+    a = np.asarray(mask_or_image)
+    if pixel_size_um is not None and not (np.isfinite(pixel_size_um) and pixel_size_um > 0):
+        raise ParameterError(f"pixel_size_um must be a finite number > 0 (um per px), got {pixel_size_um!r}.")
+    if a.dtype == bool:
+        if a.ndim != 2:
+            raise ParameterError(f"a crack mask must be 2-D, got shape {a.shape}.")
+        mask = a
+    else:
+        mask = segment_crack_image(a, width_px=width_px)
+    g = _skeleton_graph(mask)
+    seg = pd.DataFrame(g["segments"], columns=["segment", "length_px", "mean_width_px", "orientation_deg", "x_px",
+                                               "y_px", "n_px"])
+    jun = pd.DataFrame(g["junctions"], columns=["junction", "x_px", "y_px", "degree", "kind"])
+    # closed cells: the regions the cracks enclose (4-connected complement), not touching the border
+    comp = label(~mask, connectivity=1)
+    border = np.unique(np.concatenate([comp[0], comp[-1], comp[:, 0], comp[:, -1]]))
+    cells = []
+    for p in regionprops(comp):
+        if p.label in border:
+            continue
+        sub = np.pad(p.image, 1).astype(np.uint8)
+        cnt, _ = cv2.findContours(sub, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        c = max(cnt, key=cv2.contourArea)
+        poly = cv2.approxPolyDP(c, 1.0, True)[:, 0, :].astype(float) + np.array([p.bbox[1] - 1, p.bbox[0] - 1])
+        cells.append({"cell": len(cells), "area_px": float(p.area), "centroid_x_px": float(p.centroid[1]),
+                      "centroid_y_px": float(p.centroid[0]), "polygon": poly})
+    cel = pd.DataFrame(cells, columns=["cell", "area_px", "centroid_x_px", "centroid_y_px", "polygon"])
+    if pixel_size_um is not None:
+        seg["length_um"] = seg["length_px"] * pixel_size_um
+        seg["mean_width_um"] = seg["mean_width_px"] * pixel_size_um
+        cel["area_um2"] = cel["area_px"] * pixel_size_um**2
+    return CrackNetwork(seg, jun, cel, mask)
+
+
+# -- legacy ring readout ---------------------------------------------------------------------------------------
 
 def _sample(mask, x, y):
     xi = np.clip(np.rint(x).astype(np.int64), 0, mask.shape[1] - 1)
@@ -32,10 +667,22 @@ def _sample(mask, x, y):
 
 
 def find_cracks(mask, cx, cy, R, *, ring=0.9, min_angle_deg=1.0, n_samples=2880):
-    """Cracks crossing the ring ``r = ring R``; returns ``(total_angle_deg, [Crack, ...])``.
+    """Legacy readout: void crossing the ring ``r = ring R``; returns ``(total_angle_deg, [Crack, ...])``.
 
-    ``total_angle_deg`` sums the void on the ring, including runs narrower than
-    ``min_angle_deg`` (which are not counted as cracks).
+    Kept for comparison with issue 4's measurement (the ``ring_crack_angle_deg``
+    column); the crack measurement is :func:`measure_cracks`. ``total_angle_deg``
+    sums the void on the ring, including runs narrower than ``min_angle_deg``
+    (which are not counted as cracks).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> yy, xx = np.mgrid[:101, :101]
+    >>> disk = np.hypot(xx - 50, yy - 50) <= 40
+    >>> disk[50:53, 60:] = False                   # a slit from the edge inward
+    >>> total, cracks = find_cracks(disk, 50, 50, 40)
+    >>> len(cracks), 3 < total < 6
+    (1, True)
     """
     th = np.arange(n_samples) * (2 * np.pi / n_samples)
     on = _sample(mask, cx + ring * R * np.cos(th), cy + ring * R * np.sin(th))
@@ -46,7 +693,6 @@ def find_cracks(mask, cx, cy, R, *, ring=0.9, min_angle_deg=1.0, n_samples=2880)
         return 0.0, []
     if void.all():
         return 360.0, [Crack(0.0, 360.0, 1.0)]
-    # runs of void, joined across 0/360
     start = int(np.argmax(on))                     # rotate so that the sequence starts on packing
     v = np.roll(void, -start)
     d = np.diff(np.concatenate([[0], v.astype(np.int8), [0]]))
@@ -64,21 +710,119 @@ def find_cracks(mask, cx, cy, R, *, ring=0.9, min_angle_deg=1.0, n_samples=2880)
     return total, cracks
 
 
-def crack_events(time_s, total_angle_deg, *, closed_fraction=0.1):
-    """Opening and self-closing over time from the total crack angle.
+# -- over time -------------------------------------------------------------------------------------------------
 
-    Returns a dict: ``time_max_angle_s`` and ``max_angle_deg`` (the largest total
-    angle), ``opening_time_s`` (first frame with any crack angle) and
-    ``closure_time_s`` (first time after the maximum when the total angle falls
-    below ``closed_fraction`` of the maximum; None if it never does).
+def crack_events(time_s, total_angle_deg, *, crack_area_fraction=None, n_clusters=None, closed_fraction=0.1):
+    """Opening, maximum and closure of the cracks over time.
+
+    Parameters
+    ----------
+    time_s : (T,) array
+        Frame times (s, or frame numbers).
+    total_angle_deg : (T,) array
+        Total crack angle at the periphery per frame (NaN: frame not measured).
+    crack_area_fraction : (T,) array, optional
+        Crack area over the outline's area; with it, a frame is cracked where it
+        is above 0 (cracks inside the packing count), else where the angle is.
+    n_clusters : (T,) array, optional
+        Clusters per frame; a frame with more than one is cracked too.
+    closed_fraction : float
+        With the area or clusters: the cracks have closed at the first measured
+        frame after the last cracked one. Angle only (issue 4's rule): at the first
+        frame after the maximum where the angle falls below this fraction of it.
+
+    Returns
+    -------
+    dict
+        ``max_angle_deg``, ``time_max_angle_s``, ``opening_time_s``, ``closure_time_s`` (issue 4's keys),
+        and ``first_opening_frame``, ``first_opening_time_s``, ``max_frame``, ``closure_frame``,
+        ``max_crack_area_fraction``, ``n_cracked_frames``; None where there is no such event.
+
+    Examples
+    --------
+    >>> ev = crack_events([0, 1, 2, 3, 4], [0, 3, 8, 0.5, 0])
+    >>> ev["first_opening_frame"], ev["max_frame"], ev["closure_time_s"]     # 0.5 < 0.1 x 8: closed
+    (1, 2, 3.0)
     """
     t = np.asarray(time_s, dtype=float)
     a = np.asarray(total_angle_deg, dtype=float)
-    ok = np.isfinite(a)
-    if not ok.any() or np.nanmax(a) <= 0:
-        return {"max_angle_deg": 0.0, "time_max_angle_s": None, "opening_time_s": None, "closure_time_s": None}
-    k = int(np.nanargmax(a))
-    opening = t[np.flatnonzero(a > 0)[0]]
-    after = np.flatnonzero((np.arange(len(a)) > k) & (a < closed_fraction * a[k]))
-    return {"max_angle_deg": float(a[k]), "time_max_angle_s": float(t[k]), "opening_time_s": float(opening),
-            "closure_time_s": float(t[after[0]]) if after.size else None}
+    n = len(a)
+    area = np.asarray(crack_area_fraction, float) if crack_area_fraction is not None else np.full(n, np.nan)
+    ncl = np.asarray(n_clusters, float) if n_clusters is not None else np.full(n, np.nan)
+    with np.errstate(invalid="ignore"):
+        cracked = (a > 0) | (area > 0) | (ncl > 1)
+    amax = float(np.nanmax(a)) if np.isfinite(a).any() else 0.0
+    ev = {"max_angle_deg": amax, "time_max_angle_s": None, "opening_time_s": None, "closure_time_s": None,
+          "first_opening_frame": None, "first_opening_time_s": None, "max_frame": None, "closure_frame": None,
+          "max_crack_area_fraction": float(np.nanmax(area)) if np.isfinite(area).any() else None,
+          "n_cracked_frames": int(cracked.sum())}
+    if not cracked.any():
+        return ev
+    k0 = int(np.flatnonzero(cracked)[0])
+    # the maximum: by crack area where measured (cracks inside count), else by angle
+    score = area if np.isfinite(area).any() else a
+    k = int(np.nanargmax(np.where(cracked, score, -np.inf)))
+    if crack_area_fraction is None and n_clusters is None:
+        after = np.flatnonzero((np.arange(n) > k) & (a < closed_fraction * a[k]))
+        closure = int(after[0]) if after.size else None
+    else:
+        # closed from the first measured frame after the last cracked one (a crack that reopens is
+        # not closed); None if the last measured frame is cracked
+        last = int(np.flatnonzero(cracked)[-1])
+        after = np.flatnonzero((np.arange(n) > max(last, k)) & np.isfinite(a))
+        closure = int(after[0]) if after.size else None
+    ev.update(first_opening_frame=k0, first_opening_time_s=float(t[k0]), opening_time_s=float(t[k0]), max_frame=k,
+              time_max_angle_s=float(t[int(np.nanargmax(a))]) if amax > 0 else float(t[k]))
+    if closure is not None:
+        ev.update(closure_frame=closure, closure_time_s=float(t[closure]))
+    return ev
+
+
+def observed_regime(n_cracks, n_clusters, crack_area_fraction, *, valid=None) -> dict:
+    """The regime the images show: NC, RC or IC, with the quantities each rule used.
+
+    NC: no crack in any measured frame. RC: cracks opened, and the last
+    measured frame shows one cluster and no crack. IC: clusters or open cracks
+    remain in the last measured frame.
+
+    Parameters
+    ----------
+    n_cracks, n_clusters, crack_area_fraction : (T,) arrays
+        Per frame (NaN or ``valid`` False: not measured).
+    valid : (T,) bool array, optional
+        Frames to use (default: those with a finite crack area fraction).
+
+    Returns
+    -------
+    dict
+        ``regime``, ``rule`` (the sentence), ``n_cracked_frames``, ``last_frame``,
+        ``final_n_cracks``, ``final_n_clusters``, ``final_crack_area_fraction``.
+
+    Examples
+    --------
+    >>> observed_regime([0, 2, 1, 0], [1, 1, 1, 1], [0, 0.01, 0.002, 0])["regime"]
+    'RC'
+    >>> observed_regime([0, 2, 3], [1, 2, 3], [0, 0.01, 0.03])["regime"]
+    'IC'
+    """
+    nc = np.asarray(n_cracks, float)
+    ncl = np.asarray(n_clusters, float)
+    af = np.asarray(crack_area_fraction, float)
+    ok = np.isfinite(af) if valid is None else np.asarray(valid, bool) & np.isfinite(af)
+    out = {"regime": None, "rule": "no measured frame", "n_cracked_frames": 0, "last_frame": None,
+           "final_n_cracks": None, "final_n_clusters": None, "final_crack_area_fraction": None}
+    if not ok.any():
+        return out
+    cracked = ok & ((nc > 0) | (ncl > 1))
+    last = int(np.flatnonzero(ok)[-1])
+    out.update(n_cracked_frames=int(cracked.sum()), last_frame=last, final_n_cracks=int(nc[last]),
+               final_n_clusters=int(ncl[last]), final_crack_area_fraction=float(af[last]))
+    if not cracked.any():
+        out.update(regime="NC", rule="no crack in any measured frame")
+    elif ncl[last] <= 1 and nc[last] == 0:
+        out.update(regime="RC", rule=f"cracks in {int(cracked.sum())} frames; the last measured frame ({last}) "
+                                     "shows one cluster and no crack")
+    else:
+        out.update(regime="IC", rule=f"the last measured frame ({last}) shows {int(ncl[last])} cluster(s) and "
+                                     f"{int(nc[last])} open crack(s)")
+    return out

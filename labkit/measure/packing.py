@@ -45,13 +45,25 @@ class PackingMeasurement:
     edge_angle: np.ndarray
     edge_radius: np.ndarray
     edge_used: np.ndarray
+    edge_sigma_px: float = float("nan")   # Gaussian blur of the outer edge in ``flat`` (px), see segment_packing
+    parts: tuple | None = None            # (labels, areas) of every component of ``flat > level`` (clusters apart)
+
+
+def _lsq(A, b):
+    """Least squares by the normal equations (a few columns, well conditioned: the columns are centred
+    or of the same scale); ``np.linalg.lstsq``'s SVD costs 10 ms per call on a busy machine."""
+    A = np.asarray(A, dtype=np.float64)
+    try:
+        return np.linalg.solve(A.T @ A, A.T @ np.asarray(b, dtype=np.float64))
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(A, b, rcond=None)[0]
 
 
 def fit_circle(x, y):
     """Algebraic least-squares circle (Kasa): returns ``(cx, cy, r)``."""
     A = np.column_stack([x, y, np.ones_like(x)])
     b = x * x + y * y
-    sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+    sol = _lsq(A, b)
     cx, cy = sol[0] / 2, sol[1] / 2
     return float(cx), float(cy), float(np.sqrt(sol[2] + cx * cx + cy * cy))
 
@@ -66,13 +78,13 @@ def _poly_background(img, mask, step=6):
     xs, ys = xx[sel] / cols - 0.5, yy[sel] / rows - 0.5
     z = img[::step, ::step][sel]
     A = np.column_stack([np.ones_like(xs), xs, ys, xs * xs, xs * ys, ys * ys])
-    coef, *_ = np.linalg.lstsq(A, z, rcond=None)
+    coef = _lsq(A, z)
     # a few rounds of clipping against outliers (dust, neighbouring objects)
     for _ in range(2):
         res = z - A @ coef
         s = 1.4826 * np.median(np.abs(res - np.median(res))) + 1e-12
         keep = np.abs(res) < 3 * s
-        coef, *_ = np.linalg.lstsq(A[keep], z[keep], rcond=None)
+        coef = _lsq(A[keep], z[keep])
     X = (np.arange(cols) / cols - 0.5).astype(np.float32)
     Y = (np.arange(rows) / rows - 0.5).astype(np.float32)
     # separable evaluation: (c0 + c2 Y + c5 Y^2) + (c1 X + c3 X^2) + c4 Y X
@@ -109,14 +121,16 @@ def _fill_holes(mask):
     return (pad | (ff == 0))[1:-1, 1:-1].astype(bool)
 
 
-def _largest_component(binary):
+def _largest_component(binary, *, parts=False):
+    """The largest 8-connected component; with ``parts`` also ``(labels, areas)`` of all of them."""
     import cv2
 
     n, lab, stats, _ = cv2.connectedComponentsWithStats(binary.astype(np.uint8), connectivity=8)
     if n <= 1:
-        return np.zeros_like(binary, bool)
+        z = np.zeros_like(binary, bool)
+        return (z, (lab, stats[:, cv2.CC_STAT_AREA])) if parts else z
     k = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    return lab == k
+    return (lab == k, (lab, stats[:, cv2.CC_STAT_AREA])) if parts else lab == k
 
 
 def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, close_px: int = 2,
@@ -171,7 +185,7 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
     bg_level = float(np.median(flat[sub4][out4])) if out4.any() else 0.0
     fg_level = float(np.median(flat[sub4][obj4])) if obj4.any() else float(flat.max())
     level = 0.5 * (bg_level + fg_level)
-    mask = _largest_component(flat > level)
+    mask, parts = _largest_component(flat > level, parts=True)
     if not mask.any():
         raise InputFileError("no packing found in the frame (nothing above the background).")
     if close_px > 0:
@@ -222,4 +236,26 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
         used = new
         cx, cy, R = fit_circle(ex[used], ey[used])
     return PackingMeasurement(cx, cy, R, area, level, polarity, mask, solid, flat, ang,
-                              np.hypot(ex - cx, ey - cy), used)
+                              np.hypot(ex - cx, ey - cy), used, _edge_sigma(prof, rr, redge, used), parts)
+
+
+def _edge_sigma(prof, rr, redge, used):
+    """The blur of the outer edge: a Gaussian-blurred step of height ``h`` has slope ``h / (sigma sqrt(2 pi))``
+    at its half-maximum. Per ray, ``h`` is the drop from 4 px inside the edge to 4 px outside and the slope
+    the steepest within 2 px of the edge; the 25th percentile over the rays (rays that graze a bead's side
+    see a wider edge)."""
+    if used.sum() < 8:
+        return float("nan")
+    p = prof[used]
+    e = redge[used][:, None]
+    step = rr[1] - rr[0]
+    slope = -np.gradient(p, step, axis=1)
+    near = np.abs(rr[None, :] - e) <= 2.0
+    smax = np.where(near, slope, -np.inf).max(axis=1)
+    inner = np.array([np.interp(x - 4.0, rr, q) for x, q in zip(e[:, 0], p, strict=True)])
+    outer = np.array([np.interp(x + 4.0, rr, q) for x, q in zip(e[:, 0], p, strict=True)])
+    ok = (smax > 0) & (inner > outer)
+    if ok.sum() < 8:
+        return float("nan")
+    sig = (inner[ok] - outer[ok]) / (smax[ok] * np.sqrt(2 * np.pi))
+    return float(np.percentile(sig, 25))

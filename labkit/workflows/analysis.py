@@ -21,12 +21,18 @@ class TimelapseAnalysis(Result):
         radius (``radius_px``, ``radius_um``), area, intensity gradient, crack
         angle and count.
     cracks : pandas.DataFrame
-        One row per crack and frame.
+        One row per crack and frame (:func:`labkit.measure.cracks.measure_cracks`): its sector
+        where it meets the outline (``angle_deg``, ``width_deg``; the widths of a frame add up to
+        its ``crack_angle_deg``), area, skeleton length, mean width, orientation, depth.
+    clusters : pandas.DataFrame
+        One row per cluster and frame: area and size in bead areas.
     profiles : pandas.DataFrame
         The radial intensity profile of every frame (``r_over_R``, ``intensity``).
     summary : dict
-        Calibration, options, failed frames, the wet packing radius, crack
-        events and the Biot estimates (``summary.json``).
+        Calibration, options, failed and flagged frames, the bead scale, the wet
+        packing radius, crack events, the observed regime with the quantities
+        its rule used and its sensitivity to the thresholds, and the Biot
+        estimates (``summary.json``).
     overlay_frames : tuple of int
         The frames drawn by :meth:`write` into ``overlays/``.
     """
@@ -38,6 +44,7 @@ class TimelapseAnalysis(Result):
     options: object
     overlay_frames: tuple = ()
     source: Path | None = None
+    clusters: object = None
     _stack: object = field(default=None, repr=False, compare=False)
 
     def _inputs(self):
@@ -49,8 +56,17 @@ class TimelapseAnalysis(Result):
         from labkit.plot.overlays import annotate
 
         img = self._stack[int(frame)]
-        res, _ = measure_frame(img, int(frame), self.options, keep=True)
-        return annotate(img, res, ring=self.options.ring)
+        res, seg = measure_frame(img, int(frame), self.options, keep=True)
+        ts = self.timeseries
+        t = ts["time_s"].iloc[int(frame)] if int(frame) < len(ts) else float("nan")
+        return annotate(img, res, segmentation=seg, time_s=t,
+                        pixel_size_um=self.summary["calibration"]["pixel_size_um"],
+                        label=self._event_label(int(frame)))
+
+    def _event_label(self, frame: int) -> str:
+        ev = self.summary.get("crack_events", {})
+        names = {"first_opening_frame": "first opening", "max_frame": "maximum", "closure_frame": "closure"}
+        return ", ".join(v for k, v in names.items() if ev.get(k) == frame)
 
     def plot_radius(self):
         """The packing radius against time (um and s where calibrated), a matplotlib Figure."""
@@ -70,6 +86,8 @@ class TimelapseAnalysis(Result):
 
         write_csv(folder / "timeseries.csv", self.timeseries)
         write_csv(folder / "cracks.csv", self.cracks)
+        if self.clusters is not None:
+            write_csv(folder / "clusters.csv", self.clusters)
         write_csv(folder / "radial_profiles.csv", self.profiles)
         (folder / "overlays").mkdir()
         pics = []
@@ -82,19 +100,23 @@ class TimelapseAnalysis(Result):
 
 
 def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channel=None, polarity=None, ring=None,
-            split=None, close_px=None, min_crack_deg=None, workers=1, n_overlays=12,
-            progress=None) -> TimelapseAnalysis:
-    """Measure a drying packing in a time-lapse: outline, radius, intensity gradient, cracks, Biot number.
+            split=None, close_px=None, min_crack_deg=None, bead_radius_um=None, min_gap=None, void_level=None,
+            workers=1, n_overlays=12, progress=None) -> TimelapseAnalysis:
+    """Measure a drying packing in a time-lapse: outline, radius, intensity gradient, cracks, clusters, regime.
 
     Settings not given are taken from the protocol's ``analysis`` and
-    ``imaging`` sections, else from the defaults.
+    ``imaging`` sections, else from the defaults. Cracks, pores and clusters
+    are told apart relative to the bead scale (docs/cracks.md): the given
+    ``bead_radius_um``, else the median of the bead scale measured from the
+    autocorrelation of up to 9 evenly spaced frames, else the protocol's wet
+    bead radius ``R_wet``.
 
     Parameters
     ----------
     stack : str, Path or (T, Y, X) array
         A TIFF/OME-TIFF, ND2, video or folder of images, or the frames.
     protocol : str, Path or Protocol, optional
-        The experiment's protocol: the material (S, delta_wet, D_wet) for the
+        The experiment's protocol: the material (S, delta_wet, D_wet, R_wet) for the
         Biot estimates, and analysis and imaging settings.
     pixel_size_um, interval_s : float, optional
         Calibration, overriding the file's metadata.
@@ -102,16 +124,25 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
         The channel of colour frames.
     polarity : {"auto", "bright", "dark"}, optional
         Whether the packing is brighter than the background.
-    ring, split : float, optional
-        Crack ring radius and inner/outer split of the gradient, over R (0.9).
+    ring : float, optional
+        Radius of the legacy ring readout over R (``ring_crack_angle_deg`` only; 0.9).
+    split : float, optional
+        Inner/outer split of the intensity gradient, over R (0.9).
     close_px : int, optional
-        Gaps narrower than about ``2 close_px + 1`` px are not cracks (2).
+        Gaps narrower than about ``2 close_px + 1`` px are closed in the outline's mask (2).
     min_crack_deg : float, optional
-        Narrowest crack counted, degrees (1.0).
+        Narrowest crack counted by the legacy ring readout, degrees (1.0).
+    bead_radius_um : float, optional
+        The bead radius, um (px without a pixel size), used for every frame instead of measuring it.
+    min_gap : float, optional
+        The narrowest gap between beads that is a crack, over the bead radius (0.25).
+    void_level : float, optional
+        A fixed void level in (0, 1) instead of the one from ``min_gap`` and the measured blur.
     workers : int
         Worker processes (a path only; arrays are measured in this process).
     n_overlays : int
-        Number of annotated frames :meth:`TimelapseAnalysis.write` draws.
+        Number of evenly spaced annotated frames :meth:`TimelapseAnalysis.write` draws; the first
+        opening, the maximum and the closure of the cracks are always added.
     progress : callable, optional
         Called with the number of frames just measured.
 
@@ -126,6 +157,10 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     InputFileError
         The stack cannot be read.
 
+    References
+    ----------
+    Cho et al., Soft Matter 2019, Fig. 2 (total crack angle at the periphery) and Fig. 1 f-h.
+
     Examples
     --------
     >>> import labkit
@@ -134,12 +169,14 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     >>> a = labkit.analyze(frames, pixel_size_um=2.0, interval_s=60.0)
     >>> a.timeseries[["time_s", "radius_um"]].round(0).values.tolist()
     [[0.0, 160.0], [60.0, 158.0], [120.0, 156.0]]
+    >>> a.summary["observed_regime"]
+    'NC'
     """
     import numpy as np
     import pandas as pd
 
     from labkit.errors import ParameterError
-    from labkit.measure.cracks import crack_events
+    from labkit.measure.cracks import THRESHOLD_UNCERTAINTY, crack_events, observed_regime
     from labkit.measure.timelapse import AnalysisOptions, measure_frame, measure_stack
 
     proto = _load(protocol)
@@ -158,11 +195,52 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     for name, v in (("ring", ring), ("split", split)):
         if not 0 < v < 1:
             raise ParameterError(f"{name} must lie in (0, 1) as a fraction of the packing radius, got {v}.")
+    if min_gap is not None and not (np.isfinite(min_gap) and 0 < min_gap < 2):
+        raise ParameterError(f"min_gap must lie in (0, 2) bead radii, got {min_gap!r}; 0.25 is the default.")
+    if void_level is not None and not (np.isfinite(void_level) and 0 < void_level < 1):
+        raise ParameterError(f"void_level must lie in (0, 1) of the bead level, got {void_level!r}; leave it unset "
+                             "to derive it from min_gap and the blur.")
+    if bead_radius_um is not None and not (np.isfinite(bead_radius_um) and bead_radius_um > 0):
+        raise ParameterError(f"bead_radius_um must be a finite number > 0, got {bead_radius_um!r}.")
     ch = None if channel in (None, "grey") else int(channel)
     st, src = as_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s)
     n = len(st)
-    opts = AnalysisOptions(polarity=polarity, close_px=close_px, ring=ring, split=split,
-                           min_crack_deg=min_crack_deg, channel=ch)
+    px = st.pixel_size_um
+    dt = st.interval_s
+    base = AnalysisOptions(polarity=polarity, close_px=close_px, ring=ring, split=split,
+                           min_crack_deg=min_crack_deg, channel=ch, min_gap=min_gap if min_gap is not None else 0.25,
+                           void_level=void_level, sensitivity=False)
+    # the bead scale: given, else measured on up to 9 evenly spaced frames, else the protocol's R_wet
+    r_wet_um = None
+    if proto is not None:
+        try:
+            r_wet_um = proto.material_resolved().R_wet_um
+        except Exception:   # a protocol without a complete material: no R_wet to fall back on
+            r_wet_um = None
+    bead = {"protocol_R_wet_um": r_wet_um}
+    if bead_radius_um is not None:
+        rb_px = float(bead_radius_um) / px if px else float(bead_radius_um)
+        bead.update(source="given (bead_radius_um)" if px else "given (bead_radius_um, read as px: no pixel size)")
+        scales = []
+    else:
+        probe = np.unique(np.linspace(0, n - 1, min(9, n)).round().astype(int))
+        scales = [measure_frame(st[int(i)], int(i), base).bead_scale_px for i in probe]
+        ok = np.isfinite(scales)
+        if ok.any():
+            rb_px = float(np.median(np.asarray(scales)[ok]))
+            bead.update(source=f"measured (autocorrelation; median of {int(ok.sum())} of frames "
+                               f"{probe.tolist()})")
+        elif r_wet_um is not None and px:
+            rb_px = r_wet_um / px
+            bead.update(source="protocol (material R_wet; the image shows no bead texture)")
+        else:
+            rb_px = None
+            bead.update(source="none: 0.06 of the packing radius in each frame (no bead texture, no protocol)")
+    bead.update(bead_radius_px=rb_px, bead_radius_um=(rb_px * px if (rb_px and px) else None),
+                measured_px=[None if not np.isfinite(x) else float(x) for x in scales])
+    from dataclasses import replace
+
+    opts = replace(base, bead_radius_px=rb_px, sensitivity=True)
     if src is not None:
         results = measure_stack(src, opts, n_frames=n, workers=workers, progress=progress)
     else:
@@ -172,42 +250,101 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
             if progress:
                 progress(1)
     results.sort(key=lambda r: r.frame)
-    px = st.pixel_size_um
-    dt = st.interval_s
     t = np.arange(n) * (dt if dt else 1.0)
+    um = px if px else np.nan
+    col = {k: np.array([getattr(r, k) for r in results], dtype=float) for k in (
+        "center_x_px", "center_y_px", "radius_px", "area_px", "intensity_gradient", "crack_angle_deg", "background",
+        "bead_radius_px", "bead_scale_px", "outline_area_px", "crack_area_px", "crack_area_fraction", "pore_area_px",
+        "mean_cluster_beads", "largest_cluster_fraction", "skeleton_length_px", "ring_crack_angle_deg")}
     ts = pd.DataFrame({
         "frame": [r.frame for r in results],
         "time_s": t if dt else np.full(n, np.nan),
-        "center_x_px": [r.center_x_px for r in results],
-        "center_y_px": [r.center_y_px for r in results],
-        "radius_px": [r.radius_px for r in results],
-        "radius_um": [r.radius_px * px if px else np.nan for r in results],
-        "area_px": [r.area_px for r in results],
-        "intensity_gradient": [r.intensity_gradient for r in results],
-        "crack_angle_deg": [r.crack_angle_deg for r in results],
+        "status": [r.status for r in results],
+        "center_x_px": col["center_x_px"], "center_y_px": col["center_y_px"],
+        "radius_px": col["radius_px"], "radius_um": col["radius_px"] * um,
+        "area_px": col["area_px"],
+        "intensity_gradient": col["intensity_gradient"],
+        "crack_angle_deg": col["crack_angle_deg"],
         "n_cracks": [r.n_cracks for r in results],
-        "background": [r.background for r in results],
+        "crack_area_fraction": col["crack_area_fraction"],
+        "crack_area_px": col["crack_area_px"], "crack_area_um2": col["crack_area_px"] * um**2,
+        "pore_area_fraction": col["pore_area_px"] / col["outline_area_px"],
+        "n_clusters": [r.n_clusters for r in results],
+        "mean_cluster_beads": col["mean_cluster_beads"],
+        "largest_cluster_fraction": col["largest_cluster_fraction"],
+        "n_crack_segments": [r.n_segments for r in results],
+        "n_crack_junctions": [r.n_junctions for r in results],
+        "crack_length_px": col["skeleton_length_px"], "crack_length_um": col["skeleton_length_px"] * um,
+        "bead_radius_px": col["bead_radius_px"], "bead_radius_um": col["bead_radius_px"] * um,
+        "bead_scale_px": col["bead_scale_px"],
+        "ring_crack_angle_deg": col["ring_crack_angle_deg"],
+        "background": col["background"],
     })
-    cr = pd.DataFrame([{"frame": r.frame, "time_s": t[r.frame] if dt else np.nan, "crack": k, **c}
-                       for r in results for k, c in enumerate(r.cracks)],
-                      columns=["frame", "time_s", "crack", "angle_deg", "width_deg", "depth"])
+    crack_cols = ["frame", "time_s", "crack", "angle_deg", "width_deg", "n_mouths", "meets_outline", "depth",
+                  "depth_px", "depth_um", "area_px", "area_um2", "length_px", "length_um", "mean_width_px",
+                  "mean_width_um", "orientation_deg", "centroid_x_px", "centroid_y_px"]
+    cr = pd.DataFrame([{"frame": r.frame, "time_s": t[r.frame] if dt else np.nan, **c,
+                        "depth": c["depth_px"] / r.radius_px, "depth_um": c["depth_px"] * um,
+                        "area_um2": c["area_px"] * um**2, "length_um": c["length_px"] * um,
+                        "mean_width_um": c["mean_width_px"] * um}
+                       for r in results for c in r.cracks], columns=crack_cols)
+    cl = pd.DataFrame([{"frame": r.frame, "time_s": t[r.frame] if dt else np.nan, **c,
+                        "area_um2": c["area_px"] * um**2} for r in results for c in r.clusters],
+                      columns=["frame", "time_s", "cluster", "area_px", "area_um2", "size_beads"])
     nb = opts.n_bins
     prof = pd.DataFrame([{"frame": r.frame, "r_over_R": (b + 0.5) / nb,
                           "intensity": (r.profile[b] if r.profile is not None else np.nan)}
                          for r in results for b in range(nb)])
+    valid = (ts["status"] == "ok").to_numpy()
+    reg = observed_regime(ts["n_cracks"], ts["n_clusters"], ts["crack_area_fraction"], valid=valid)
+    moved = {}
+    for sign, name in ((-1, "more_cracks"), (1, "fewer_cracks")):
+        key = str(sign)
+        mv = [r.moved.get(key, {}) for r in results]
+        moved[name] = observed_regime([m.get("n_cracks", np.nan) for m in mv],
+                                      [m.get("n_clusters", np.nan) for m in mv],
+                                      [m.get("crack_area_fraction", np.nan) for m in mv], valid=valid)["regime"]
+    changed = any(v != reg["regime"] for v in moved.values())
+    sens = {"thresholds_moved_by": THRESHOLD_UNCERTAINTY, "regime_more_cracks": moved["more_cracks"],
+            "regime_fewer_cracks": moved["fewer_cracks"], "changed": changed,
+            "note": (f"the observed regime {reg['regime']} changes with the thresholds moved by their uncertainty "
+                     f"({moved['more_cracks']} with more cracks, {moved['fewer_cracks']} with fewer)") if changed
+            else "the observed regime is the same with the thresholds moved by their uncertainty"}
+    ev = crack_events(t, ts["crack_angle_deg"].where(valid).to_numpy(),
+                      crack_area_fraction=ts["crack_area_fraction"].where(valid).to_numpy(),
+                      n_clusters=ts["n_clusters"].where(valid).to_numpy(dtype=float))
+    if not dt:
+        for k in ("time_max_angle_s", "opening_time_s", "closure_time_s", "first_opening_time_s"):
+            ev[k] = None
+    flagged = {str(r.frame): r.status for r in results if r.status != "ok"}
     summary = {
         "labkit_version": version(), "input": str(src.resolve()) if src is not None else "<array>", "n_frames": n,
         "calibration": {"pixel_size_um": px, "interval_s": dt, "source": st.calibration_source,
                         "units": ("um" if px else "px") + " and " + ("s" if dt else "frames")},
         "options": opts.to_dict(),
         "failed_frames": {str(r.frame): r.error for r in results if r.error},
+        "flagged_frames": flagged,
+        "n_flagged": {s: int(sum(v == s for v in flagged.values())) for s in ("no packing", "all cracks")},
+        "bead_scale": bead,
         "packing_radius_wet_px": float(ts["radius_px"].iloc[0]),
         "packing_radius_wet_um": float(ts["radius_um"].iloc[0]) if px else None,
-        "crack_events": crack_events(t, ts["crack_angle_deg"].to_numpy()),
+        "crack_events": ev,
+        "observed_regime": reg["regime"],
+        "observed_regime_rule": reg,
+        "regime_sensitivity": sens,
     }
     summary["notes"] = _biot(summary, proto, t, ts, px, dt)
-    frames = tuple(int(i) for i in np.unique(np.linspace(0, n - 1, max(1, min(n_overlays, n))).round().astype(int)))
-    return TimelapseAnalysis(ts, cr, prof, summary, opts, frames if n_overlays > 0 else (), src, st)
+    if changed:
+        summary["notes"].append(sens["note"])
+    if flagged:
+        summary["notes"].append(f"{len(flagged)} frame(s) flagged (status column): " + ", ".join(
+            f"{s} {c}" for s, c in summary["n_flagged"].items() if c))
+    frames = set()
+    if n_overlays > 0:
+        frames = {int(i) for i in np.unique(np.linspace(0, n - 1, max(1, min(n_overlays, n))).round().astype(int))}
+        frames |= {int(ev[k]) for k in ("first_opening_frame", "max_frame", "closure_frame") if ev.get(k) is not None}
+    return TimelapseAnalysis(ts, cr, prof, summary, opts, overlay_frames=tuple(sorted(frames)), source=src,
+                             clusters=cl, _stack=st)
 
 
 def _load(protocol):

@@ -88,7 +88,10 @@ def test_crack_events():
     t = np.arange(10.0)
     a = np.array([0, 0, 3, 8, 12, 9, 4, 1, 0, 0])
     ev = crack_events(t, a)
-    assert ev == {"max_angle_deg": 12.0, "time_max_angle_s": 4.0, "opening_time_s": 2.0, "closure_time_s": 7.0}
+    # angle only (issue 4's keys): closed when the angle falls below a tenth of its maximum (1 < 1.2)
+    assert {k: ev[k] for k in ("max_angle_deg", "time_max_angle_s", "opening_time_s", "closure_time_s")} == \
+        {"max_angle_deg": 12.0, "time_max_angle_s": 4.0, "opening_time_s": 2.0, "closure_time_s": 7.0}
+    assert (ev["first_opening_frame"], ev["max_frame"], ev["closure_frame"]) == (2, 4, 7)
 
 
 def test_biot_from_a_synthetic_shrinkage_curve():
