@@ -75,6 +75,9 @@ def observed_regime(summary: dict) -> tuple[str, str]:
     >>> observed_regime({"crack_events": {"max_angle_deg": 8.0, "closure_time_s": None}})
     ('IC', 'cracks opened (up to 8.0 deg) and stayed open')
     """
+    if summary.get("observed_regime") in ("NC", "RC", "IC"):       # labkit analyze's own rule (docs/cracks.md)
+        rule = summary.get("observed_regime_rule") or {}
+        return summary["observed_regime"], str(rule.get("rule", "") if isinstance(rule, dict) else rule)
     ev = summary.get("crack_events") or {}
     if not ev.get("max_angle_deg"):
         return "NC", "no crack opened at the analysis ring"

@@ -45,9 +45,12 @@ def test_analyze_writes_every_output(stack, tmp_path):
         assert col in ts.columns
     R = np.array([t["radius_px"] for t in truth])
     np.testing.assert_allclose(ts["radius_px"], R, rtol=0.01)                 # target: 1 %
-    np.testing.assert_allclose(ts["radius_um"], 2.5 * ts["radius_px"])      # calibration from ImageJ metadata
+    np.testing.assert_allclose(ts["radius_um"], 2.5 * ts["radius_px"], rtol=1e-6)  # ImageJ calibration; 7 digits
     np.testing.assert_allclose(ts["time_s"], 30.0 * np.arange(8))
-    np.testing.assert_allclose(ts["crack_angle_deg"], [t["crack_angle_deg"] for t in truth], atol=3.0)
+    true_deg = np.array([t["crack_angle_deg"] for t in truth])               # at 0.9 R; a wedge's is the same at R
+    np.testing.assert_allclose(ts["ring_crack_angle_deg"], true_deg, atol=3.0)  # the legacy 0.9 R ring readout
+    # at the outline the blurred edge (1.2 px) widens each mouth by about 1.5 px, 1 degree at R = 90 px, per side
+    assert np.all(ts["crack_angle_deg"] >= true_deg - 1.0) and np.all(ts["crack_angle_deg"] <= true_deg + 4.0)
     assert list(ts["n_cracks"]) == [t["n_cracks"] for t in truth]
     cr = pd.read_csv(out / "cracks.csv")
     assert set(cr.columns) >= {"frame", "angle_deg", "width_deg", "depth"}
@@ -56,8 +59,11 @@ def test_analyze_writes_every_output(stack, tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["calibration"]["pixel_size_um"] == pytest.approx(2.5)
     assert s["crack_events"]["opening_time_s"] > 0 and s["crack_events"]["closure_time_s"] is not None
-    assert {"paper_formula", "continuum_velocity", "continuum_fit"} <= set(s["biot"])
-    assert len(list((out / "overlays").glob("*.png"))) == 3 and (out / "contact_sheet.png").exists()
+    assert {"Bi", "ci95", "method", "paper_formula", "continuum_velocity"} <= set(s["biot"])
+    drawn = {int(f.stem.split("_")[1]) for f in (out / "overlays").glob("*.png")}
+    ev = s["crack_events"]                                        # 3 evenly spaced frames and every event frame
+    assert {0, 7} <= drawn and {ev["first_opening_frame"], ev["max_frame"], ev["closure_frame"]} <= drawn
+    assert (out / "contact_sheet.png").exists()
 
 
 def test_two_workers_give_the_same_numbers(stack, tmp_path):

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from labkit.inference.biot import biot_estimates, shrink_velocity
 from labkit.measure.cracks import crack_events, find_cracks
 from labkit.measure.fluorescence import intensity_gradient
 from labkit.measure.packing import segment_packing
@@ -94,25 +93,5 @@ def test_crack_events():
     assert (ev["first_opening_frame"], ev["max_frame"], ev["closure_frame"]) == (2, 4, 7)
 
 
-def test_biot_from_a_synthetic_shrinkage_curve():
-    # R(t) from the continuum model itself (Bi_c = 5, D_wet = 8.6e-7 cm^2/s, R_wet = 1340 um) with
-    # 0.5 um noise: the joint fit returns Bi_c and D within 3 standard errors and 10 %
-    from labkit.models import continuum
-
-    t = np.linspace(0, 3000, 80)
-    R = 1340 * np.asarray(continuum.packing_radius(86.0 * t / 1340**2, 5.0, 1.3, 0.35))
-    R = R + np.random.default_rng(0).normal(0, 0.5, R.shape)
-    est = biot_estimates(t, R, S=1.3, delta_wet=0.35, D_wet_cm2_s=8.6e-7)
-    fit = est["continuum_fit"]
-    assert fit["Bi_continuum"] == pytest.approx(5.0, rel=0.1)
-    assert fit["D_wet_cm2_s"] == pytest.approx(8.6e-7, rel=0.1)
-    assert fit["R_wet_um"] == pytest.approx(1340, abs=2)
-    # the two velocity readings differ by exactly 2 / (1 - S^-3) in Bi (READINGS, open questions)
-    pf, cv = est["paper_formula"], est["continuum_velocity"]
-    assert pf["Bi"] / cv["Bi_continuum"] == pytest.approx(2 / (1 - 1.3**-3), rel=1e-12)
 
 
-def test_shrink_velocity_of_a_line():
-    t = np.arange(20.0)
-    v = shrink_velocity(t, 100 - 0.5 * t, window=(0, 10))
-    assert v["v_um_s"] == pytest.approx(0.5) and v["R_wet_um"] == pytest.approx(100)
