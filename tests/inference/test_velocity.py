@@ -4,18 +4,6 @@ import numpy as np
 import pytest
 
 from labkit.inference.biot import biot_estimates, shrink_velocity
-from labkit.synth import Crack
-
-# varied looks so that the code is not tuned to one: sizes, offsets, noise, background
-# gradients, blur, polarity, non-square frames
-LOOKS = [
-    dict(shape=(448, 448), center=(223.7, 224.3), radius_px=150.0, photons=300, gradient=(0.0, 0.0)),
-    dict(shape=(400, 520), center=(270.2, 190.6), radius_px=131.3, photons=80, gradient=(6e-4, -4e-4)),
-    dict(shape=(512, 512), center=(250.5, 262.9), radius_px=201.7, photons=40, blur_px=2.0, read_noise=0.03),
-    dict(shape=(448, 480), center=(231.1, 220.4), radius_px=160.2, polarity="dark", background=1.6,
-         gradient=(-5e-4, 3e-4)),
-]
-CRACKS = [(), (Crack(40, 9, 0.3),), (Crack(-100, 6, 0.2), Crack(75, 12, 0.35), Crack(170, 5, 0.25))]
 
 
 def test_the_two_velocity_readings_of_the_biot_number():
