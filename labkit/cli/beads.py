@@ -10,7 +10,8 @@ from labkit.cli._options import calibration_options, channel_option, echo_notes,
 @click.command()
 @click.argument("stack", type=click.Path())
 @calibration_options
-@click.option("--radius-range", nargs=2, type=float, required=True, help="Expected bead radii, um: MIN MAX.")
+@click.option("--radius-range", nargs=2, type=float, default=None,
+              help="Expected bead radii, um: MIN MAX. Omitted: measured from the first and last frames.")
 @click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default="auto", show_default=True,
               help="bright: fluorescent beads on dark; dark: brightfield beads on bright.")
 @click.option("--edge", type=click.Choice(["auto", "plateau", "rim"]), default="auto", show_default=True,
@@ -21,10 +22,12 @@ from labkit.cli._options import calibration_options, channel_option, echo_notes,
                    "(about 1.5x the largest radius).")
 @channel_option
 @click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
+@click.option("--min-track", type=click.IntRange(min=1), default=None,
+              help="Drop tracks spanning fewer frames (default: a tenth of the stack, at least 3).")
 @out_option
 @overwrite_option
-def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, direction, out,
-          overwrite):
+def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, direction, min_track,
+          out, overwrite):
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
     Writes OUT/detections.csv, OUT/beads.csv, OUT/summary.json, OUT/overlay_first.png,
@@ -40,11 +43,14 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     try:
         b = size_beads(stack, radius_range_um=radius_range, pixel_size_um=pixel_size_um, interval_s=interval_s,
                        polarity=polarity, edge=edge, flatten_um=flatten_um, channel=channel, direction=direction,
-                       progress=bar.update)
+                       min_track=min_track, progress=bar.update)
     finally:
         bar.close()
     echo_notes(b.summary["warnings"], prefix="warning")
     b.write(out, overwrite=overwrite)
     s = b.summary
-    click.echo(f"{s['n_beads']} beads tracked, {s['n_good']} good fits: R_wet = {s['R_wet_um']['mean']} um, "
-               f"S = {s['S']['mean']}, D_wet = {s['D_wet_cm2_s']['mean']} cm^2/s; outputs in {out}/")
+    lo, hi = s["radius_range_um"]
+    click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({s['radius_range_source']}), polarity {s['polarity']}")
+    click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept, {s['n_short']} shorter than {s['min_track']} frames; "
+               f"{s['n_good']} good fits: R_wet = {s['R_wet_um']['mean']} um, S = {s['S']['mean']}, "
+               f"D_wet = {s['D_wet_cm2_s']['mean']} cm^2/s; outputs in {out}/")

@@ -24,10 +24,17 @@
    Gaussian edge) and the radius corrected by that amount. Circles that moved by
    more than 1 px or used fewer than 40 rays are refined once more from the
    refined circle.
-3. **Selection**: see `detect_beads`; `radius_range_warnings` flags a radius
+3. **Selection**: see `detect_beads` (edge support, edge rms, one bead's interior: the
+   rays' interior levels agree; no straddling: a circle covering the centres of two
+   smaller ones is dropped; one circle per bead); `radius_range_warnings` flags a radius
    range that the sized beads contradict.
-4. **Tracking**: trackpy's ``link`` over frames, search range from the radius
-   range, with memory so that beads missed in a frame keep their identity.
+3b. **Forward model** (`forward_fit_radii`): beads whose profile has a rim (dye at the
+   surface), clear of their neighbours, are sized by fitting a blurred disk with a
+   blurred rim to their mean radial profile, which puts the edge on the rim's outer
+   flank whatever the rim's height and width.
+4. **Tracking**: trackpy's ``link`` over frames on the position and the (weighted) radius,
+   with memory so that beads missed in a frame keep their identity; `drop_short_tracks`
+   removes stubs.
 
 Images are ``(row, col)``; ``x`` is the column, ``y`` the row, pixel centres at integers.
 """
@@ -38,8 +45,12 @@ import numpy as np
 
 from labkit.errors import ParameterError
 
-__all__ = ["detect_beads", "hough_candidates", "hough_settings", "radius_range_warnings", "refine_circles",
-           "track_beads"]
+__all__ = ["detect_beads", "drop_short_tracks", "hough_candidates", "hough_settings", "radius_range_warnings",
+           "refine_circles", "track_beads"]
+
+
+_HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is this many px
+_MAX_SPREAD = 0.5  # interior spread over the bead level above which a circle is not one bead's interior
 
 
 def _u8(img, lo, hi):
@@ -91,11 +102,37 @@ def hough_candidates(img, rmin, rmax):
     """Circle candidates ``(x, y, r)`` (rows) from OpenCV's Hough transform, settings from `hough_settings`."""
     import cv2
 
-    u8, kw = hough_settings(img, rmin, rmax)
+    # large beads: Hough on the frame shrunk until the smallest radius is _HOUGH_PX (area averaging: less
+    # noise, far fewer spurious candidates, and a fraction of the cost); the refinement is at full size
+    fac = rmin / _HOUGH_PX if rmin >= 1.5 * _HOUGH_PX else 1.0       # (a slight shrink only blurs)
+    if fac > 1.0:
+        img = cv2.resize(np.asarray(img, dtype=np.float32), None, fx=1 / fac, fy=1 / fac, interpolation=cv2.INTER_AREA)
+    u8, kw = hough_settings(img, rmin / fac, rmax / fac)
     c = cv2.HoughCircles(u8, **kw)
     if c is None:
         return np.zeros((0, 3))
-    return c[0].astype(float)
+    # at most 3 times as many candidates as beads of the smallest radius could tile the frame (OpenCV
+    # orders them by accumulator votes): a grainy frame otherwise gives tens of thousands
+    c = c[0, :max(16, int(3 * img.size / (np.pi * (rmin / fac) ** 2)))].astype(float)
+    if fac > 1.0:
+        c[:, :2] = (c[:, :2] + 0.5) * fac - 0.5                       # pixel centres of the shrunk grid
+        c[:, 2] *= fac
+    return c
+
+
+def _ray_profiles(g, x0, y0, r0, ang, t):
+    """``g`` sampled (bilinear) along rays at angles ``ang`` from ``(x0, y0)``, at radii ``r0 t``: ``(B, A, T)``."""
+    import cv2
+
+    rr = (np.asarray(r0)[:, None] * t[None, :]).astype(np.float32)[:, None, :]   # (B, 1, T), float32 for remap
+    X = np.asarray(x0).astype(np.float32)[:, None, None] + np.cos(ang).astype(np.float32)[None, :, None] * rr
+    Y = np.asarray(y0).astype(np.float32)[:, None, None] + np.sin(ang).astype(np.float32)[None, :, None] * rr
+    B, A, T = len(rr), len(ang), len(t)
+    Xf, Yf = X.reshape(B * A, T), Y.reshape(B * A, T)
+    step = 32000                                                     # cv2.remap maps must stay < 32767 rows
+    prof = np.concatenate([cv2.remap(g, Xf[s:s + step], Yf[s:s + step], cv2.INTER_LINEAR,
+                                     borderMode=cv2.BORDER_REPLICATE) for s in range(0, B * A, step)])
+    return prof.reshape(B, A, T)
 
 
 def _batched_circles(x, y, w):
@@ -158,14 +195,15 @@ def _rim_edges(p, t, r0, k_up, height):
 def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth_px=1.0, clip_sigma=3.0):
     """Sub-pixel circles from Hough candidates (see the module docstring).
 
-    Returns ``(out, polarity)``: ``out`` has rows ``(x, y, r, n_used, contrast, rim, rms)``
-    (``rms``: the edge points' rms distance from the fitted circle, px); ``edge`` is
+    Returns ``(out, polarity)``: ``out`` has rows ``(x, y, r, n_used, contrast, rim, rms, spread)``
+    (``rms``: the edge points' rms distance from the fitted circle, px; ``spread``: the interquartile
+    spread of the rays' interior levels over the bead's level); ``edge`` is
     ``"plateau"`` (filled beads), ``"rim"`` (a bright rim, e.g. rings) or ``"auto"`` (per bead).
     """
     import cv2
 
     if len(cand) == 0:
-        return np.zeros((0, 7)), polarity
+        return np.zeros((0, 8)), polarity
     g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), smooth_px)
     x0, y0, r0 = cand[:, 0], cand[:, 1], cand[:, 2]
     sample = g[::8, ::8]
@@ -176,16 +214,12 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     sign = 1.0 if polarity == "bright" else -1.0
     bg = float(np.percentile(sample, 2 if polarity == "bright" else 98))
     ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
-    t = np.linspace(0.5, 1.5, 161)                                  # radius fractions along the ray
-    rr = (r0[:, None] * t[None, :]).astype(np.float32)[:, None, :]   # (B, 1, T), float32 for cv2.remap
-    X = x0.astype(np.float32)[:, None, None] + np.cos(ang).astype(np.float32)[None, :, None] * rr
-    Y = y0.astype(np.float32)[:, None, None] + np.sin(ang).astype(np.float32)[None, :, None] * rr
+    # radius fractions along the ray, a quarter of a pixel apart at the largest candidate (linear interpolation
+    # of a 1 px-smoothed profile and the rim-flank vertex need no finer step; 1/3 px moved a ring centre
+    # by 0.07 px), 161 samples at most
+    t = np.linspace(0.5, 1.5, int(np.clip(np.ceil(4 * float(r0.max())), 32, 160)) + 1)
     B, T = len(cand), len(t)
-    Xf, Yf = X.reshape(B * n_rays, T), Y.reshape(B * n_rays, T)
-    step = 32000                                                     # cv2.remap maps must stay < 32767 rows
-    prof = np.concatenate([cv2.remap(g, Xf[s:s + step], Yf[s:s + step], cv2.INTER_LINEAR,
-                                     borderMode=cv2.BORDER_REPLICATE) for s in range(0, B * n_rays, step)])
-    prof = prof.reshape(B, n_rays, T)
+    prof = _ray_profiles(g, x0, y0, r0, ang, t)
     p = sign * (prof - bg)                                           # bead above 0, background at 0
     k07 = int(np.argmax(t > 0.7))
     inner = np.median(p[:, ::2, :k07:2].reshape(B, -1), axis=1)     # the bead's interior plateau
@@ -256,19 +290,160 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     few = n_used < 12
     with np.errstate(divide="ignore", invalid="ignore"):
         corr = np.where(R > 0, sigma**2 / (2 * np.where(R > 0, R, 1.0)), 0.0)  # half-level contour of a blurred disk
+    # one bead's interior: the rays' levels at 0.5-0.7 r agree (a circle drawn in the gap between
+    # beads, or across several, has rays in a bead and rays in a gap): their interquartile spread over
+    # the plateau (or rim) level
+    ray_in = np.median(p[:, :, :k07], axis=2)
+    q25, q75 = np.percentile(ray_in, [25, 75], axis=1)
+    spread = (q75 - q25) / np.maximum(np.abs(top), 1e-12)
     out = np.column_stack([np.where(few, x0, cx), np.where(few, y0, cy), np.where(few, r0, R + corr),
-                           n_used, contrast, rim, rms])
+                           n_used, contrast, rim, rms, spread])
     return out, polarity
 
 
-def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True):
+def _trimmed_mean(p, cut=0.25):
+    """Mean over axis 1 of ``p`` after dropping the lowest and highest ``cut`` of the values (float64)."""
+    s = np.sort(p, axis=1)
+    k = int(cut * p.shape[1])
+    return s[:, k:p.shape[1] - k].mean(axis=1, dtype=float)
+
+
+def _profile_model(q, r):
+    """Radial profile of a blurred bead with a rim: ``q`` rows ``(b, a_core, a_rim, R, w, sigma)``, ``r`` (T,).
+
+    ``b + a_core E(R) + a_rim (E(R) - E(R - w))``, with ``E(rho)`` the profile of a uniform disk of
+    radius ``rho`` blurred by a Gaussian of width ``sigma``: ``Phi((rho' - r) / sigma)`` with the
+    half-level contour ``rho' = rho - sigma^2 / (2 rho)`` (the curvature shift of a blurred disk).
+    """
+    from scipy.special import ndtr
+
+    b, ac, ar, R, w, sg = (q[:, i:i + 1] for i in range(6))
+    sg = np.maximum(np.abs(sg), 1e-3)
+    Ri = np.maximum(R - np.abs(w), 0.5)
+    eo = ndtr((R - sg**2 / (2 * R) - r[None, :]) / sg)
+    ei = ndtr((Ri - sg**2 / (2 * Ri) - r[None, :]) / sg)
+    return b + ac * eo + ar * (eo - ei)
+
+
+def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only_rimmed=False):
+    """Radii from a forward model of each bead's radial profile: blurred disk with a rim and a core.
+
+    The median profile over ``n_rays`` rays from each circle's centre (0.3 to 1.5 radii, a
+    quarter of a pixel apart) is fitted, all beads at once by Levenberg-Marquardt, with
+    `_profile_model`: background, core and rim amplitudes, outer radius, rim width and blur.
+    A bright rim (dye at the surface) moves the half-level of a plain step outward; the model
+    puts the edge where the rim's outer flank is, whatever the rim's height and width.
+
+    Parameters
+    ----------
+    img : (M, N) ndarray
+        The frame.
+    circles : (B, 3) ndarray
+        Rows ``(x, y, r)``, px, from `refine_circles`.
+    n_rays : int
+        Rays per bead.
+    smooth_px : float
+        Gaussian smoothing of the frame before sampling, px.
+    n_iter : int
+        Levenberg-Marquardt iterations (per stage: all free, then the frame's blur fixed).
+    only_rimmed : bool
+        Fit only the beads whose profile rises by 5 % of the core's contrast beyond 0.6 r;
+        the others keep their radius and a rim amplitude below any rim threshold.
+
+    Returns
+    -------
+    (B, 6) ndarray
+        Rows ``(b, a_core, a_rim, R, w, sigma)``; ``R`` the outer radius, px.
+
+    Examples
+    --------
+    >>> from labkit.synth import render_beads
+    >>> img, _ = render_beads(np.array([[50.3, 49.6]]), np.array([15.2]), np.ones(1), (100, 100), rim_px=3.0,
+    ...                       interior=0.5, photons=0, read_noise=0)
+    >>> q = forward_fit_radii(img, np.array([[50.3, 49.6, 15.6]]))
+    >>> bool(abs(q[0, 3] - 15.2) < 0.05)
+    True
+    """
+    import cv2
+
+    c = np.asarray(circles, dtype=float).reshape(-1, 3)
+    B = len(c)
+    if B == 0:
+        return np.zeros((0, 6))
+    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), smooth_px)
+    ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
+    rmax = float(c[:, 2].max())
+    T = int(np.clip(np.ceil(1.2 * rmax * 4), 16, 400))
+    t = np.linspace(0.3, 1.5, T)
+    y = _trimmed_mean(_ray_profiles(g, c[:, 0], c[:, 1], c[:, 2], ang, t))  # (B, T); a neighbour fills few rays
+    # fit in units of each bead's radius (r = t), so one step size suits all beads
+    b0 = np.median(y[:, t > 1.3], axis=1)
+    ac0 = np.median(y[:, t < 0.6], axis=1) - b0
+    pk = y[:, (t > 0.6) & (t < 1.05)]
+    ar0 = np.where(ac0 < 0, pk.min(axis=1), pk.max(axis=1)) - b0 - ac0  # the rim's excess (darker for dark beads)
+    s0 = np.full(B, 1.5) / c[:, 2]
+    q = np.column_stack([b0, ac0, ar0, np.ones(B), np.full(B, 0.2), s0])
+    if only_rimmed:
+        # fit only the profiles that rise (in the bead's sense) by 5 % of the core's contrast beyond 0.6 r:
+        # the others have no rim for the model to find (and keep their a_rim guess, below any threshold)
+        sel = ar0 * np.sign(ac0) > 0.05 * np.abs(ac0)
+        if not sel.all():
+            out = q.copy()
+            if sel.any():
+                out[sel] = forward_fit_radii(img, c[sel], n_rays=n_rays, smooth_px=smooth_px, n_iter=n_iter,
+                                             only_rimmed=False)
+            out[~sel, 3:] = np.column_stack([c[~sel, 2], 0.2 * c[~sel, 2], s0[~sel] * c[~sel, 2]])
+            return out
+
+    def resid(q):
+        return _profile_model(q, t) - y
+
+    h = np.array([1e-4, 1e-4, 1e-4, 1e-5, 1e-4, 1e-5])
+
+    def lm(q, free):
+        lam = np.full(B, 1e-2)
+        res = resid(q)
+        cost = np.sum(res**2, axis=1)
+        for _ in range(n_iter):
+            J = np.stack([(resid(q + np.eye(6)[i] * h[i]) - res) / h[i] if free[i] else np.zeros_like(res)
+                          for i in range(6)], axis=-1)                  # (B, T, 6)
+            A = np.einsum("bti,btj->bij", J, J) + np.diag(~free)[None] * 1.0
+            gvec = np.einsum("bti,bt->bi", J, res)
+            D = A * np.eye(6)[None] * lam[:, None, None] + 1e-12 * np.eye(6)[None]
+            qn = q - np.linalg.solve(A + D, gvec[..., None])[..., 0]
+            rn = resid(qn)
+            cn = np.sum(rn**2, axis=1)
+            better = cn < cost
+            q = np.where(better[:, None], qn, q)
+            res = np.where(better[:, None], rn, res)
+            cost = np.where(better, cn, cost)
+            lam = np.where(better, lam / 3, lam * 4)
+        return q
+
+    # the blur is the frame's (optics and smoothing), not the bead's: fit it, take the beads' median,
+    # and refit with it fixed (a rim about as narrow as the blur otherwise trades width, height and blur)
+    q = lm(q, np.ones(6, bool))
+    if B >= 3:
+        q[:, 5] = np.median(np.abs(q[:, 5]) * c[:, 2]) / c[:, 2]
+        q = lm(q, np.array([True, True, True, True, True, False]))
+    out = q.copy()
+    out[:, 3] = q[:, 3] * c[:, 2]
+    out[:, 4] = np.abs(q[:, 4]) * c[:, 2]
+    out[:, 5] = np.abs(q[:, 5]) * c[:, 2]
+    return out
+
+
+def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
+                 forward_model="auto"):
     """Beads in one frame: a DataFrame with ``x_px, y_px, radius_px``.
 
     Also ``hough_radius_px``, ``n_edge`` (rays used of 64), ``edge_rms_px`` and ``rim`` (the bead
     was sized by its rim's outer flank). ``edge``: ``"auto"``, ``"plateau"`` or ``"rim"`` (see
     `refine_circles`). ``flatten_px``: subtract the frame smoothed by a Gaussian of this width
     (px) first, for uneven illumination (about 1.5 times the largest radius; off by default, as
-    it lowers the interior of dense packings).
+    it lowers the interior of dense packings). ``forward_model``: ``"auto"`` sizes beads whose
+    profile has a rim, clear of their neighbours, by `forward_fit_radii` (column ``model``);
+    ``"always"`` every bead clear of its neighbours; ``"never"`` none.
     """
     import pandas as pd
 
@@ -282,16 +457,19 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
 
         img = img - cv2.GaussianBlur(img, (0, 0), float(flatten_px))
     cand = hough_candidates(img, rmin, rmax)
-    cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim"]
+    cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim", "model"]
     if len(cand) == 0:
         return pd.DataFrame(columns=cols)
     if not refine:
         return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
-                             "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False})
+                             "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False,
+                             "model": False})
     if polarity not in ("auto", "bright", "dark"):
         raise ParameterError(f"polarity must be 'auto', 'bright' or 'dark', got {polarity!r}.")
     if edge not in ("auto", "plateau", "rim"):
         raise ParameterError(f"edge must be 'auto', 'plateau' or 'rim', got {edge!r}.")
+    if forward_model not in ("auto", "always", "never"):
+        raise ParameterError(f"forward_model must be 'auto', 'always' or 'never', got {forward_model!r}.")
     ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge)
     # a second pass from the refined circles: rays from a centre a few px off (Hough's, on rings and
     # crowded frames) meet the edge obliquely and cross neighbours; from the refined centre they do not
@@ -301,14 +479,22 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     if ok1.any():
         ref2, _ = refine_circles(img, ref[ok1, :3], polarity=pol, edge=edge)
         ref[ok1] = ref2
-    x, y, r, n_edge, contrast, rim, rms = ref.T
+    x, y, r, n_edge, contrast, rim, rms, spread = ref.T
     # keep candidates that are beads: a radius in range, an edge on at least 12 of 64 rays, an
     # interior (or rim) at least 30 % of the frame's contrast, edge points within a tenth of the
     # radius of their circle (rms; a circle drawn across several beads scatters more), a refined
     # centre near the Hough one
     ok = (r > 0.7 * rmin) & (r < 1.3 * rmax) & (n_edge >= 12) & (contrast > 0.3) & (rms <= 0.1 * r)
+    ok &= spread < _MAX_SPREAD
     ok &= np.hypot(x - cand[:, 0], y - cand[:, 1]) < 0.5 * cand[:, 2]
     idx = np.flatnonzero(ok)
+    # no straddling: a circle whose disk covers the centres of two smaller accepted circles is drawn
+    # across several beads (their centres within 0.8 of its radius)
+    if len(idx) > 2:
+        xs, ys, rs = x[idx], y[idx], r[idx]
+        dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+        covers = (dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])
+        idx = idx[covers.sum(axis=1) < 2]
     idx = idx[np.argsort(-n_edge[idx], kind="stable")]
     # one circle per bead: drop a circle whose centre lies within the half-sum of radii of a
     # circle with more edge points (greedy, in order of edge support)
@@ -319,18 +505,128 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         keep[i] = not (close[i] & keep).any()
     idx = idx[keep]
     idx = idx[np.lexsort((x[idx], y[idx]))]
+    r = r.copy()
+    model = np.zeros(len(r), bool)
+    if len(idx) and forward_model != "never":
+        # a bead whose profile has a rim (dye at its surface, refraction): the half-level and flank
+        # edges are pulled by the rim; the forward model of the whole profile is not (see forward_fit_radii)
+        q = forward_fit_radii(img, np.column_stack([x[idx], y[idx], r[idx]]), only_rimmed=forward_model == "auto")
+        # a rim: at least a tenth of the core's contrast beyond it, of the same sign (a halo outside a
+        # brightfield bead is not a rim: the model has none outside the edge)
+        rimmed = q[:, 2] * np.sign(q[:, 1]) > 0.1 * np.abs(q[:, 1])
+        if forward_model == "always":
+            rimmed[:] = True
+        sane = (np.abs(q[:, 3] - r[idx]) < 0.1 * r[idx]) & (q[:, 5] < 0.3 * r[idx]) & (q[:, 4] < r[idx])
+        # only beads clear of their neighbours (gap over 0.15 r): the profile runs to 1.5 r, and touching
+        # neighbours fill too many of its rays for the trimmed mean (touching rings: the flank edge is better)
+        xi, yi, ri = x[idx], y[idx], r[idx]
+        gap = np.hypot(xi[:, None] - xi[None, :], yi[:, None] - yi[None, :]) - (ri[:, None] + ri[None, :])
+        np.fill_diagonal(gap, np.inf)
+        clear = gap.min(axis=1, initial=np.inf) > 0.15 * ri
+        use = rimmed & sane & clear
+        r[idx[use]] = q[use, 3]
+        model[idx[use]] = True
     return pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx], "hough_radius_px": cand[idx, 2],
-                         "n_edge": n_edge[idx].astype(int), "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool)})
+                         "n_edge": n_edge[idx].astype(int), "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool),
+                         "model": model[idx]})
 
 
-def track_beads(detections, *, search_range_px, memory=3):
-    """Link detections (columns ``frame, x_px, y_px``) into tracks with trackpy; adds ``particle``."""
+def track_beads(detections, *, search_range_px, memory=3, radius_weight=1.0):
+    """Link detections into tracks with trackpy, by position and radius.
+
+    Parameters
+    ----------
+    detections : pandas.DataFrame
+        Columns ``frame``, ``x_px``, ``y_px``, ``radius_px`` (px; x the column, y the row).
+    search_range_px : float
+        The largest step between frames, px, in the space ``(x, y, radius_weight * r)``.
+    memory : int
+        Frames a bead may be missed and keep its identity.
+    radius_weight : float
+        Weight of the radius among the linking coordinates (trackpy's advice for linking by
+        size: a scaled size column in ``pos_columns``). With 1, a change of 1 px in radius
+        counts as a step of 1 px: a bead that swells by 30 % over 50 frames changes by
+        0.6 % of its radius per frame, far inside the search range, while a neighbour of
+        another size is pushed away. 0 links by position alone.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``detections`` with a ``particle`` column.
+
+    Raises
+    ------
+    ParameterError
+        A search range or weight that is not a finite positive number (weight >= 0).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> det = pd.DataFrame({"frame": [0, 0, 1, 1], "x_px": [10.0, 30.0, 11.0, 29.0],
+    ...                     "y_px": [10.0, 10.0, 10.5, 10.0], "radius_px": [5.0, 8.0, 5.2, 8.1]})
+    >>> track_beads(det, search_range_px=5).sort_values(["frame", "x_px"]).particle.tolist()
+    [0, 1, 0, 1]
+    """
     import trackpy as tp
 
+    from labkit.errors import ParameterError
+
+    if not (np.isfinite(search_range_px) and search_range_px > 0):
+        raise ParameterError(f"search_range_px must be a finite number > 0 px, got {search_range_px!r}; "
+                             "use about half the smallest bead radius.")
+    if not (np.isfinite(radius_weight) and radius_weight >= 0):
+        raise ParameterError(f"radius_weight must be a finite number >= 0, got {radius_weight!r}; 1 weighs a "
+                             "change in radius like a step in position, 0 ignores it.")
     tp.quiet()
     df = detections.rename(columns={"x_px": "x", "y_px": "y"})
-    linked = tp.link(df, search_range=search_range_px, memory=memory)
-    return linked.rename(columns={"x": "x_px", "y": "y_px"})
+    cols = ["y", "x"]
+    if radius_weight > 0 and "radius_px" in df:
+        df = df.assign(_r_scaled=df["radius_px"] * float(radius_weight))
+        cols = ["y", "x", "_r_scaled"]
+    linked = tp.link(df, search_range=search_range_px, memory=memory, pos_columns=cols)
+    return linked.drop(columns=["_r_scaled"], errors="ignore").rename(columns={"x": "x_px", "y": "y_px"})
+
+
+def drop_short_tracks(tracks, *, min_track):
+    """Tracks of at least ``min_track`` frames, and the number of tracks dropped.
+
+    Parameters
+    ----------
+    tracks : pandas.DataFrame
+        Linked detections with ``particle`` and ``frame``.
+    min_track : int
+        The fewest frames a kept track spans (>= 1).
+
+    Returns
+    -------
+    kept : pandas.DataFrame
+        The rows of the tracks that are long enough.
+    counts : dict
+        ``n_tracks``, ``n_kept``, ``n_short`` (tracks), ``min_track``.
+
+    Raises
+    ------
+    ParameterError
+        ``min_track`` below 1.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> tr = pd.DataFrame({"particle": [0, 0, 0, 1], "frame": [0, 1, 2, 1]})
+    >>> kept, counts = drop_short_tracks(tr, min_track=3)
+    >>> counts
+    {'n_tracks': 2, 'n_kept': 1, 'n_short': 1, 'min_track': 3}
+    """
+    from labkit.errors import ParameterError
+
+    if not (int(min_track) == min_track and min_track >= 1):
+        raise ParameterError(f"min_track must be an integer >= 1 (frames), got {min_track!r}; the default is a "
+                             "tenth of the stack, at least 3.")
+    n = tracks.groupby("particle")["frame"].nunique()
+    long = n.index[n >= min_track]
+    kept = tracks[tracks["particle"].isin(long)]
+    return kept, {"n_tracks": len(n), "n_kept": len(long), "n_short": len(n) - len(long),
+                  "min_track": int(min_track)}
 
 
 def radius_range_warnings(det, radius_range_px):

@@ -20,7 +20,7 @@ import numpy as np
 
 from labkit.errors import ParameterError
 
-__all__ = ["sphere_uptake", "fit_swelling"]
+__all__ = ["sphere_uptake", "swelling_radius", "fit_swelling"]
 
 _N = np.arange(1, 201)
 
@@ -37,11 +37,40 @@ def sphere_uptake(x):
     return out
 
 
-def _model(t, R_dry, R_wet, D, t0, swelling):
-    F = sphere_uptake(D * (t - t0) / R_wet**2)
+def swelling_radius(t, R_dry, R_wet, D, t0, swelling=True):
+    """A bead's radius at times ``t`` when its volume follows sphere diffusion (see the module docstring).
+
+    Parameters
+    ----------
+    t : (N,) array_like
+        Times, s.
+    R_dry, R_wet : float
+        Dry and wet radii, um.
+    D : float
+        Diffusivity, um^2/s.
+    t0 : float
+        Start of the uptake (or loss), s.
+    swelling : bool
+        Swelling (dry to wet) or drying (wet to dry).
+
+    Returns
+    -------
+    (N,) ndarray
+        Radii, um: ``R_dry`` before ``t0`` and tending to ``R_wet`` (swelling).
+
+    Examples
+    --------
+    >>> r = swelling_radius(np.array([0.0, 1e6]), 10.0, 13.0, 50.0, 1.0)
+    >>> [round(float(v), 6) for v in r]
+    [10.0, 13.0]
+    """
+    F = sphere_uptake(D * (np.asarray(t, dtype=float) - t0) / R_wet**2)
     vd, vw = R_dry**3, R_wet**3
     V = vd + (vw - vd) * F if swelling else vw - (vw - vd) * F
     return np.cbrt(V)
+
+
+_model = swelling_radius  # the former private name, still imported by tests/cli/test_cli_beads.py
 
 
 def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rmse_frac=0.02):
@@ -90,7 +119,7 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
     scale = np.array([r_hi, r_hi, D0, span])
 
     def resid(p):
-        return _model(t, p[0], p[1], p[2], p[3], sw) - R
+        return swelling_radius(t, p[0], p[1], p[2], p[3], sw) - R
 
     res = least_squares(resid, x0, bounds=(lo, hi), x_scale=scale)
     dof = max(1, len(t) - 4)

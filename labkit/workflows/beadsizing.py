@@ -23,8 +23,11 @@ class BeadAnalysis(Result):
         One row per tracked bead: ``R_dry_um``, ``R_wet_um``, ``S``,
         ``D_wet_cm2_s``, ``t0_s``, fit quality and ``good``.
     summary : dict
-        Means and spreads of R_wet, S and D_wet over the good fits, counts,
-        calibration and warnings (``summary.json``).
+        Means and spreads of R_wet, S and D_wet over the good fits, counts
+        (``n_tracks``, ``n_beads`` kept, ``n_short`` dropped, ``min_track``,
+        ``n_good``), calibration, the radius range used (``radius_range_um``,
+        ``radius_range_source``: "measured" or "given"), the ``polarity`` and
+        warnings (``summary.json``).
     """
 
     detections: object
@@ -59,16 +62,19 @@ class BeadAnalysis(Result):
         write_json(folder / "summary.json", self.summary)
 
 
-def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
-               flatten_um=None, channel=None, direction="auto", progress=None) -> BeadAnalysis:
+def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
+               flatten_um=None, channel=None, direction="auto", min_track=None, progress=None) -> BeadAnalysis:
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
     Parameters
     ----------
     stack : str, Path or (T, Y, X) array
         A time-lapse of beads swelling in water (or drying).
-    radius_range_um : (float, float)
-        Expected bead radii, um: ``(min, max)``.
+    radius_range_um : (float, float), optional
+        Expected bead radii, um: ``(min, max)``. Omitted: measured from the first and
+        last frames (`labkit.measure.beadscale.estimate_bead_scale`); the range used is
+        in ``summary["radius_range_um"]``. Given: checked against the measured scale
+        (a warning when it is too small or too large).
     pixel_size_um, interval_s : float, optional
         Calibration, overriding the file's metadata; required where it has none.
     polarity : {"auto", "bright", "dark"}
@@ -82,6 +88,9 @@ def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, p
         The channel of colour frames.
     direction : {"auto", "swelling", "drying"}
         The direction of the size change fitted.
+    min_track : int, optional
+        Tracks spanning fewer frames are dropped from ``detections`` and ``beads``
+        (and counted in the summary); default a tenth of the stack, at least 3.
     progress : callable, optional
         Called with 1 after each frame.
 
@@ -92,7 +101,7 @@ def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, p
     Raises
     ------
     ParameterError
-        No calibration, a bad radius range, or no bead found.
+        No calibration, a bad radius range or ``min_track``, or no bead found.
 
     Examples
     --------
@@ -103,11 +112,15 @@ def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, p
     >>> b = labkit.size_beads(frames, radius_range_um=(20, 60), pixel_size_um=2.0, interval_s=2.0)
     >>> b.summary["n_good"]
     3
+    >>> auto = labkit.size_beads(frames, pixel_size_um=2.0, interval_s=2.0)   # the bead scale measured
+    >>> auto.summary["radius_range_source"], auto.summary["n_good"]
+    ('measured', 3)
     """
     import pandas as pd
 
     from labkit.errors import ParameterError
-    from labkit.measure.beads import detect_beads, radius_range_warnings, track_beads
+    from labkit.measure.beads import detect_beads, drop_short_tracks, radius_range_warnings, track_beads
+    from labkit.measure.beadscale import check_radius_range, estimate_bead_scale
     from labkit.measure.swelling import fit_swelling
 
     if flatten_um is not None and not flatten_um > 0:
@@ -118,12 +131,28 @@ def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, p
         raise ParameterError("size_beads needs pixel_size_um (um/px) and interval_s (s/frame) when the file's "
                              "metadata lacks them (--pixel-size, --interval).")
     px, dt = st.pixel_size_um, st.interval_s
-    lo, hi = radius_range_um
-    if not 0 < lo < hi:
-        raise ParameterError(f"radius_range_um must be (min, max) with 0 < min < max (um), got {lo} {hi}.")
-    rng_px = (lo / px, hi / px)
+    n_frames = len(st)
+    if min_track is None:
+        min_track = max(3, -(-n_frames // 10))                      # a tenth of the stack, at least 3
+    warnings = []
+    if radius_range_um is None:
+        # the scale at both ends of the stack: beads that swell by 30 % move out of a range measured on one
+        ends = [estimate_bead_scale(st[i], polarity=polarity) for i in sorted({0, n_frames - 1})]
+        rng_px = (min(e.radius_range_px[0] for e in ends), max(e.radius_range_px[1] for e in ends))
+        if polarity == "auto":
+            polarity = ends[0].polarity
+        lo, hi = rng_px[0] * px, rng_px[1] * px
+        range_source = "measured"
+    else:
+        lo, hi = radius_range_um
+        if not 0 < lo < hi:
+            raise ParameterError(f"radius_range_um must be (min, max) with 0 < min < max (um), got {lo} {hi}; "
+                                 "omit it to measure the bead scale from the frames.")
+        rng_px = (lo / px, hi / px)
+        warnings += check_radius_range(st[0], rng_px, polarity=polarity)
+        range_source = "given"
     rows = []
-    for i in range(len(st)):
+    for i in range(n_frames):
         df = detect_beads(st[i], radius_range_px=rng_px, polarity=polarity, edge=edge,
                           flatten_px=None if flatten_um is None else flatten_um / px)
         df["frame"] = i
@@ -133,10 +162,12 @@ def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, p
     det = pd.concat(rows, ignore_index=True)
     name = str(src) if src is not None else "the stack"
     if det.empty:
-        raise ParameterError(f"no beads found in {name} with radii {lo}-{hi} um; check radius_range_um "
+        raise ParameterError(f"no beads found in {name} with radii {lo:.3g}-{hi:.3g} um; check radius_range_um "
                              "(--radius-range) and pixel_size_um (--pixel-size).")
-    warnings = radius_range_warnings(det, rng_px)
+    warnings += radius_range_warnings(det, rng_px)
     det = track_beads(det, search_range_px=0.5 * rng_px[0])
+    det, counts = drop_short_tracks(det, min_track=min_track)
+    det = det.copy()
     det["time_s"] = det["frame"] * dt
     det["radius_um"] = det["radius_px"] * px
     det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um"]].sort_values(
@@ -148,7 +179,8 @@ def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, p
         fits.append({"particle": int(pid), "x_px": first.x_px, "y_px": first.y_px, "R_dry_um": f["R_dry_um"],
                      "R_wet_um": f["R_wet_um"], "S": f["S"], "D_wet_cm2_s": f["D_wet_cm2_s"], "t0_s": f["t0_s"],
                      "rmse_um": f["rmse_um"], "n_frames": f["n_frames"], "good": f["good"], "reason": f["reason"]})
-    bt = pd.DataFrame(fits)
+    bt = pd.DataFrame(fits, columns=["particle", "x_px", "y_px", "R_dry_um", "R_wet_um", "S", "D_wet_cm2_s", "t0_s",
+                                     "rmse_um", "n_frames", "good", "reason"])
     good = bt[bt.good]
 
     def ms(col):
@@ -156,8 +188,9 @@ def size_beads(stack, *, radius_range_um, pixel_size_um=None, interval_s=None, p
             {"mean": float(good[col].mean()) if len(good) else None, "std": None}
 
     summary = {"labkit_version": version(), "input": str(src.resolve()) if src is not None else "<array>",
-               "n_frames": len(st), "n_beads": len(bt),
-               "n_good": len(good), "pixel_size_um": px, "interval_s": dt, "radius_range_um": [lo, hi],
+               "n_frames": n_frames, "n_beads": len(bt), "n_tracks": counts["n_tracks"], "n_short": counts["n_short"],
+               "min_track": counts["min_track"], "n_good": len(good), "pixel_size_um": px, "interval_s": dt,
+               "radius_range_um": [lo, hi], "radius_range_source": range_source, "polarity": polarity,
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
                "flatten_um": flatten_um, "warnings": warnings}
     return BeadAnalysis(det, bt, summary, src, st)

@@ -1,0 +1,199 @@
+"""The bead scale of a frame, measured from the image: radius range and polarity for `detect_beads`.
+
+Hough circles need a radius range; labs rarely know it in pixels. `estimate_bead_scale`
+finds it by trying scales and keeping the one the image supports best:
+
+1. **Trial scales**: radii from 4 px to a sixth of the frame's short side, a factor
+   1.6 apart. For each, the frame is shrunk (``cv2.INTER_AREA``) until that radius is
+   about 10 px, so a trial costs about as much as a small frame.
+2. **Trial detections**: `detect_beads` at each scale, radius range ``(r / 1.6, 1.6 r)``,
+   on the central ``40 r x 40 r`` of the frame with the background smoothed over ``3 r``
+   subtracted (vignetting, uneven phase contrast), once per polarity (``"bright"``,
+   ``"dark"``). Its checks (edge support on at least 12 of 64 rays, edge points within
+   a tenth of the radius of their circle, one circle per bead) reject circles drawn
+   inside a flat interior (no edge), across several beads (scattered edge points) or
+   in the gaps of a packing (small).
+3. **Score**: the fraction of the trial image covered by the strong circles (edge on at
+   least 32 of 64 rays, edge rms at most 5 % of the radius), times their median edge
+   support. The bead scale is the trial with the largest score; the polarity is its
+   polarity. The radius range is the 5th to 95th percentile of the accepted radii at
+   that trial (and its neighbours on the ladder, for polydisperse beads), widened by
+   15 % each way.
+
+Images are ``(row, col)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from labkit.errors import ParameterError
+
+__all__ = ["BeadScale", "estimate_bead_scale", "check_radius_range"]
+
+_STEP = 1.6          # ratio between trial radii (each trial spans r / 1.6 to 1.6 r: they overlap)
+_CROP = 40.0        # a trial looks at the central 40 r x 40 r (about 400 beads when packed, fewer when not)
+_FLAT = 3.0         # each trial subtracts the frame smoothed over 3 r (vignetting, uneven phase contrast)
+_WIDEN = 1.15       # the range: 5th-95th percentile of the radii, widened by 15 % (25 %: wider Hough ranges
+#                     drew more circles across two discs, 51 against 58 of about 70 on the disc video)
+_TRIAL_PX = 10.0     # radius, px, the frame is shrunk to for a trial (Hough and rays work well from 6 px)
+
+
+@dataclass(frozen=True)
+class BeadScale:
+    """What `estimate_bead_scale` measured.
+
+    Attributes
+    ----------
+    radius_px : float
+        Median radius of the beads found at the best trial scale, px.
+    radius_range_px : (float, float)
+        The range to give `detect_beads`, px.
+    polarity : {"bright", "dark"}
+        The polarity that explained the frame best.
+    n_beads : int
+        Beads accepted at the best trial.
+    trials : list of dict
+        Every trial: ``radius_px``, ``polarity``, ``n``, ``score``.
+    """
+
+    radius_px: float
+    radius_range_px: tuple
+    polarity: str
+    n_beads: int
+    trials: list = field(default_factory=list, repr=False)
+
+
+def _centre_crop(img, side):
+    """The central ``side`` x ``side`` px of ``img`` (all of it where it is smaller)."""
+    h, w = img.shape
+    sh, sw = min(h, int(side)), min(w, int(side))
+    y0, x0 = (h - sh) // 2, (w - sw) // 2
+    return img[y0:y0 + sh, x0:x0 + sw]
+
+
+def _shrink(img, factor):
+    import cv2
+
+    if factor <= 1.0:
+        return img
+    return cv2.resize(img, None, fx=1.0 / factor, fy=1.0 / factor, interpolation=cv2.INTER_AREA)
+
+
+def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius_px=None):
+    """Measure the bead radius and polarity of a frame (see the module docstring).
+
+    Parameters
+    ----------
+    frame : (M, N) ndarray
+        One grey frame.
+    polarity : {"auto", "bright", "dark"}
+        Restrict the trials to one polarity, or try both.
+    min_radius_px, max_radius_px : float
+        The smallest and largest trial radius, px (default largest: a sixth of the
+        frame's short side).
+
+    Returns
+    -------
+    BeadScale
+
+    Raises
+    ------
+    ParameterError
+        A frame that is not 2-D, a bad polarity or radius bounds, or no bead found at
+        any trial scale.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.synth import render_beads
+    >>> pos = np.array([[60.0 + 70 * i, 60.0 + 70 * j] for i in range(4) for j in range(3)])
+    >>> img, _ = render_beads(pos, np.full(len(pos), 20.0), np.ones(len(pos)), (240, 320), seed=1)
+    >>> s = estimate_bead_scale(img)
+    >>> s.polarity, bool(abs(s.radius_px - 20) < 1), s.n_beads
+    ('bright', True, 12)
+    """
+    from labkit.measure.beads import detect_beads
+
+    a = np.asarray(frame, dtype=np.float32)
+    if a.ndim != 2 or min(a.shape) < 16:
+        raise ParameterError(f"frame must be a 2-D image of at least 16 x 16 px, got shape {a.shape}; "
+                             "give one grey frame.")
+    if polarity not in ("auto", "bright", "dark"):
+        raise ParameterError(f"polarity must be 'auto', 'bright' or 'dark', got {polarity!r}.")
+    rmax = min(a.shape) / 6 if max_radius_px is None else float(max_radius_px)
+    if not 0 < min_radius_px < rmax:
+        raise ParameterError(f"min_radius_px and max_radius_px must satisfy 0 < min < max, got {min_radius_px} "
+                             f"and {rmax}; the largest default is a sixth of the frame's short side.")
+    radii = min_radius_px * _STEP ** np.arange(0, 1 + np.log(rmax / min_radius_px) / np.log(_STEP))
+    pols = ("bright", "dark") if polarity == "auto" else (polarity,)
+    trials, found = [], {}
+    for r in radii:
+        fac = max(1.0, r / _TRIAL_PX)
+        small = _shrink(_centre_crop(a, _CROP * r), fac)
+        rs = r / fac
+        for pol in pols:
+            d = detect_beads(small, radius_range_px=(rs / _STEP, rs * _STEP), polarity=pol, flatten_px=_FLAT * rs)
+            strong = (d.n_edge >= 32) & (d.edge_rms_px <= 0.05 * d.radius_px)
+            rad = d.radius_px.to_numpy()[strong.to_numpy()] * fac
+            cover = float(np.sum(np.pi * (rad / fac) ** 2) / small.size)
+            score = cover * (float(np.median(d.n_edge[strong])) / 64 if len(rad) else 0.0)
+            trials.append({"radius_px": float(r), "polarity": pol, "n": len(rad), "score": score})
+            found[(float(r), pol)] = rad
+    best = max(trials, key=lambda t: t["score"])
+    if best["score"] <= 0:
+        raise ParameterError(f"no bead found at any radius from {min_radius_px:.0f} to {rmax:.0f} px; give "
+                             "radius_range_um (--radius-range) and check the frame shows beads.")
+    pol = best["polarity"]
+    rad = found[(best["radius_px"], pol)]
+    # polydisperse beads: neighbouring trials that score at least half as well add their radii
+    for t in trials:
+        if t["polarity"] == pol and t["score"] >= 0.5 * best["score"] and \
+                abs(np.log(t["radius_px"] / best["radius_px"])) < 1.01 * np.log(_STEP):
+            rad = np.concatenate([rad, found[(t["radius_px"], pol)]])
+    lo, hi = np.percentile(rad, [5, 95])
+    return BeadScale(float(np.median(found[(best["radius_px"], pol)])), (float(lo / _WIDEN), float(hi * _WIDEN)), pol,
+                     int(best["n"]), trials)
+
+
+def check_radius_range(frame, radius_range_px, *, polarity="auto"):
+    """Warnings (strings) when a given radius range disagrees with the scale measured from the frame.
+
+    Parameters
+    ----------
+    frame : (M, N) ndarray
+        One grey frame.
+    radius_range_px : (float, float)
+        The expected radii, px.
+    polarity : {"auto", "bright", "dark"}
+
+    Returns
+    -------
+    list of str
+        Empty when the measured median radius lies in the range; else one line saying
+        whether the range is too small or too large, with the measured range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.synth import render_beads
+    >>> pos = np.array([[60.0 + 70 * i, 60.0 + 70 * j] for i in range(4) for j in range(3)])
+    >>> img, _ = render_beads(pos, np.full(len(pos), 20.0), np.ones(len(pos)), (240, 320), seed=1)
+    >>> check_radius_range(img, (15, 30))
+    []
+    >>> check_radius_range(img, (5, 10))[0][:31]
+    'the radius range 5.0-10.0 px is'
+    """
+    lo, hi = (float(v) for v in radius_range_px)
+    try:
+        s = estimate_bead_scale(frame, polarity=polarity)
+    except ParameterError:
+        return []
+    if lo <= s.radius_px <= hi:
+        return []
+    which = "too small" if s.radius_px > hi else "too large"
+    return [f"the radius range {lo:.1f}-{hi:.1f} px is {which}: the frame's beads measure {s.radius_px:.1f} px "
+            f"(range {s.radius_range_px[0]:.1f}-{s.radius_range_px[1]:.1f} px); check --radius-range and "
+            "--pixel-size, or omit --radius-range to use the measured scale."]
