@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import click
 
-from labkit.cli._options import calibration_options, channel_option, echo_notes, out_option, overwrite_option
+from labkit.cli._options import (
+    calibration_options,
+    channel_option,
+    echo_notes,
+    out_option,
+    overwrite_option,
+    selection_options,
+)
 
 
 @click.command()
@@ -12,7 +19,10 @@ from labkit.cli._options import calibration_options, channel_option, echo_notes,
 @calibration_options
 @click.option("--protocol", type=click.Path(dir_okay=False),
               help="Protocol YAML: the material (S, delta_wet, D_wet) for the Biot estimates.")
+@click.option("--beads", "beads_dir", type=click.Path(exists=True, file_okay=False),
+              help="A labkit beads folder: the protocol's from_beads fields (S, R_wet, D_wet) for the Biot number.")
 @channel_option
+@selection_options
 @click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default=None,
               help="bright: packing brighter than the background (fluorescence); dark: photographs.")
 @click.option("--ring", type=float, default=None,
@@ -34,8 +44,8 @@ from labkit.cli._options import calibration_options, channel_option, echo_notes,
                    "are always added).")
 @out_option
 @overwrite_option
-def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring, split, close_px, min_crack_deg,
-            bead_radius_um, min_gap, void_level, workers, n_overlays, out, overwrite):
+def analyze(stack, pixel_size_um, interval_s, protocol, beads_dir, channel, frames, crop, z, polarity, ring, split,
+            close_px, min_crack_deg, bead_radius_um, min_gap, void_level, workers, n_overlays, out, overwrite):
     """Measure a drying packing in a time-lapse: outline, radius, intensity gradient, cracks, Biot number.
 
     STACK is a TIFF/OME-TIFF, ND2, video or folder of images. Writes OUT/timeseries.csv,
@@ -51,17 +61,28 @@ def analyze(stack, pixel_size_um, interval_s, protocol, channel, polarity, ring,
     try:
         a = run(stack, protocol=protocol, pixel_size_um=pixel_size_um, interval_s=interval_s, channel=channel,
                 polarity=polarity, ring=ring, split=split, close_px=close_px, min_crack_deg=min_crack_deg,
-                bead_radius_um=bead_radius_um, min_gap=min_gap, void_level=void_level, workers=workers,
-                n_overlays=n_overlays, progress=bar.update)
+                bead_radius_um=bead_radius_um, min_gap=min_gap, void_level=void_level, beads=beads_dir,
+                frames=frames, crop=crop, z=z, workers=workers, n_overlays=n_overlays, progress=bar.update)
     finally:
         bar.close()
-    a.write(out, overwrite=overwrite)
     s = a.summary
+    if s["n_frames"] and len(s["failed_frames"]) == s["n_frames"]:
+        from labkit.errors import InputFileError
+
+        why = next(iter(s["failed_frames"].values()))
+        raise InputFileError(f"no frame of {stack} could be measured (frame 0: {why}); check --polarity and the "
+                             "stack (nothing was written).")
+    a.write(out, overwrite=overwrite)
     px = s["calibration"]["pixel_size_um"]
-    click.echo(f"{s['n_frames']} frames analysed ({len(s['failed_frames'])} failed); R_wet = "
-               f"{s['packing_radius_wet_um'] or s['packing_radius_wet_px']:.4g} "
-               f"{'um' if px else 'px'}; max crack angle {s['crack_events']['max_angle_deg']:.3g} deg; "
-               f"outputs in {out}/")
+    R = s["packing_radius_wet_um"] if px else s["packing_radius_wet_px"]
+    click.echo(f"{s['n_frames']} frames analysed ({len(s['failed_frames'])} failed); wet packing radius "
+               + (f"{R:.4g} {'um' if px else 'px'}" if R is not None else "not measured")
+               + f"; max crack angle {s['crack_events']['max_angle_deg']:.3g} deg; outputs in {out}/")
+    b = s.get("biot") or {}
+    if b.get("Bi") is not None:
+        lo, hi = (b.get("ci95") or [None, None])[:2]
+        click.echo(f"Biot number Bi = {b['Bi']:.3g}" + (f" [{lo:.3g}, {hi:.3g}] (95 %)" if lo and hi else "")
+                   + f", {b.get('method')}")
     ev = s["crack_events"]
     first = ev["first_opening_frame"]
     click.echo(f"observed regime: {s['observed_regime']} ({s['observed_regime_rule']['rule']}); first crack: "

@@ -2,7 +2,7 @@
 
 Frames are processed in blocks by worker processes, each reading its own frames
 lazily from the file, so memory stays at a few frames whatever the stack length.
-Per frame: outline (:mod:`.packing`), intensity gradient and radial profile
+Per frame: outline (:mod:`labkit.measure.packing`), intensity gradient and radial profile
 (:mod:`.fluorescence`), the bead scale (:mod:`.scale`), cracks, pores and
 clusters inside the outline (:func:`.cracks.measure_cracks`) with the crack
 counts at the thresholds moved by their uncertainty, and the legacy ring
@@ -170,16 +170,22 @@ def measure_frame(img, index, opts: AnalysisOptions, *, keep=False):
 def _block(args):
     from labkit.io import open_stack
 
-    path, channel, indices, opts = args
-    with open_stack(path, channel=channel) as st:
+    path, open_kwargs, indices, opts = args
+    with open_stack(path, **open_kwargs) as st:            # the same selection (channel, z, frames, crop)
         return [measure_frame(st[i], i, opts) for i in indices]
 
 
-def measure_stack(path, opts: AnalysisOptions, *, n_frames, workers=2, block=16, progress=None, frames=None):
-    """Measure frames ``0 .. n_frames-1`` (or the given ``frames``) of the stack at ``path``; a list of FrameResult."""
+def measure_stack(path, opts: AnalysisOptions, *, n_frames, workers=2, block=16, progress=None, frames=None,
+                  open_kwargs=None):
+    """Measure frames 0 to n_frames - 1 (or the given ``frames``) of the stack at ``path``; a list of FrameResult.
+
+    ``open_kwargs`` reopen the stack in each worker with the caller's selection
+    (:attr:`labkit.io.Stack.open_kwargs`: channel, z, frames, crop).
+    """
     idx = list(range(n_frames)) if frames is None else [int(i) for i in frames]
     blocks = [idx[s:s + block] for s in range(0, len(idx), block)]
-    jobs = [(str(path), opts.channel, b, opts) for b in blocks]
+    kw = {"channel": opts.channel} if open_kwargs is None else dict(open_kwargs)
+    jobs = [(str(path), kw, b, opts) for b in blocks]
     out = []
     if workers <= 1 or len(blocks) == 1:
         for j in jobs:

@@ -58,7 +58,7 @@ class TimelapseAnalysis(Result):
         img = self._stack[int(frame)]
         res, seg = measure_frame(img, int(frame), self.options, keep=True)
         ts = self.timeseries
-        t = ts["time_s"].iloc[int(frame)] if int(frame) < len(ts) else float("nan")
+        t = ts["time_s"].iloc[int(frame)] if "time_s" in ts and int(frame) < len(ts) else float("nan")
         return annotate(img, res, segmentation=seg, time_s=t,
                         pixel_size_um=self.summary["calibration"]["pixel_size_um"],
                         label=self._event_label(int(frame)))
@@ -74,7 +74,7 @@ class TimelapseAnalysis(Result):
 
         ts = self.timeseries
         um = ts["radius_um"].notna().any()
-        s = ts["time_s"].notna().any()
+        s = "time_s" in ts and ts["time_s"].notna().any()
         fig, ax = plt.subplots(figsize=(5, 3.4), constrained_layout=True)
         ax.plot(ts["time_s"] if s else ts["frame"], ts["radius_um"] if um else ts["radius_px"], "o-", ms=3)
         ax.set_xlabel("time (s)" if s else "frame")
@@ -101,7 +101,7 @@ class TimelapseAnalysis(Result):
 
 def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channel=None, polarity=None, ring=None,
             split=None, close_px=None, min_crack_deg=None, bead_radius_um=None, min_gap=None, void_level=None,
-            workers=1, n_overlays=12, progress=None) -> TimelapseAnalysis:
+            beads=None, frames=None, crop=None, z=None, workers=1, n_overlays=12, progress=None) -> TimelapseAnalysis:
     """Measure a drying packing in a time-lapse: outline, radius, intensity gradient, cracks, clusters, regime.
 
     Settings not given are taken from the protocol's ``analysis`` and
@@ -138,6 +138,15 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
         The narrowest gap between beads that is a crack, over the bead radius (0.25).
     void_level : float, optional
         A fixed void level in (0, 1) instead of the one from ``min_gap`` and the measured blur.
+    beads : str, Path or dict, optional
+        A ``labkit beads`` folder (or summary): the protocol's ``from_beads``
+        fields (S, R_wet, D_wet) for the Biot estimates.
+    frames : str or slice, optional
+        Only these frames, ``"START:STOP[:STEP]"`` (0-based, STOP excluded).
+    crop : (x0, y0, x1, y1), optional
+        Only this rectangle of each frame, px.
+    z : int, optional
+        The Z plane of a hyperstack with several.
     workers : int
         Worker processes (a path only; arrays are measured in this process).
     n_overlays : int
@@ -202,8 +211,11 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
                              "to derive it from min_gap and the blur.")
     if bead_radius_um is not None and not (np.isfinite(bead_radius_um) and bead_radius_um > 0):
         raise ParameterError(f"bead_radius_um must be a finite number > 0, got {bead_radius_um!r}.")
-    ch = None if channel in (None, "grey") else int(channel)
-    st, src = as_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s)
+    from labkit.io.options import parse_channel
+
+    ch = parse_channel(channel)
+    st, src = as_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s, z=z, frames=frames,
+                       crop=crop)
     n = len(st)
     px = st.pixel_size_um
     dt = st.interval_s
@@ -214,7 +226,7 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     r_wet_um = None
     if proto is not None:
         try:
-            r_wet_um = proto.material_resolved().R_wet_um
+            r_wet_um = proto.material_resolved(beads).R_wet_um
         except Exception:   # a protocol without a complete material: no R_wet to fall back on
             r_wet_um = None
     bead = {"protocol_R_wet_um": r_wet_um}
@@ -242,7 +254,8 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
 
     opts = replace(base, bead_radius_px=rb_px, sensitivity=True)
     if src is not None:
-        results = measure_stack(src, opts, n_frames=n, workers=workers, progress=progress)
+        results = measure_stack(src, opts, n_frames=n, workers=workers, progress=progress,
+                                open_kwargs=st.open_kwargs)
     else:
         results = []
         for i in range(n):
@@ -250,15 +263,16 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
             if progress:
                 progress(1)
     results.sort(key=lambda r: r.frame)
-    t = np.arange(n) * (dt if dt else 1.0)
+    ft = st.times()                       # s from frame 0 of the file, or frame numbers (then with a note)
+    t = np.asarray(ft.time, dtype=float) if dt else np.arange(n, dtype=float)
     um = px if px else np.nan
     col = {k: np.array([getattr(r, k) for r in results], dtype=float) for k in (
         "center_x_px", "center_y_px", "radius_px", "area_px", "intensity_gradient", "crack_angle_deg", "background",
         "bead_radius_px", "bead_scale_px", "outline_area_px", "crack_area_px", "crack_area_fraction", "pore_area_px",
         "mean_cluster_beads", "largest_cluster_fraction", "skeleton_length_px", "ring_crack_angle_deg")}
     ts = pd.DataFrame({
-        "frame": [r.frame for r in results],
-        "time_s": t if dt else np.full(n, np.nan),
+        "frame": np.asarray(st.frame_indices)[[r.frame for r in results]],
+        ft.column: np.asarray(ft.time, dtype=float),
         "status": [r.status for r in results],
         "center_x_px": col["center_x_px"], "center_y_px": col["center_y_px"],
         "radius_px": col["radius_px"], "radius_um": col["radius_px"] * um,
@@ -333,7 +347,9 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
         "observed_regime_rule": reg,
         "regime_sensitivity": sens,
     }
-    summary["notes"] = _biot(summary, proto, t, ts, px, dt)
+    summary["notes"] = [*getattr(st, "notes", ()), *([ft.note] if ft.note else []),
+                        *_biot(summary, proto, beads, t, ts, px, dt)]
+    summary["overlay_scale_bar"] = True
     if changed:
         summary["notes"].append(sens["note"])
     if flagged:
@@ -355,7 +371,7 @@ def _load(protocol):
     return load_protocol(protocol)
 
 
-def _biot(summary, proto, t, ts, px, dt) -> list:
+def _biot(summary, proto, beads, t, ts, px, dt) -> list:
     """Add the Biot estimates to ``summary`` where the calibration allows; return the notes."""
     import numpy as np
 
@@ -364,13 +380,11 @@ def _biot(summary, proto, t, ts, px, dt) -> list:
     notes = []
     if not px:
         notes.append("no pixel size in the metadata or --pixel-size: lengths are in pixels")
-    if not dt:
-        notes.append("no frame interval in the metadata or --interval: times are frame numbers")
     if not (px and dt):
         notes.append("Biot estimates need both --pixel-size and --interval")
         return notes
     if proto is not None:
-        mat = proto.material_resolved()
+        mat = proto.material_resolved(beads)
     else:
         from labkit.params import get_material
 
@@ -378,7 +392,7 @@ def _biot(summary, proto, t, ts, px, dt) -> list:
         notes.append("no --protocol: Biot estimates use the sephadex-g50f preset (S, delta_wet, D_wet)")
     ok = np.isfinite(ts["radius_um"].to_numpy())
     if ok.sum() >= 3:
-        summary["biot"] = biot_estimates(t[ok], ts["radius_um"].to_numpy()[ok], S=mat.S,
-                                         delta_wet=mat.delta_wet, D_wet_cm2_s=mat.D_wet_cm2_s)
+        summary["biot"] = biot_estimates(t[ok], ts["radius_um"].to_numpy()[ok], S=mat.S, delta_wet=mat.delta_wet,
+                                         D_wet_cm2_s=mat.D_wet_cm2_s, bead_radius_um=mat.R_wet_um)
         summary["biot"]["material"] = mat.name
     return notes

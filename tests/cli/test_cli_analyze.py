@@ -85,6 +85,9 @@ def test_missing_calibration_is_reported(stack, tmp_path):
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert s["calibration"]["units"] == "px and frames"
     assert any("pixel size" in n for n in s["notes"]) and "biot" not in s
+    ts = pd.read_csv(tmp_path / "o" / "timeseries.csv")                 # a time column always: frame numbers
+    assert "time_s" not in ts and ts["time_frame"].tolist() == list(range(len(ts)))
+    assert any("frame numbers" in n for n in s["notes"])
 
 
 def test_bad_input_is_one_line(tmp_path):
