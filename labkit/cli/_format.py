@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["describe_prediction"]
+__all__ = ["describe_prediction", "measured"]
 
 
 def _ratio(value, border):
@@ -74,3 +74,13 @@ def _describe_solve(r) -> str:
     span = "; ".join(f"{a:.4g} to {b:.4g}" for a, b in iv) if iv else "nowhere"
     return (f"Inverse: the protocol is {r['target']} for {r['variable']} from {span} "
             f"(scanned {r['range'][0]:.4g} to {r['range'][1]:.4g}, other inputs at their values).")
+
+
+def measured(mean, std=None, unit: str = "", digits: int = 4) -> str:
+    """``"65.49 +- 7.2 um"`` with ``digits`` significant digits (2 for the spread); ``"not measured"`` for None."""
+    if mean is None or (isinstance(mean, float) and not math.isfinite(mean)):
+        return "not measured"
+    text = f"{mean:.{digits}g}"
+    if std is not None and isinstance(std, int | float) and math.isfinite(std):
+        text += f" +- {std:.2g}"
+    return f"{text} {unit}".rstrip()
