@@ -142,17 +142,20 @@ def main():
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--stages", action="store_true", help="only the CPU time of each stage of measure_frame")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[448, 1024], help="frame sizes to run (px)")
+    ap.add_argument("--no-memory", action="store_true", help="skip the 4 N-frame run (the memory check)")
     a = ap.parse_args()
     print(f"machine: {os.cpu_count()} cores; workers {a.workers}")
     if a.stages:
-        for size in (448, 1024):
+        for size in a.sizes:
             ref = reference_ms()
             print(f"{size} x {size}: reference {ref:.2f} ms; CPU ms per frame: "
                   + ", ".join(f"{k} {v:.1f}" for k, v in stages(size).items()), flush=True)
         return
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
-        for size, n, mults in ((448, a.frames, (1, 4)), (1024, a.frames, (1,))):
+        for size in a.sizes:
+            n, mults = a.frames, ((1,) if a.no_memory or size != 448 else (1, 4))
             for mult in mults:
                 st = d / f"s{size}_{mult}.tif"
                 make_stack(st, size, n * mult)

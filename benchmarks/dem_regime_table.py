@@ -98,6 +98,13 @@ def sweep_tables(folder):
     conf = d[d.regime_closure != d.regime_paper]
     print(f"\nconflicts between the rules: {len(conf)} of {len(d)}")
     print(conf.groupby(["regime_paper", "regime_closure"]).size().to_string())
+    # closure IC only through small gaps: one cluster, every open pair below 0.01 R_wet (these
+    # would be RC with a contact tolerance of 1 % of the bead radius instead of gap_tol * delta_wet)
+    small = d[(d.regime_closure == "IC") & (d.n_clusters == 1) & (d.max_broken_gap < 0.01)]
+    print(f"closure IC with one cluster and every gap below 0.01 R_wet: {len(small)}")
+    if len(small):
+        print(small[["S", "Bi", "delta_wet", "M", "f", "n_broken", "open_broken_fraction", "max_broken_gap",
+                     "contact_tol", "predicted"]].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     for col in ("regime_closure", "regime_paper"):
         _confusion(d, col)
     bad = d[d.regime_closure != d.predicted]
@@ -149,9 +156,9 @@ def collapse(folder, figure=None):
             ax.text(xi, m + 0.02, f"n={n}", ha="center", fontsize=8)
         ax.set_xticks(x, [str(iv) for iv in g.mean().index], fontsize=8)
         ax.set_ylim(0, 1.1)
-        ax.set_xlabel("distance from the nearest border (decades of Bi; 10 x relative S)")
-        ax.set_ylabel(f"share of points where M = {', '.join(str(int(m)) for m in Ms)} agree")
-        ax.set_title("DEM regimes at equal f (closure rule)", fontsize=9)
+        ax.set_xlabel("distance from the nearest border\n(decades of Bi; 10 x relative distance in S)")
+        ax.set_ylabel("share of points where all M agree")
+        ax.set_title(f"DEM regimes at equal f, M = {', '.join(str(int(m)) for m in Ms)} (closure rule)", fontsize=9)
         fig.tight_layout()
         fig.savefig(figure, dpi=120)
         print(f"figure: {figure}")

@@ -87,7 +87,7 @@ BOUNDS = {"C_RC": (0.05, 200.0), "C_IC": (1e-3, 20.0), "C_SIC": (0.5, 3.0), "C_O
 
 
 def fit_criteria(df, *, n_boot: int = 100, seed: int = 0, fix: dict | None = None, objective: str = "agreement",
-                 progress=None) -> dict:
+                 progress=None, regime_column: str = "regime") -> dict:
     """Refit the criteria constants to DEM runs; returns estimates, 95 % intervals and agreements.
 
     ``df``: sweep results with ``S, Bi, delta_wet, f, regime`` and ``status``; only ``status == "ok"``
@@ -101,12 +101,18 @@ def fit_criteria(df, *, n_boot: int = 100, seed: int = 0, fix: dict | None = Non
     The global stage is differential evolution over `BOUNDS` (log scale), polished by Nelder-Mead;
     each bootstrap refit (``n_boot`` resamples of the runs) is a local search started from the
     estimate, so the intervals are approximate: they miss other minima of a loss with plateaus.
-    ``progress``: called with the number of bootstrap refits done.
+    ``progress``: called with the number of bootstrap refits done. ``regime_column``: the
+    column holding the DEM regime to fit: ``"regime"`` (the sweep's rule, closure by default),
+    ``"regime_closure"`` or ``"regime_paper"`` (docs/physics.md 17).
     """
     from scipy.optimize import differential_evolution, minimize
 
     if objective not in ("agreement", "likelihood"):
         raise ParameterError(f"objective must be 'agreement' or 'likelihood', got {objective!r}.")
+    if regime_column not in df:
+        raise ParameterError(f"regime_column {regime_column!r} is not a column of the sweep; use 'regime', "
+                             "'regime_closure' or 'regime_paper' (the last two from sweeps since issue 16).")
+    df = df.assign(regime=df[regime_column])
     d = df[(df.status == "ok") & df.regime.isin(criteria.REGIMES)]
     if "transport" in d:                                              # the constants belong to the paper's Bi
         d = d[d.transport.astype(str) == "paper"]

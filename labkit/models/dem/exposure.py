@@ -45,9 +45,9 @@ def exposure(positions: np.ndarray, radii: np.ndarray, *, reach: float | None = 
     Parameters
     ----------
     positions : (M, 2) ndarray
-        Bead centres.
+        Bead centres, over ``R_wet``.
     radii : (M,) ndarray
-        Bead radii.
+        Bead radii, over ``R_wet``.
     reach : float, optional
         Ignore beads farther than this from bead ``i`` (their arcs are small);
         ``None`` considers every bead.
@@ -55,8 +55,21 @@ def exposure(positions: np.ndarray, radii: np.ndarray, *, reach: float | None = 
     Returns
     -------
     omega : (M,) ndarray
-        1 for an isolated bead, 0 for a bead surrounded on all sides, about 1/2
-        on a flat edge.
+        1 for an isolated bead, 0 for a bead surrounded on all sides, 1/3 on
+        a flat edge of touching beads (docs/physics.md 11).
+
+    References
+    ----------
+    Cho et al., Soft Matter 2019, ``eqn:discreteboundaryflow`` (READINGS 2).
+
+    Examples
+    --------
+    Two beads 5 radii apart each hide ``2 asin(1/5)`` of the other's view:
+
+    >>> import numpy as np
+    >>> om = exposure(np.array([[0.0, 0.0], [5.0, 0.0]]), np.ones(2))
+    >>> bool(np.allclose(om, 1 - np.arcsin(0.2) / np.pi))
+    True
     """
     positions = np.asarray(positions, dtype=float)
     radii = np.asarray(radii, dtype=float)

@@ -24,7 +24,35 @@ __all__ = ["hertz_force", "capillary_force", "net_forces"]
 
 
 def hertz_force(d, R_i, R_j, K_i, K_j):
-    """Hertz contact force magnitude (``eqn:contactforce``, ``eqn:eij``); 0 where ``d <= 0``."""
+    """Hertz contact force magnitude (``eqn:contactforce``, ``eqn:eij``); 0 where ``d <= 0``.
+
+    Parameters
+    ----------
+    d : array_like of float
+        Overlap ``R_i + R_j - |x_i - x_j|``, over ``R_wet``.
+    R_i, R_j : array_like of float
+        Bead radii, over ``R_wet``.
+    K_i, K_j : array_like of float
+        Nondimensional bulk moduli (``eqn:Khat``), taken as Young's moduli (READINGS 4).
+
+    Returns
+    -------
+    ndarray of float
+        ``(4/3) E_bar R_bar^(1/2) d^(3/2)``, over ``2 pi gamma R_wet``.
+
+    References
+    ----------
+    Cho et al., Soft Matter 2019, ``eqn:contactforce``, ``eqn:eij``.
+
+    Examples
+    --------
+    At the wet precompression the Hertz force balances the capillary force:
+
+    >>> from labkit.params import k_hat_wet
+    >>> K = k_hat_wet(0.22)
+    >>> round(float(hertz_force(0.22, 1.0, 1.0, K, K)), 6), round(float(capillary_force(1.0, 1.0, 0.22)), 6)
+    (0.331662, 0.331662)
+    """
     d = np.asarray(d, dtype=float)
     R_bar = R_i * R_j / (R_i + R_j)
     E_bar = 1.0 / ((1.0 - NU**2) * (1.0 / K_i + 1.0 / K_j))  # eqn:eij, E = K (READINGS 4)
@@ -32,7 +60,29 @@ def hertz_force(d, R_i, R_j, K_i, K_j):
 
 
 def capillary_force(R_i, R_j, delta_ij):
-    """Capillary bridge force ``a_hat = sqrt(delta_ij R_bar)`` (``eqn:cap``, ``eqn:capbridgeradius``)."""
+    """Capillary bridge force ``a_hat = sqrt(delta_ij R_bar)`` (``eqn:cap``, ``eqn:capbridgeradius``).
+
+    Parameters
+    ----------
+    R_i, R_j : array_like of float
+        Bead radii, over ``R_wet``.
+    delta_ij : array_like of float
+        Equilibrium precompression of the bond (``eqn:dimensionaldelta``), over ``R_wet``.
+
+    Returns
+    -------
+    ndarray of float
+        The bridge force over ``2 pi gamma R_wet``.
+
+    References
+    ----------
+    Cho et al., Soft Matter 2019, ``eqn:cap``, ``eqn:capbridgeradius``.
+
+    Examples
+    --------
+    >>> round(float(capillary_force(1.0, 1.0, 0.22)), 4)     # sqrt(0.22 / 2)
+    0.3317
+    """
     R_bar = R_i * R_j / (R_i + R_j)
     return np.sqrt(delta_ij * R_bar)  # eqn:capbridgeradius
 
@@ -43,19 +93,40 @@ def net_forces(positions, radii, K_hat, bonds, intact, delta_ij):
     Parameters
     ----------
     positions : (M, 2) ndarray
+        Bead centres, over ``R_wet``.
     radii, K_hat : (M,) ndarray
-        Bead radii and nondimensional bulk moduli.
+        Bead radii (over ``R_wet``) and nondimensional bulk moduli.
     bonds : (B, 2) int ndarray
+        Bead indices of each bond.
     intact : (B,) bool ndarray
+        Only intact bonds pull.
     delta_ij : (B,) ndarray
-        Equilibrium precompression of each bond.
+        Equilibrium precompression of each bond, over ``R_wet``.
 
     Returns
     -------
     F : (M, 2) ndarray
         Net force per bead (positive x pushes the bead towards +x).
+
+    References
+    ----------
+    Cho et al., Soft Matter 2019, ``eqn:contactforce``, ``eqn:cap``.
+
+    Examples
+    --------
+    Two wet beads at their equilibrium overlap feel no net force:
+
+    >>> import numpy as np
+    >>> from labkit.params import k_hat_wet
+    >>> pos = np.array([[0.0, 0.0], [1.78, 0.0]])
+    >>> F = net_forces(pos, np.ones(2), np.full(2, k_hat_wet(0.22)), [[0, 1]], [True], [0.22])
+    >>> bool(np.allclose(F, 0.0, atol=1e-12))
+    True
     """
     positions = np.asarray(positions, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    K_hat = np.asarray(K_hat, dtype=float)
+    bonds = np.asarray(bonds, dtype=np.int64).reshape(-1, 2)
     M = len(radii)
     F = np.zeros((M, 2))
     # contacts: every overlapping pair, bonded or not (a closing crack repels)

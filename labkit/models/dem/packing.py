@@ -48,7 +48,27 @@ class Packing:
 def bonds_within(positions: np.ndarray, radii: np.ndarray, delta_wet: float, *, rtol: float = 1e-9) -> np.ndarray:
     """Pairs whose centre distance is at most ``R_i + R_j - delta_wet`` (within ``rtol``).
 
-    Neighbour search with a k-d tree (SciPy); returns ``(B, 2)`` sorted pairs ``i < j``.
+    Parameters
+    ----------
+    positions : (M, 2) ndarray
+        Bead centres, over ``R_wet``.
+    radii : (M,) ndarray
+        Bead radii, over ``R_wet``.
+    delta_wet : float
+        Wet precompression (``eqn:deltawet``), over ``R_wet``.
+    rtol : float
+        Relative tolerance on the distance.
+
+    Returns
+    -------
+    (B, 2) ndarray of int
+        Bonded pairs ``i < j``, sorted (neighbour search with SciPy's k-d tree).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> bonds_within(np.array([[0.0, 0.0], [1.78, 0.0], [5.0, 0.0]]), np.ones(3), 0.22).tolist()
+    [[0, 1]]
     """
     positions = np.asarray(positions, dtype=float)
     radii = np.asarray(radii, dtype=float)
@@ -69,6 +89,29 @@ def hexagonal_disk(n_spacings: float = 7.0, *, delta_wet: float) -> Packing:
 
     The spacing is ``2 - delta_wet`` (wet beads at their equilibrium overlap).
     ``n_spacings = 7`` gives the paper's ``M = 187`` (READINGS table).
+
+    Parameters
+    ----------
+    n_spacings : float
+        Radius of the disk in lattice spacings, >= 0.
+    delta_wet : float
+        Wet precompression, over ``R_wet``.
+
+    Returns
+    -------
+    Packing
+        Centres, unit radii and lattice bonds.
+
+    Raises
+    ------
+    ParameterError
+        A negative ``n_spacings`` or a ``delta_wet`` out of range.
+
+    Examples
+    --------
+    >>> p = hexagonal_disk(7, delta_wet=0.22)
+    >>> p.M, len(p.bonds)
+    (187, 510)
     """
     n = float(checked("n_spacings", n_spacings, lo=0.0, fix="Pass the disk radius in lattice spacings, >= 0."))
     d = float(check_delta_wet(delta_wet))
@@ -89,6 +132,28 @@ def hexagonal_disk_count(M: int, *, delta_wet: float) -> Packing:
 
     For ``M = 187`` these are exactly the sites within 7 spacings
     (:func:`hexagonal_disk`).
+
+    Parameters
+    ----------
+    M : int
+        Number of beads, >= 1.
+    delta_wet : float
+        Wet precompression, over ``R_wet``.
+
+    Returns
+    -------
+    Packing
+
+    Raises
+    ------
+    ParameterError
+        ``M < 1`` or a ``delta_wet`` out of range.
+
+    Examples
+    --------
+    >>> p = hexagonal_disk_count(19, delta_wet=0.22)
+    >>> p.M, len(p.bonds)
+    (19, 42)
     """
     M = int(checked("M", M, lo=1, fix="M is the number of beads, at least 1."))
     d = float(check_delta_wet(delta_wet))
@@ -110,6 +175,32 @@ def from_measured(positions, radii, *, delta_wet: float, bond_tolerance: float =
     ``R_i + R_j - delta_wet`` or closer are bonded. Relax it to the wet
     equilibrium before drying (:func:`labkit.models.dem.simulate.simulate`
     does).
+
+    Parameters
+    ----------
+    positions : (M, 2) array_like
+        Measured centres, in units of the mean wet radius.
+    radii : (M,) array_like
+        Measured radii, same unit, > 0.
+    delta_wet : float
+        Wet precompression.
+    bond_tolerance : float
+        Relative tolerance on the bonded distance.
+
+    Returns
+    -------
+    Packing
+
+    Raises
+    ------
+    ParameterError
+        Shapes that do not match, non-positive radii or a ``delta_wet`` out of range.
+
+    Examples
+    --------
+    >>> p = from_measured([[0.0, 0.0], [1.8, 0.0], [4.0, 0.0]], [1.0, 1.0, 1.0], delta_wet=0.22)
+    >>> p.bonds.tolist()
+    [[0, 1]]
     """
     pos = np.asarray(positions, dtype=float)
     rad = np.asarray(radii, dtype=float)
@@ -133,6 +224,32 @@ def polydisperse_disk(M: int, *, delta_wet: float, polydispersity: float, seed: 
     with the lattice scaled to the mean size and bonded to their lattice neighbours.
     The caller relaxes it to the wet equilibrium (``simulate`` does), which
     disorders the positions.
+
+    Parameters
+    ----------
+    M : int
+        Number of beads.
+    delta_wet : float
+        Wet precompression.
+    polydispersity : float
+        Coefficient of variation of the wet radii, 0 to 0.5 (0: the hexagonal disk).
+    seed : int
+        Seed of the random radii.
+
+    Returns
+    -------
+    Packing
+
+    Raises
+    ------
+    ParameterError
+        A ``polydispersity`` outside [0, 0.5].
+
+    Examples
+    --------
+    >>> p = polydisperse_disk(19, delta_wet=0.22, polydispersity=0.1, seed=0)
+    >>> p.M, bool(0.9 < p.radii.mean() < 1.1)
+    (19, True)
     """
     p = checked("polydispersity", polydispersity, lo=0.0, hi=0.5,
                 fix="Give the relative spread (standard deviation over mean) of the wet radii, 0 to 0.5.")

@@ -36,6 +36,7 @@ def volume_rates(V_hat, bonds, intact, omega, *, S, delta_wet, Bi, rho):
     V_hat : (M,) ndarray
         Bead volumes over ``V_wet``.
     bonds : (B, 2) int ndarray
+        Bead indices of each bond.
     intact : (B,) bool ndarray
         Only intact bonds carry water.
     omega : (M,) ndarray
@@ -51,6 +52,22 @@ def volume_rates(V_hat, bonds, intact, omega, *, S, delta_wet, Bi, rho):
         ``dV_hat / dtau`` of every bead (bond flow plus evaporation).
     evap : (M,) ndarray
         The evaporation part (<= 0).
+
+    References
+    ----------
+    Cho et al., Soft Matter 2019, ``eqn:discretetransportvol``, ``eqn:demdiffcoeff``,
+    ``eqn:discreteboundaryflow``, ``eqn:volchange``.
+
+    Examples
+    --------
+    Two wet beads, the first half exposed: only it evaporates, and nothing flows
+    between equal volumes:
+
+    >>> import numpy as np
+    >>> rate, evap = volume_rates(np.ones(2), [[0, 1]], [True], [0.5, 0.0], S=1.4, delta_wet=0.22, Bi=1.0,
+    ...                           rho=2.0)
+    >>> bool(evap[0] < 0 and evap[1] == 0 and np.allclose(rate, evap))
+    True
     """
     V = np.asarray(V_hat, dtype=float)
     R = np.cbrt(V)

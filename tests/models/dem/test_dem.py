@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from labkit.errors import ParameterError
 from labkit.models import fullcontinuum
-from labkit.models.dem import forces, kernels
+from labkit.models.dem import _kernels as kernels
+from labkit.models.dem import forces, state
 from labkit.models.dem import simulate as sim
 from labkit.models.dem.exposure import exposure as exposure_ref
 from labkit.models.dem.packing import hexagonal_disk, hexagonal_disk_count, polydisperse_disk
@@ -41,8 +43,8 @@ def test_force_kernel_matches_numpy_twin():
 def test_exposure_kernel_matches_numpy_twin():
     _p, pos, v, _ = _disturbed(1)
     R = np.cbrt(v)
-    out = sim._exposure(pos, R)
-    np.testing.assert_allclose(out, exposure_ref(pos, R, reach=sim._REACH), rtol=0, atol=1e-12)
+    out = state._exposure(pos, R)
+    np.testing.assert_allclose(out, exposure_ref(pos, R, reach=state._REACH), rtol=0, atol=1e-12)
 
 
 def test_transport_kernel_matches_numpy_twin():
@@ -193,3 +195,63 @@ def test_hexagonal_disk_count_matches_the_7_spacing_disk():
     a = hexagonal_disk(7, delta_wet=DW)
     b = hexagonal_disk_count(187, delta_wet=DW)
     np.testing.assert_allclose(np.sort(a.positions, axis=0), np.sort(b.positions, axis=0))
+
+
+def test_drying_state_steps_reproduce_simulate():
+    # simulate() is a loop over DryingState.step / break_bonds / record: driving the state by hand
+    # must give the same run, to the last bit (same operations in the same order)
+    from labkit.models.dem.state import DryingState
+
+    r = sim.simulate(S, 10.0, DW, M=37, F_fr=0.003, n_frames=2)
+    st = DryingState(S, 10.0, DW, packing=hexagonal_disk_count(37, delta_wet=DW), F_fr=0.003, n_frames=2)
+    n = 0
+    while not st.dried(1e-3):
+        st.step()
+        n += st.break_bonds()
+        st.record()
+    assert n == r.n_broken > 0
+    np.testing.assert_array_equal(np.asarray(st.series["packing_radius"]), r.timeseries["packing_radius"])
+    np.testing.assert_array_equal(st.pos, r.frames[-1]["positions"])
+    assert [b[:2] for b in st.breaks] == [b[:2] for b in r.breaks]
+
+
+# ------------------------------------------- the fast relaxation against today's FIRE
+
+# Tolerances: FIRE's own error at its stopping tolerance (1 % of the weakest bond force). On the
+# frictionless run S = 1.4, Bi = 3 (M = 187) FIRE at ftol and at ftol / 4 break the same bonds in the
+# same order with break times 3.1 % apart and final positions 0.0018 R_wet apart; with friction
+# (S = 1.4, Bi = 20, F_fr = 0.05; S = 1.5, Bi = 30, F_fr = 0.003) 2.5 % and 0.008 R_wet. An error
+# proportional to ftol makes FIRE's own error at ftol 4/3 of that: about 4 % and 0.01 R_wet.
+TAU_RTOL = 0.05
+POS_ATOL = 0.01
+
+
+def _same_run(a, b):
+    assert (a.regime_closure, a.regime_paper) == (b.regime_closure, b.regime_paper)
+    assert [x[1] for x in a.breaks] == [x[1] for x in b.breaks]          # same bonds, same order
+    ta, tb = np.array([x[0] for x in a.breaks]), np.array([x[0] for x in b.breaks])
+    np.testing.assert_allclose(tb, ta, rtol=TAU_RTOL)
+    np.testing.assert_allclose(b.frames[-1]["positions"], a.frames[-1]["positions"], rtol=0, atol=POS_ATOL)
+
+
+def test_fast_relaxation_matches_fire_small():
+    a = sim.simulate(S, 20.0, DW, M=37, F_fr=0.003, n_frames=2)
+    b = sim.simulate(S, 20.0, DW, M=37, F_fr=0.003, n_frames=2, relaxation="fast")
+    assert a.n_broken > 0
+    _same_run(a, b)
+    assert b.counters["relax_iterations"] < a.counters["relax_iterations"]
+    with pytest.raises(ParameterError, match="relaxation"):
+        sim.simulate(S, 1.0, DW, M=7, relaxation="newton")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("Bi, F_fr, S_", [
+    (20.0, 0.003, 1.4),    # RC (Fig. 4, docs/validation.md)
+    (20.0, 0.05, 1.4),     # IC, open clusters
+    (30.0, 0.003, 1.5),    # the closed packing of issue 16
+    (3.0, 0.0, 1.4),       # no friction
+])
+def test_fast_relaxation_matches_fire_on_fig4_runs(Bi, F_fr, S_):
+    a = sim.simulate(S_, Bi, DW, M=187, F_fr=F_fr, n_frames=2)
+    b = sim.simulate(S_, Bi, DW, M=187, F_fr=F_fr, n_frames=2, relaxation="fast")
+    _same_run(a, b)

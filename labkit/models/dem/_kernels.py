@@ -1,4 +1,4 @@
-"""numba kernels of the DEM (forces, FIRE relaxation, exposure, transport).
+"""numba kernels of the DEM (private: forces, FIRE relaxation, exposure, transport).
 
 Each kernel has a pure-NumPy twin (:mod:`.forces`, :mod:`.exposure`,
 :mod:`.transport`) and a test that the two agree. Units as in :mod:`.forces`.
@@ -31,6 +31,13 @@ def _separation(pos, i, j):
 @nb.njit(cache=True)
 def net_forces(pos, R, K, pairs, bonds, intact, dij, F):
     """Fill ``F`` with the net force per bead; return the Hertz strain energy."""
+    return _forces_and_gap(pos, R, K, pairs, bonds, intact, dij, F)[0]
+
+
+@nb.njit(cache=True)
+def _forces_and_gap(pos, R, K, pairs, bonds, intact, dij, F):
+    """:func:`net_forces` and, in the same pass, the largest gap of an intact bond (:func:`bond_gaps`)."""
+    gmax = -np.inf
     F[:] = 0.0
     energy = 0.0
     for p in range(pairs.shape[0]):
@@ -53,6 +60,9 @@ def net_forces(pos, R, K, pairs, bonds, intact, dij, F):
             continue
         i, j = bonds[b, 0], bonds[b, 1]
         dx, dy, dist = _separation(pos, i, j)
+        g = dist - R[i] - R[j]
+        if g > gmax:
+            gmax = g
         r_bar = R[i] * R[j] / (R[i] + R[j])
         f = math.sqrt(dij[b] * r_bar)                                   # eqn:cap, eqn:capbridgeradius
         fx = f * dx / dist
@@ -61,7 +71,7 @@ def net_forces(pos, R, K, pairs, bonds, intact, dij, F):
         F[j, 1] -= fy
         F[i, 0] += fx
         F[i, 1] += fy
-    return energy
+    return energy, gmax
 
 
 @nb.njit(cache=True)
@@ -100,7 +110,7 @@ def _effective(F, F_fr, Fe):
 
 @nb.njit(cache=True)
 def fire_relax(pos, R, K, pairs, bonds, intact, dij, F_fr, ftol, gap_tol, max_iter,
-               dt_max, ref_pos, skin, F_ext):
+               dt_max, ref_pos, skin, F_ext, dt0_frac=0.1):
     """Relax positions in place with FIRE (Bitzek et al., PRL 97, 170201, 2006).
 
     Stops when the largest effective force (net force less friction) is below
@@ -108,27 +118,27 @@ def fire_relax(pos, R, K, pairs, bonds, intact, dij, F_fr, ftol, gap_tol, max_it
     than ``gap_tol`` (an event to resolve by a shorter time step), when a bead
     has moved more than ``skin / 2`` from ``ref_pos`` (the Verlet list must be
     rebuilt), or after ``max_iter`` iterations. ``F_ext`` (M, 2) is an external
-    force added to every bead's net force (zero in a drying run). Returns
-    ``(status, iterations, max effective force, strain energy)``.
+    force added to every bead's net force (zero in a drying run). The first time
+    step is ``dt0_frac * dt_max`` (0.1 in Bitzek et al.; 1 when the start is close
+    to equilibrium). Returns ``(status, iterations, max effective force, strain energy)``.
     """
     M = pos.shape[0]
     F = np.zeros((M, 2))
     Fe = np.zeros((M, 2))
     v = np.zeros((M, 2))
-    gaps = np.empty(bonds.shape[0])
-    dt = 0.1 * dt_max
+    dt = dt0_frac * dt_max
     alpha = 0.1
     n_pos = 0
     energy = 0.0
     fmax = 0.0
     half_skin2 = (0.5 * skin) ** 2
     for it in range(max_iter):
-        energy = net_forces(pos, R, K, pairs, bonds, intact, dij, F)
+        energy, gmax = _forces_and_gap(pos, R, K, pairs, bonds, intact, dij, F)
         F += F_ext
         fmax = _effective(F, F_fr, Fe)
         if fmax < ftol:
             return CONVERGED, it, fmax, energy
-        if bond_gaps(pos, R, bonds, intact, gaps) > gap_tol:
+        if gmax > gap_tol:
             return OVERSTRETCHED, it, fmax, energy
         power = 0.0
         vn = 0.0
@@ -183,6 +193,22 @@ def exposure(pos, R, nbr_ptr, nbr_idx, out):
     near = 2.2 * R.max()
     for i in range(M):
         if _covered(pos, R, nbr_ptr, nbr_idx, i, near) >= 2.0 * math.pi:
+            out[i] = 0.0
+        else:
+            out[i] = max(0.0, 1.0 - _covered(pos, R, nbr_ptr, nbr_idx, i, np.inf) / (2.0 * math.pi))
+
+
+@nb.njit(cache=True)
+def exposure_near(pos, R, near_ptr, near_idx, nbr_ptr, nbr_idx, out):
+    """:func:`exposure` with the fast path over a short list of near neighbours.
+
+    ``near_ptr, near_idx`` must list, in the order of ``nbr_idx``, every listed neighbour closer
+    than ``2.2 max R`` (a superset is fine); the result is then the same as :func:`exposure`'s.
+    """
+    M = pos.shape[0]
+    near = 2.2 * R.max()
+    for i in range(M):
+        if _covered(pos, R, near_ptr, near_idx, i, near) >= 2.0 * math.pi:
             out[i] = 0.0
         else:
             out[i] = max(0.0, 1.0 - _covered(pos, R, nbr_ptr, nbr_idx, i, np.inf) / (2.0 * math.pi))
