@@ -98,8 +98,14 @@ def _register():
 
     for cmd in (predict.predict, simulate.simulate, analyze.analyze, beads.beads, report.report, report.demo,
                 control.control, sweep.sweep, sweep.fit_criteria, calculators.friction, calculators.precompression,
-                watch.watch):
+                watch.watch, *_interop_commands()):
         main.add_command(cmd)
+
+
+def _interop_commands():
+    from labkit.cli import batch, export_rois
+
+    return (export_rois.export_rois, batch.batch)
 
 
 _register()

@@ -22,6 +22,10 @@ from labkit.cli._options import out_option, overwrite_option
 @click.option("--transport", type=click.Choice(["paper", "continuum"]), default="paper", show_default=True,
               help="paper: the paper's laws as written; continuum: Bi and tau as in the continuum model.")
 @click.option("--frames", "n_frames", type=int, default=60, show_default=True, help="Number of saved frames.")
+@click.option("--classification", type=click.Choice(["closure", "paper"]), default="closure", show_default=True,
+              help="closure: IC when clusters or open broken pairs remain at the end; paper: the paper's rule.")
+@click.option("--relaxation", type=click.Choice(["fire", "fast"]), default="fire", show_default=True,
+              help="fire: FIRE as published; fast: FIRE from its largest time step (same equilibria, ~1.25x).")
 @out_option
 @click.option("--movie", is_flag=True, help="Also write RUN/montage.png and RUN/movie.gif (beads coloured by V_hat).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
@@ -30,8 +34,8 @@ from labkit.cli._options import out_option, overwrite_option
               help="Interior drying through a hole over the centre: its radius over R_pack (0: none).")
 @click.option("--hole-rate", type=float, default=0.0, show_default=True,
               help="The hole's sink rate, d psi / d tau_c = -rate psi, in D/R^2 (docs/control.md).")
-def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_frames, out, movie, as_json,
-             overwrite, hole_radius, hole_rate):
+def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_frames, classification, relaxation,
+             out, movie, as_json, overwrite, hole_radius, hole_rate):
     """Dry a packing in the discrete-element model and classify its cracking.
 
     Writes RUN/summary.json, RUN/timeseries.csv and RUN/trajectory.npz.
@@ -56,7 +60,7 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
     try:
         r = run(S, Bi, delta_wet, M=M, F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,
                 transport=transport, n_frames=n_frames, hole_radius=hole_radius, hole_rate=hole_rate,
-                progress=progress)
+                classification=classification, relaxation=relaxation, progress=progress)
     finally:
         bar.close()
     if movie:
@@ -66,5 +70,7 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
     if as_json:
         click.echo(json.dumps(json_clean(s), indent=2))
     else:
-        click.echo(f"regime {r.regime}: {s['n_broken']} of {s['n_bonds']} bonds broken, tau_end = "
-                   f"{s['tau_end']:.4g}, f = {s['f']:.4g}, {s['wall_s']:.1f} s; outputs in {out}/")
+        other = "paper" if classification == "closure" else "closure"
+        click.echo(f"regime {r.regime} ({classification} rule; the {other} rule says {s.get('regime_' + other)}): "
+                   f"{s['n_broken']} of {s['n_bonds']} bonds broken, tau_end = {s['tau_end']:.4g}, f = {s['f']:.4g}, "
+                   f"{s['wall_s']:.1f} s; outputs in {out}/")

@@ -84,7 +84,8 @@ class DemRun(Result):
 
 
 def simulate(S, Bi, delta_wet, *, M=187, F_fr=0.0, H=1.0, polydispersity=0.0, seed=0, transport="paper",
-             n_frames=60, hole_radius=0.0, hole_rate=0.0, progress=None) -> DemRun:
+             n_frames=60, hole_radius=0.0, hole_rate=0.0, classification="closure", relaxation="fire",
+             progress=None) -> DemRun:
     """Dry a packing of shrinking beads in the DEM and classify its cracking (NC, RC or IC).
 
     Parameters
@@ -107,6 +108,13 @@ def simulate(S, Bi, delta_wet, *, M=187, F_fr=0.0, H=1.0, polydispersity=0.0, se
         Number of saved frames (>= 2).
     hole_radius, hole_rate : float
         Interior drying through a hole over the centre (docs/control.md).
+    classification : {"closure", "paper"}
+        The rule that sets ``regime``: by closure (clusters and broken pairs still
+        open at the end, docs/physics.md 17) or the paper's literal rule; both are
+        in the summary (``regime_closure``, ``regime_paper``).
+    relaxation : {"fire", "fast"}
+        FIRE as published, or FIRE started at its largest time step (same
+        equilibria within the tests' tolerances, about 1.25 times faster).
     progress : callable, optional
         Called with the fraction done, 0 to 1.
 
@@ -143,7 +151,7 @@ def simulate(S, Bi, delta_wet, *, M=187, F_fr=0.0, H=1.0, polydispersity=0.0, se
         raise ParameterError(f"n_frames must be a whole number >= 2, got {n_frames!r}.")
     res = run_dem(S, Bi, delta_wet, M=int(M), F_fr=F_fr, H=H, polydispersity=polydispersity, seed=seed,
                   hole_radius=hole_radius, hole_rate=hole_rate, transport=transport, n_frames=int(n_frames),
-                  progress=progress)
+                  classification=classification, relaxation=relaxation, progress=progress)
     summary = res.summary()
     summary["labkit_version"] = version()
     if transport == "paper":
