@@ -19,7 +19,7 @@ def test_simulate_writes_summary_timeseries_and_trajectory(tmp_path):
     for key in ("regime", "n_bonds", "n_broken", "tau_end", "wall_s", "f", "labkit_version", "inputs"):
         assert key in s
     assert s["inputs"]["S"] == 1.4 and s["inputs"]["M"] == 37
-    assert s["f"] == pytest.approx(np.sqrt(37) * 0.003, rel=1e-14)   # eqn:f
+    assert s["f"] == pytest.approx(np.sqrt(37) * 0.003, rel=5e-7)    # eqn:f; 7 significant digits: 5e-7 relative
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert {"tau", "packing_radius", "n_broken", "strain_energy"} <= set(header)
     ts = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
@@ -44,7 +44,7 @@ def test_simulate_bad_input_is_one_line(tmp_path):
     args = ["simulate", "--S", "0.9", "--Bi", "1", "--delta-wet", "0.22", "-o", str(tmp_path / "x")]
     r = CliRunner().invoke(main, args)
     assert r.exit_code == 2
-    assert r.output.strip().splitlines()[-1].startswith("labkit: error: S must lie in")
+    assert r.output.strip().splitlines()[-1].startswith("labkit: error: --S must lie in")  # the flag named
     assert not (tmp_path / "x" / "summary.json").exists()
 
 
