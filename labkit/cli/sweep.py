@@ -47,6 +47,9 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
     allr = "n/a" if ag["agree"] is None else f"{ag['agree']:.0%} of {ag['n']}"
     click.echo(f"{ag['n_runs']} runs ({ag['n_failed']} failed): DEM regime = predict_regime for {allr} runs, "
                f"{far} away from the borders; outputs in {out}/")
+    if ag.get("n_rule_conflicts"):
+        click.echo(f"  the closure and the paper's classification rules differ on {ag['n_rule_conflicts']} runs "
+                   f"(the paper's rule agrees with predict_regime for {ag['agree_paper_rule']:.0%})")
     if ag["n_runs"] and ag["n_failed"] == ag["n_runs"]:
         from labkit.errors import LabkitError
 
@@ -63,8 +66,10 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--name", "out_name", default="fit_criteria.json", show_default=True,
               help="File written in SWEEP_DIR (keep several fits side by side).")
+@click.option("--regime-column", type=click.Choice(["regime", "regime_closure", "regime_paper"]), default="regime",
+              show_default=True, help="The DEM regime fitted: the run's (closure rule), or either rule's.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-def fit_criteria(sweep_dir, n_boot, fix, objective, seed, out_name, as_json):
+def fit_criteria(sweep_dir, n_boot, fix, objective, seed, out_name, regime_column, as_json):
     """Refit the criteria constants (2.22, 0.192, 1.35, 0.1) to a sweep, with 95 % bootstrap intervals.
 
     The default objective is the share of runs whose DEM regime the criteria get wrong (smoothed).
@@ -88,7 +93,7 @@ def fit_criteria(sweep_dir, n_boot, fix, objective, seed, out_name, as_json):
     bar = progress_bar(n_boot, "bootstrap", "fit")
     try:
         res = refit_criteria(sweep_dir, n_boot=n_boot, fix=fixed, objective=objective, seed=seed, name=out_name,
-                             progress=lambda i: bar.update(i - bar.n))
+                             regime_column=regime_column, progress=lambda i: bar.update(i - bar.n))
     finally:
         bar.close()
     if as_json:

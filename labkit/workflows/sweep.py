@@ -546,7 +546,7 @@ _SWEEP_FILES = ("sweep.json", "agreement.json", "results.parquet", "state_diagra
 
 
 def refit_criteria(sweep_dir, *, n_boot=100, fix=None, objective="agreement", seed=0, name="fit_criteria.json",
-                   progress=None) -> dict:
+                   regime_column="regime", progress=None) -> dict:
     """Refit the criteria constants (2.22, 0.192, 1.35, 0.1) to a sweep's runs and write ``sweep_dir/name``.
 
     Parameters
@@ -561,6 +561,8 @@ def refit_criteria(sweep_dir, *, n_boot=100, fix=None, objective="agreement", se
         Fewest disagreeing runs (smoothed), or soft borders with fitted widths.
     seed : int
         Seed of the bootstrap.
+    regime_column : {"regime", "regime_closure", "regime_paper"}
+        The DEM regime fitted (the run's, by its classification rule, or either rule's).
     name : str
         The JSON file written in ``sweep_dir`` (keep several fits side by side);
         not one of the sweep's own files.
@@ -590,7 +592,8 @@ def refit_criteria(sweep_dir, *, n_boot=100, fix=None, objective="agreement", se
     df = ResultStore(sweep_dir).load()
     if df.empty:
         raise ParameterError(f"{sweep_dir}/results.parquet holds no runs; run labkit sweep -o {sweep_dir} first.")
-    res = fit_criteria(df, n_boot=n_boot, seed=seed, fix=dict(fix or {}), objective=objective, progress=progress)
+    res = fit_criteria(df, n_boot=n_boot, seed=seed, fix=dict(fix or {}), objective=objective, progress=progress,
+                       regime_column=regime_column)
     res["sweep"] = str(sweep_dir)
     res["labkit_version"] = __version__
     write_text(Path(sweep_dir) / name, json.dumps(json_clean(res), indent=2) + "\n")
