@@ -102,3 +102,46 @@ def atomic_folder(out: str | os.PathLike, *, overwrite: bool = False, inputs: tu
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def folder_lock(folder: str | os.PathLike, name: str, what: str):
+    """Take the exclusive lock file ``folder/name`` without waiting; close the returned file to release it.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The output folder, which must exist.
+    name : str
+        The lock file's name in ``folder`` (e.g. ``".batch.lock"``).
+    what : str
+        What writes to the folder, for the message (e.g. ``"batch"``).
+
+    Returns
+    -------
+    file object
+        The open lock file; the lock is held until it is closed.
+
+    Raises
+    ------
+    ParameterError
+        If another process holds the lock.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     fh = folder_lock(d, ".batch.lock", "batch")
+    ...     fh.close()
+    """
+    import fcntl
+
+    from labkit.errors import ParameterError
+
+    fh = open(Path(folder) / name, "w")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.close()
+        raise ParameterError(f"another labkit {what} is writing to {folder}; wait for it or use another -o "
+                             "folder.") from None
+    return fh

@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from labkit._docs import fill_doc
 from labkit.errors import InputFileError
 
 __all__ = ["OUTLINE_POLYGONS", "CRACK_POLYGONS", "CRACK_LABELS", "CLUSTER_LABELS", "folder_kind", "read_summary",
@@ -61,6 +62,20 @@ CLUSTER_POLYGONS = "cluster_polygons.csv"
 CIRCLE_TOLERANCE_PX = 0.05
 
 
+#: Docstring entries of the readers (see :mod:`labkit._docs`).
+_folder_doc = fill_doc({"folder": ("str or Path", "An analysis folder (written by ``labkit analyze -o``).")})
+
+
+def _example_folder(files: dict) -> Path:
+    """A new temporary folder holding ``{name: text}``: the analysis folder of the examples."""
+    import tempfile
+
+    d = Path(tempfile.mkdtemp())
+    for name, text in files.items():
+        (d / name).write_text(text)
+    return d
+
+
 def folder_kind(path) -> str:
     """``"analysis"`` (``timeseries.csv``) or ``"beads"`` (``detections.csv``) for a folder labkit wrote.
 
@@ -72,6 +87,7 @@ def folder_kind(path) -> str:
     Returns
     -------
     str
+        The folder's kind, from the table it holds.
 
     Raises
     ------
@@ -80,10 +96,7 @@ def folder_kind(path) -> str:
 
     Examples
     --------
-    >>> import tempfile, pathlib
-    >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> _ = (d / "timeseries.csv").write_text("frame\\n0\\n")
-    >>> folder_kind(d)
+    >>> folder_kind(_example_folder({"timeseries.csv": "frame\\n0\\n"}))
     'analysis'
     """
     p = Path(path)
@@ -172,32 +185,29 @@ def circle_polygon(cx, cy, r, *, tolerance_px=CIRCLE_TOLERANCE_PX):
     return np.column_stack([cx + r * np.cos(th), cy + r * np.sin(th)])
 
 
+@_folder_doc
 def read_outlines(folder) -> dict:
     """The outline of every measured frame: ``{frame: (K, 2) array of x, y}``, px.
 
     From ``outline_polygons.csv`` if present, else the circle of
     ``timeseries.csv`` (centre and radius; frames without a radius are left out).
 
-    Parameters
-    ----------
-    folder : str or Path
-        An analysis folder.
+    {params: folder}
 
     Returns
     -------
     dict of int to (K, 2) ndarray
+        The outline's vertices of each frame, x and y in px.
 
     Raises
     ------
     InputFileError
-        A table is missing or lacks its columns.
+        If ``timeseries.csv`` is missing (and there are no polygons) or a table lacks its columns.
 
     Examples
     --------
-    >>> import tempfile, pathlib
-    >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> _ = (d / "timeseries.csv").write_text("frame,center_x_px,center_y_px,radius_px\\n0,50,40,30\\n1,50,40,\\n")
-    >>> o = read_outlines(d)
+    >>> o = read_outlines(_example_folder(
+    ...     {"timeseries.csv": "frame,center_x_px,center_y_px,radius_px\\n0,50,40,30\\n1,50,40,\\n"}))
     >>> sorted(o), bool(np.allclose(o[0].mean(axis=0), [50, 40]))
     ([0], True)
     """
@@ -295,31 +305,28 @@ def read_polygons(folder, name, id_name):
             for (fr, k), g in df.groupby(["frame", id_name], sort=True)]
 
 
+@_folder_doc
 def read_crack_polygons(folder):
     """Each crack as a polygon: ``[(frame, crack, (K, 2) array of x, y)]`` px, or None without crack geometry.
 
     From ``crack_polygons.csv``, else traced around the labels of ``crack_labels.tif``.
 
-    Parameters
-    ----------
-    folder : str or Path
-        An analysis folder.
+    {params: folder}
 
     Returns
     -------
     list of (int, int, (K, 2) ndarray), or None
+        ``(frame, crack, vertices)`` of each crack, the vertices x and y in px.
 
     Raises
     ------
     InputFileError
-        A file is unreadable or lacks its columns.
+        If ``crack_polygons.csv`` lacks its columns or ``crack_labels.tif`` is unreadable.
 
     Examples
     --------
-    >>> import tempfile, pathlib
-    >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> _ = (d / "crack_polygons.csv").write_text(
-    ...     "frame,crack,vertex,x_px,y_px\\n3,1,0,0,0\\n3,1,1,4,0\\n3,1,2,4,1\\n")
+    >>> d = _example_folder({"crack_polygons.csv":
+    ...                      "frame,crack,vertex,x_px,y_px\\n3,1,0,0,0\\n3,1,1,4,0\\n3,1,2,4,1\\n"})
     >>> [(f, k, p.shape) for f, k, p in read_crack_polygons(d)]
     [(3, 1, (3, 2))]
     """

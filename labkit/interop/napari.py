@@ -95,23 +95,15 @@ def _analysis_layers(folder, summary, scale):
     layers = []
     outlines = read_outlines(folder)
     if outlines:
-        shapes = [np.column_stack([np.full(len(xy), float(f)), xy[:, 1], xy[:, 0]]) for f, xy in
-                  sorted(outlines.items())]
-        layers.append((shapes, {"name": "outline", "shape_type": "polygon", "edge_color": "yellow",
-                                "face_color": "transparent", "edge_width": 1.0, "scale": scale,
-                                "properties": {"frame": np.array(sorted(outlines), dtype=int)}}, "shapes"))
+        layers.append(_polygon_layer([(f, None, xy) for f, xy in sorted(outlines.items())], "outline", "yellow",
+                                     scale, edge_width=1.0))
     lab = read_labels(folder, CRACK_LABELS)
     if lab is not None:
         layers.append((lab, {"name": "cracks", "scale": scale}, "labels"))
     else:
         polys = read_crack_polygons(folder)
         if polys:
-            shapes = [np.column_stack([np.full(len(xy), float(f)), xy[:, 1], xy[:, 0]]) for f, _, xy in polys]
-            layers.append((shapes, {"name": "cracks", "shape_type": "polygon", "edge_color": "red",
-                                    "face_color": "transparent", "scale": scale,
-                                    "properties": {"frame": np.array([f for f, _, _ in polys], dtype=int),
-                                                   "crack": np.array([k for _, k, _ in polys], dtype=int)}},
-                           "shapes"))
+            layers.append(_polygon_layer(polys, "cracks", "red", scale, id_name="crack"))
         elif polys is None:
             pts = read_crack_points(folder)
             if len(pts):
@@ -122,13 +114,22 @@ def _analysis_layers(folder, summary, scale):
     if cl is not None:
         layers.append((cl, {"name": "clusters", "scale": scale, "opacity": 0.4}, "labels"))
     elif (polys := read_polygons(folder, CLUSTER_POLYGONS, "cluster")):
-        shapes = [np.column_stack([np.full(len(xy), float(f)), xy[:, 1], xy[:, 0]]) for f, _, xy in polys]
-        layers.append((shapes, {"name": "clusters", "shape_type": "polygon", "edge_color": "cyan",
-                                "face_color": "transparent", "scale": scale,
-                                "properties": {"frame": np.array([f for f, _, _ in polys], dtype=int),
-                                               "cluster": np.array([k for _, k, _ in polys], dtype=int)}},
-                       "shapes"))
+        layers.append(_polygon_layer(polys, "clusters", "cyan", scale, id_name="cluster"))
     return layers
+
+
+def _polygon_layer(polys, name, edge_color, scale, *, id_name=None, **style):
+    """A napari shapes layer of ``[(frame, id, (K, 2) x, y)]`` polygons, one per frame and id.
+
+    Vertices become ``(frame, y, x)`` rows; the layer's properties hold each polygon's frame
+    and, with ``id_name``, its id; ``style`` adds layer keywords (``edge_width``).
+    """
+    shapes = [np.column_stack([np.full(len(xy), float(f)), xy[:, 1], xy[:, 0]]) for f, _, xy in polys]
+    props = {"frame": np.array([f for f, _, _ in polys], dtype=int)}
+    if id_name is not None:
+        props[id_name] = np.array([k for _, k, _ in polys], dtype=int)
+    return shapes, {"name": name, "shape_type": "polygon", "edge_color": edge_color, "face_color": "transparent",
+                    **style, "scale": scale, "properties": props}, "shapes"
 
 
 def _beads_layers(folder, scale):

@@ -15,11 +15,26 @@ import re
 
 import numpy as np
 
+from labkit._docs import fill_doc
+
 __all__ = ["time_unit", "length_unit", "nice_length", "fig_radius", "fig_cracks", "fig_state", "fig_frames",
            "plain_labels", "MEASURED_STYLE"]
 
 #: How the measured points look in every figure (drawn last, over the models).
 MEASURED_STYLE = {"marker": "o", "ms": 4.5, "mfc": "#c8453a", "mec": "k", "mew": 0.6, "ls": "none", "zorder": 10}
+
+
+def _pick_unit(value: float, steps: tuple[tuple[float, float, str], ...], last: tuple[float, str],
+               *, up_to: bool) -> tuple[float, str]:
+    """``(factor, name)`` of the first step whose limit ``value`` stays within, else ``last``.
+
+    ``up_to``: a value equal to a step's limit still takes that step. NaN, inf and ``None`` count as 0.
+    """
+    v = float(value) if value is not None and math.isfinite(float(value)) else 0.0
+    for limit, factor, name in steps:
+        if v < limit or (up_to and v == limit):
+            return factor, name
+    return last
 
 
 def time_unit(t_max_s: float) -> tuple[float, str]:
@@ -40,34 +55,30 @@ def time_unit(t_max_s: float) -> tuple[float, str]:
     >>> time_unit(90.0), time_unit(8440.0), time_unit(90000.0)
     ((1.0, 's'), (60.0, 'min'), (3600.0, 'h'))
     """
-    t = float(t_max_s) if t_max_s is not None and math.isfinite(float(t_max_s)) else 0.0
-    if t <= 120.0:
-        return 1.0, "s"
-    if t <= 3 * 3600.0:
-        return 60.0, "min"
-    return 3600.0, "h"
+    return _pick_unit(t_max_s, ((120.0, 1.0, "s"), (3 * 3600.0, 60.0, "min")), (3600.0, "h"), up_to=True)
 
 
 def length_unit(r_max_um: float) -> tuple[float, str]:
-    """The unit to show lengths up to ``r_max_um`` in: ``(um per unit, name)``.
+    """Micrometres for lengths below 2 mm, millimetres from there: ``(um per unit, name)``.
+
+    The factor returned divides lengths in um for the axes and scale bars.
 
     Parameters
     ----------
     r_max_um : float
-        The largest length shown, um.
+        The largest length drawn, um; NaN or ``None`` count as 0.
 
     Returns
     -------
     (float, str)
-        ``(1, "um")`` below 2 mm, else ``(1000, "mm")``.
+        ``(1, "um")`` below 2000 um, else ``(1000, "mm")``.
 
     Examples
     --------
     >>> length_unit(864.0), length_unit(5200.0)
     ((1.0, 'um'), (1000.0, 'mm'))
     """
-    r = float(r_max_um) if r_max_um is not None and math.isfinite(float(r_max_um)) else 0.0
-    return (1000.0, "mm") if r >= 2000.0 else (1.0, "um")
+    return _pick_unit(r_max_um, ((2000.0, 1.0, "um"),), (1000.0, "mm"), up_to=False)
 
 
 def nice_length(target_um: float) -> float:
@@ -119,6 +130,33 @@ def plain_labels(text: str) -> str:
     return re.sub(r"eqn:[A-Za-z]+", lambda m: eq(m.group(0)), text)
 
 
+#: Docstring entries of the figure functions (see :mod:`labkit._docs`).
+_fig_doc = fill_doc({
+    "fig": ("Figure or SubFigure, optional", "Where to draw (default: a new figure of the size named above)."),
+    "Figure": ("Figure or SubFigure", "``fig`` drawn into, or the new figure."),
+})
+
+
+def _example_series():
+    """A three-row ``timeseries.csv`` and a rim-closing state: the inputs of the examples."""
+    import pandas as pd
+
+    from labkit.params import StateVariables
+
+    ts = pd.DataFrame({"time_s": [0.0, 3000.0, 6000.0], "radius_um": [860.0, 800.0, 760.0],
+                       "crack_angle_deg": [0.0, 40.0, 0.0], "intensity_gradient": [0.0, 0.4, 0.2]})
+    return ts, StateVariables(S=1.4, Bi=20.0, delta_wet=0.22, f=0.041, M=187, F_fr_hat=0.003, H=1.0)
+
+
+def _time_axis(ts, summary, D_wet_cm2_s):
+    """``(R0_um, t_s, t_end_s, s_per_unit, unit, tau_per_s)`` of a time series (its end 1 s if it has none)."""
+    R0 = float(summary["packing_radius_wet_um"])
+    t = np.asarray(ts["time_s"], float)
+    t_end = float(np.nanmax(t)) if np.isfinite(t).any() else 1.0
+    sec, tname = time_unit(t_end)
+    return R0, t, t_end, sec, tname, _tau_per_s(D_wet_cm2_s, R0)
+
+
 def _new(fig, figsize):
     import matplotlib.pyplot as plt
 
@@ -133,8 +171,11 @@ def _fmt_tau(k, sec):
     return (lambda t: np.asarray(t, float) * sec * k), (lambda tau: np.asarray(tau, float) / (sec * k))
 
 
+@_fig_doc
 def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
     """Packing radius against time (cf. Fig. 3a): measured, the continuum curves and the DEM.
+
+    Drawn 6.4 x 4.4 in when it makes its own figure.
 
     Parameters
     ----------
@@ -148,12 +189,9 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
         Wet diffusivity, cm^2/s: converts time to the paper's tau.
     dem : dict, optional
         `labkit.inference.predictions.dem_prediction` (its radius is over the wet radius).
-    fig : Figure or SubFigure, optional
-        Where to draw (default: a new 6.4 x 4.4 in figure).
+    {entries: fig}
 
-    Returns
-    -------
-    Figure or SubFigure
+    {returns: Figure}
 
     References
     ----------
@@ -161,11 +199,7 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
 
     Examples
     --------
-    >>> import pandas as pd
-    >>> from labkit.params import StateVariables
-    >>> ts = pd.DataFrame({"time_s": [0.0, 3000.0, 6000.0], "radius_um": [860.0, 800.0, 760.0],
-    ...                    "crack_angle_deg": [0.0, 40.0, 0.0], "intensity_gradient": [0.0, 0.4, 0.2]})
-    >>> st = StateVariables(S=1.4, Bi=20.0, delta_wet=0.22, f=0.041, M=187, F_fr_hat=0.003, H=1.0)
+    >>> ts, st = _example_series()      # 100 min of an experiment in the rim-closing regime
     >>> f = fig_radius(ts, {"packing_radius_wet_um": 860.0}, st, 8.6e-7)
     >>> f.axes[0].get_xlabel(), float(f.axes[0].get_xlim()[0])
     ('time (min)', 0.0)
@@ -174,13 +208,9 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
 
     fig = _new(fig, (6.4, 4.4))
     ax = fig.subplots()
-    R0 = float(summary["packing_radius_wet_um"])
-    t = np.asarray(ts["time_s"], float)
+    R0, t, t_end, sec, tname, k = _time_axis(ts, summary, D_wet_cm2_s)
     r = np.asarray(ts["radius_um"], float)
-    t_end = float(np.nanmax(t)) if np.isfinite(t).any() else 1.0
-    sec, tname = time_unit(t_end)
     lum, lname = length_unit(max(R0, float(np.nanmax(r)) if np.isfinite(r).any() else R0))
-    k = _tau_per_s(D_wet_cm2_s, R0)
     grid_t = np.linspace(0.0, max(t_end, 1e-9), 200)
     cp = continuum_prediction(state, grid_t * k)
     y = R0 / lum
@@ -209,8 +239,11 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
     return fig
 
 
+@_fig_doc
 def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
     """Crack angle and fluorescence gradient against time (cf. Fig. 2), over the experiment's span.
+
+    Two panels sharing the time axis, 6.4 x 5.2 in when it makes its own figure.
 
     Parameters
     ----------
@@ -224,31 +257,20 @@ def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
         Wet diffusivity, cm^2/s (DEM tau to time).
     dem : dict, optional
         `labkit.inference.predictions.dem_prediction`.
-    fig : Figure or SubFigure, optional
-        Where to draw (default: a new 6.4 x 5.2 in figure).
+    {entries: fig}
 
-    Returns
-    -------
-    Figure or SubFigure
+    {returns: Figure}
 
     Examples
     --------
-    >>> import pandas as pd
-    >>> from labkit.params import StateVariables
-    >>> ts = pd.DataFrame({"time_s": [0.0, 3000.0, 6000.0], "radius_um": [860.0, 800.0, 760.0],
-    ...                    "crack_angle_deg": [0.0, 40.0, 0.0], "intensity_gradient": [0.0, 0.4, 0.2]})
-    >>> st = StateVariables(S=1.4, Bi=20.0, delta_wet=0.22, f=0.041, M=187, F_fr_hat=0.003, H=1.0)
+    >>> ts, st = _example_series()      # 100 min of an experiment in the rim-closing regime
     >>> f = fig_cracks(ts, {"packing_radius_wet_um": 860.0}, st, 8.6e-7)
     >>> [round(float(x), 6) for x in f.axes[1].get_xlim()]      # the experiment's 100 min and 2 %
     [0.0, 102.0]
     """
     fig = _new(fig, (6.4, 5.2))
     a1, a2 = fig.subplots(2, 1, sharex=True)
-    R0 = float(summary["packing_radius_wet_um"])
-    t = np.asarray(ts["time_s"], float)
-    t_end = float(np.nanmax(t)) if np.isfinite(t).any() else 1.0
-    sec, tname = time_unit(t_end)
-    k = _tau_per_s(D_wet_cm2_s, R0)
+    _, t, t_end, sec, tname, k = _time_axis(ts, summary, D_wet_cm2_s)
     if dem is not None:
         td = np.asarray(dem["frame_tau"], float) / k / sec
         a1.plot(td, dem["crack_angle_deg"], "s--", ms=3, color="k", lw=1.0, mfc="white",
@@ -273,8 +295,11 @@ def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
     return fig
 
 
+@_fig_doc
 def fig_state(pred, observed, *, draws=None, P=None, fig=None):
     """The experiment on the state diagram (cf. Fig. 5b, c) with the Monte Carlo cloud and a legend.
+
+    Drawn 6.4 x 4.6 in when it makes its own figure.
 
     Parameters
     ----------
@@ -287,12 +312,9 @@ def fig_state(pred, observed, *, draws=None, P=None, fig=None):
         its own regime (the draws' ``delta_wet`` and ``f`` vary; the shading is at the nominal values).
     P : dict, optional
         ``{"NC": p, "RC": p, "IC": p}`` for the title.
-    fig : Figure or SubFigure, optional
-        Where to draw (default: a new 6.4 x 4.6 in figure).
+    {entries: fig}
 
-    Returns
-    -------
-    Figure or SubFigure
+    {returns: Figure}
 
     References
     ----------
@@ -359,9 +381,12 @@ def fig_state(pred, observed, *, draws=None, P=None, fig=None):
     return fig
 
 
+@_fig_doc
 def fig_frames(pictures, times_s, pixel_size_um, *, columns=4, fig=None, frame_numbers=None,
                scale_bar=True):
     """Annotated frames with a time stamp above each and a scale bar on each (the report's montage).
+
+    A new figure is 7.2 in wide, its height set by the rows of pictures.
 
     Parameters
     ----------
@@ -373,16 +398,13 @@ def fig_frames(pictures, times_s, pixel_size_um, *, columns=4, fig=None, frame_n
         um per pixel of the pictures.
     columns : int
         Pictures per row.
-    fig : Figure or SubFigure, optional
-        Where to draw (default: a new figure 7.2 in wide).
+    {entries: fig}
     frame_numbers : sequence of int, optional
         Printed beside the time.
     scale_bar : bool
         Draw a scale bar (lower right; leave it off for pictures that carry one).
 
-    Returns
-    -------
-    Figure or SubFigure
+    {returns: Figure}
 
     Raises
     ------

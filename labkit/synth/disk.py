@@ -34,24 +34,70 @@ class Crack:
     reach: float = 0.3
 
 
-def _finish(clean, *, background, gradient, blur_px, photons, read_noise, rng, polarity, center, vignetting=0.0):
-    import cv2
+@dataclass(frozen=True)
+class _Camera:
+    """How the microscope images a scene: the keywords (and defaults) both renderers take.
 
-    rows, cols = clean.shape
-    y, x = np.mgrid[0:rows, 0:cols].astype(np.float32)
-    bg = background + gradient[0] * (x - center[0]) + gradient[1] * (y - center[1])
-    img = clean + bg if polarity == "bright" else bg - clean
-    if vignetting:
-        # illumination falling off radially from the frame centre: 1 - v at the corners
-        r2 = ((x - (cols - 1) / 2) ** 2 + (y - (rows - 1) / 2) ** 2) / (((cols - 1) / 2) ** 2 + ((rows - 1) / 2) ** 2)
-        img = img * (1.0 - vignetting * r2)
-    if blur_px > 0:
-        img = cv2.GaussianBlur(img.astype(np.float32), (0, 0), blur_px)
-    if photons:
-        img = rng.poisson(np.clip(img, 0, None) * photons).astype(np.float32) / photons
-    if read_noise:
-        img = img + rng.normal(0.0, read_noise, img.shape).astype(np.float32)
-    return img.astype(np.float32)
+    ``background`` level with a ``gradient`` (x, y per px) about the scene's centre;
+    ``polarity`` ``"bright"`` (scene above the background) or ``"dark"``; ``vignetting``
+    (illumination ``1 - vignetting`` at the corners); Gaussian blur of ``blur_px``; shot
+    noise of ``photons`` per unit intensity (0: none) and Gaussian read noise, drawn from
+    ``seed``.
+    """
+
+    background: float = 0.15
+    gradient: tuple[float, float] = (0.0, 0.0)
+    blur_px: float = 1.2
+    photons: float = 300.0
+    read_noise: float = 0.01
+    polarity: str = "bright"
+    seed: int = 0
+    vignetting: float = 0.0
+
+    def image(self, clean, center):
+        """The camera's image of the noise-free intensity ``clean`` (rows, cols), float32."""
+        import cv2
+
+        rng = np.random.default_rng(self.seed)
+        rows, cols = clean.shape
+        y, x = np.mgrid[0:rows, 0:cols].astype(np.float32)
+        bg = self.background + self.gradient[0] * (x - center[0]) + self.gradient[1] * (y - center[1])
+        img = clean + bg if self.polarity == "bright" else bg - clean
+        if self.vignetting:
+            # illumination falling off radially from the frame centre: 1 - v at the corners
+            r2 = ((x - (cols - 1) / 2) ** 2 + (y - (rows - 1) / 2) ** 2) / (((cols - 1) / 2) ** 2
+                                                                            + ((rows - 1) / 2) ** 2)
+            img = img * (1.0 - self.vignetting * r2)
+        if self.blur_px > 0:
+            img = cv2.GaussianBlur(img.astype(np.float32), (0, 0), self.blur_px)
+        if self.photons:
+            img = rng.poisson(np.clip(img, 0, None) * self.photons).astype(np.float32) / self.photons
+        if self.read_noise:
+            img = img + rng.normal(0.0, self.read_noise, img.shape).astype(np.float32)
+        return img.astype(np.float32)
+
+
+def _with_camera(fn):
+    """Give a renderer that takes ``**camera`` the signature that lists the :class:`_Camera` keywords."""
+    import dataclasses
+    import inspect
+
+    own = [p for p in inspect.signature(fn).parameters.values() if p.kind is not inspect.Parameter.VAR_KEYWORD]
+    cam = [inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default)
+           for f in dataclasses.fields(_Camera)]
+    fn.__signature__ = inspect.signature(fn).replace(parameters=own + cam)
+    return fn
+
+
+def _camera(where: str, camera: dict) -> _Camera:
+    """The :class:`_Camera` of a renderer's ``**camera`` keywords (a TypeError, as Python's, for others)."""
+    import dataclasses
+
+    names = {f.name for f in dataclasses.fields(_Camera)}
+    for k in camera:
+        if k not in names:
+            raise TypeError(f"{where}() got an unexpected keyword argument {k!r}")
+    return _Camera(**camera)
 
 
 def _supersample_coords(shape, ss):
@@ -67,25 +113,9 @@ def _downsample(a, ss):
     return a.reshape(r // ss, ss, c // ss, ss).mean(axis=(1, 3))
 
 
-def render_disk(
-    shape=(448, 448),
-    *,
-    center=(223.7, 224.3),
-    radius_px=150.0,
-    cracks=(),
-    inner=1.0,
-    outer=1.3,
-    profile="step",
-    background=0.15,
-    gradient=(0.0, 0.0),
-    blur_px=1.2,
-    photons=300.0,
-    read_noise=0.01,
-    polarity="bright",
-    supersample=4,
-    seed=0,
-    vignetting=0.0,
-):
+@_with_camera
+def render_disk(shape=(448, 448), *, center=(223.7, 224.3), radius_px=150.0, cracks=(), inner=1.0, outer=1.3,
+                profile="step", supersample=4, **camera):
     """A disk of radius ``radius_px`` with cracks; returns ``(image, truth)``.
 
     Intensity (above the background) is ``inner`` for ``r < 0.9 R`` and ``outer``
@@ -95,8 +125,10 @@ def render_disk(
     ``radius_px``, ``crack_angle_deg`` (at ``0.9 R``), ``n_cracks`` and
     ``intensity_gradient``: the gradient of the noise-free, unblurred intensity
     field over the packing (cracks excluded), computed on the supersampled grid.
+    The camera keywords (``background`` ... ``vignetting``, shared with
+    :func:`render_beads`) add the background, blur and noise drawn from ``seed``.
     """
-    rng = np.random.default_rng(seed)
+    cam = _camera("render_disk", camera)
     X, Y = _supersample_coords(shape, supersample)
     dx, dy = X - center[0], Y - center[1]
     r = np.hypot(dx, dy)
@@ -116,32 +148,15 @@ def render_disk(
     i_in = float(level[inside & (r < 0.9 * R)].mean())
     i_out = float(level[inside & (r >= 0.9 * R)].mean())
     clean = _downsample((inside * level).astype(np.float32), supersample)
-    img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,
-                  read_noise=read_noise, rng=rng, polarity=polarity, center=center, vignetting=vignetting)
+    img = cam.image(clean, center)
     truth = dict(center_x=float(center[0]), center_y=float(center[1]), radius_px=float(R),
                  crack_angle_deg=float(sum(c.width_deg for c in cracks)), n_cracks=len(cracks),
                  intensity_gradient=(i_out - i_in) / i_in)
     return img, truth
 
 
-def render_beads(
-    positions_px,
-    radii_px,
-    brightness,
-    shape,
-    *,
-    background=0.15,
-    gradient=(0.0, 0.0),
-    blur_px=1.2,
-    photons=300.0,
-    read_noise=0.01,
-    polarity="bright",
-    supersample=2,
-    seed=0,
-    rim_px=0.0,
-    interior=1.0,
-    vignetting=0.0,
-):
+@_with_camera
+def render_beads(positions_px, radii_px, brightness, shape, *, supersample=2, rim_px=0.0, interior=1.0, **camera):
     """Beads as disks of the given ``brightness`` (e.g. ``1 / V_hat``); returns ``(image, truth)``.
 
     With ``rim_px > 0`` the beads are rings, as hollow discs or beads seen with a
@@ -153,11 +168,13 @@ def render_beads(
     the farthest point of any disk (exact ray-circle intersections), and the circle
     fitted to those points with the same robust rule as the measurement (points
     inside by more than 3 robust standard deviations, crack mouths, excluded).
+    The keywords from ``background`` to ``vignetting`` are the camera's, as for
+    :func:`render_disk`.
     """
     pos = np.asarray(positions_px, dtype=float)
     rad = np.asarray(radii_px, dtype=float)
     bri = np.asarray(brightness, dtype=float)
-    rng = np.random.default_rng(seed)
+    cam = _camera("render_beads", camera)
     ss = supersample
     canvas = np.zeros((shape[0] * ss, shape[1] * ss), np.float32)
     off = (np.arange(ss) + 0.5) / ss - 0.5
@@ -179,8 +196,7 @@ def render_beads(
             win[core] = interior * bri[k]
     clean = _downsample(canvas, ss)
     c = pos.mean(axis=0)
-    img = _finish(clean, background=background, gradient=gradient, blur_px=blur_px, photons=photons,
-                  read_noise=read_noise, rng=rng, polarity=polarity, center=c, vignetting=vignetting)
+    img = cam.image(clean, c)
     cx, cy, R = _outline_circle(pos, rad, c)
     truth = dict(center_x=cx, center_y=cy, radius_px=R)
     return img, truth

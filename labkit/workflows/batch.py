@@ -195,19 +195,6 @@ class BatchResult:
     summary: dict
 
 
-def _lock(folder: Path):
-    import fcntl
-
-    fh = open(folder / ".batch.lock", "w")                         # held for the batch's duration
-    try:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        fh.close()
-        raise ParameterError(f"another labkit batch is writing to {folder}; wait for it or use another -o "
-                             "folder.") from None
-    return fh
-
-
 def _write_table(path: Path, rows: list[dict]) -> None:
     import pandas as pd
 
@@ -248,11 +235,12 @@ def analyze_batch(stacks, out, *, protocol=None, workers=2, scheduler=None, clie
     client : distributed.Client, optional
         An existing client instead of either.
     retry_failed : bool
-        Run again the experiments stored as failed.
+        Analyse again the stacks that ``OUT/results.csv`` records as failed (e.g.
+        after repairing the file); by default they are skipped.
     progress : bool, optional
-        Show a progress bar (default: when stderr is a terminal).
+        A bar of the stacks done on stderr (default: only when stderr is a terminal).
     command : str
-        The command line recorded in ``batch.json``.
+        The command line, stored in ``batch.json`` with the version and the arguments.
     **analyze_kwargs
         Other arguments of :func:`labkit.analyze` for every stack (``pixel_size_um``,
         ``interval_s``, ``n_overlays``, ...).
@@ -291,7 +279,7 @@ def analyze_batch(stacks, out, *, protocol=None, workers=2, scheduler=None, clie
     from tqdm import tqdm
 
     from labkit import __version__
-    from labkit._atomic import write_text
+    from labkit._atomic import folder_lock, write_text
     from labkit._json import json_clean
 
     bad = sorted(set(analyze_kwargs) & set(_RESERVED))
@@ -319,7 +307,7 @@ def analyze_batch(stacks, out, *, protocol=None, workers=2, scheduler=None, clie
             raise ParameterError(f"the batch folder {str(out)!r} holds the input {str(p)!r}; choose an output "
                                  "folder outside the stacks' folder.")
     out.mkdir(parents=True, exist_ok=True)
-    lock = _lock(out)
+    lock = folder_lock(out, ".batch.lock", "batch")                 # held for the batch's duration
     try:
         old = {}
         table = out / "results.csv"

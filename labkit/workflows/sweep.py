@@ -25,6 +25,7 @@ client, so each run appears exactly once.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
@@ -212,8 +213,21 @@ class ResultStore:
         parts = sorted(p for p in self.path.glob("part-*.parquet")) if self.path.is_dir() else []
         if not parts:
             return pd.DataFrame(columns=RESULT_COLUMNS)
-        df = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
+        df = pd.concat([self._read_part(p) for p in parts], ignore_index=True)
         return df.sort_values("finished_at", kind="stable").drop_duplicates("key", keep="last").reset_index(drop=True)
+
+    @staticmethod
+    def _read_part(path):
+        """One part, or an InputFileError naming it (a corrupt or foreign file in the dataset)."""
+        import pandas as pd
+
+        from labkit.errors import InputFileError
+
+        try:
+            return pd.read_parquet(path)
+        except Exception as e:  # pyarrow raises ArrowInvalid, OSError, ...: any unreadable part is the same error
+            raise InputFileError(f"{path} is not a readable Parquet part ({type(e).__name__}); delete it (its runs "
+                                 "are run again on the next sweep) or restore it.") from None
 
     def append(self, rows: list[dict]) -> None:
         import pandas as pd
@@ -288,6 +302,7 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
     if not (scheduler or client) and not (isinstance(workers, int) and workers >= 1):
         raise ParameterError(f"--workers must be an integer >= 1, got {workers}.")
     store = ResultStore(out)
+    fresh = not store.path.parent.exists()                           # a refused start removes the folder it made
     store.path.parent.mkdir(parents=True, exist_ok=True)
     lock = _lock(store.path.parent)                                  # one sweep writes to OUT at a time
     have = store.load()
@@ -310,7 +325,15 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
     try:
         if todo:
             if client is None:
-                client, own = _client(workers, scheduler)
+                try:
+                    client, own = _client(workers, scheduler)
+                except BaseException:
+                    lock.close()
+                    if fresh:
+                        (store.path.parent / ".sweep.lock").unlink(missing_ok=True)
+                        with contextlib.suppress(OSError):
+                            store.path.parent.rmdir()
+                    raise
         if on_start is not None:
             on_start()
         if todo:
@@ -354,16 +377,9 @@ def run_sweep(runs: list[dict], out, *, workers: int = 2, scheduler: str | None 
 
 def _lock(folder):
     """An exclusive lock on ``folder/.sweep.lock`` (released when the returned file is closed)."""
-    import fcntl
+    from labkit._atomic import folder_lock
 
-    fh = open(Path(folder) / ".sweep.lock", "w")                      # held for the sweep's duration
-    try:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        fh.close()
-        raise ParameterError(f"another labkit sweep is writing to {folder}; wait for it or use another -o "
-                             "folder.") from None
-    return fh
+    return folder_lock(folder, ".sweep.lock", "sweep")                # held for the sweep's duration
 
 
 def agreement(df, *, near_bi_decades: float = 0.2, near_s_fraction: float = 0.02) -> dict:

@@ -107,3 +107,18 @@ def test_swelling_stack_ends_at_the_wet_radius():
     area = float(np.sum(frames[-1] > 0.5))
     expected = float(np.sum(math.pi * (truth["R_wet_um"] / 2.0) ** 2))
     assert area == pytest.approx(expected, rel=0.02)            # pixelation of two 15 px disks: < 2 %
+
+
+def test_the_camera_keywords_are_in_both_signatures_and_others_are_refused():
+    import inspect
+
+    camera = ["background", "gradient", "blur_px", "photons", "read_noise", "polarity", "seed", "vignetting"]
+    for fn in (render_disk, render_beads):
+        params = inspect.signature(fn).parameters
+        assert all(params[k].kind is inspect.Parameter.KEYWORD_ONLY for k in camera)
+    assert inspect.signature(render_disk).parameters["blur_px"].default == 1.2    # the documented default
+    with pytest.raises(TypeError, match=r"render_beads\(\) got an unexpected keyword argument 'bogus'"):
+        render_beads(np.array([[5.0, 5.0]]), np.ones(1), np.ones(1), (10, 10), bogus=1)
+    img, _ = render_disk((40, 40), center=(20.0, 20.0), radius_px=10.0, background=0.5, blur_px=0, photons=0,
+                         read_noise=0)
+    assert img[0, 0] == np.float32(0.5)                               # no noise: the corner is the background

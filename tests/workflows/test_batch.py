@@ -136,6 +136,25 @@ def test_bad_batches_are_refused_before_anything_is_written(tmp_path):
     assert not any((tmp_path / n).exists() for n in ("o1", "o2", "o3"))
 
 
+def test_a_second_batch_into_the_same_folder_is_refused(tmp_path, client):
+    from labkit._atomic import folder_lock
+
+    _stack(tmp_path / "a.tif", RADII_PX["a"], n=1)
+    out = tmp_path / "out"
+    out.mkdir()
+    held = folder_lock(out, ".batch.lock", "batch")                  # as if another batch were running
+    try:
+        with pytest.raises(ParameterError, match="another labkit batch is writing to"):
+            analyze_batch(tmp_path / "a.tif", out, client=client, pixel_size_um=2.0, interval_s=60.0,
+                          n_overlays=0, progress=False)
+        assert not (out / "a").exists()
+    finally:
+        held.close()
+    res = analyze_batch(tmp_path / "a.tif", out, client=client, pixel_size_um=2.0, interval_s=60.0, n_overlays=0,
+                        progress=False)                                  # free again
+    assert res.summary["n_ok"] == 1
+
+
 @pytest.mark.slow
 def test_the_three_sample_stacks_in_one_table():
     """The bundled NC, RC and IC stacks, each with its own protocol, on the embedded process cluster.

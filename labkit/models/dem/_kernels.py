@@ -189,13 +189,7 @@ def exposure(pos, R, nbr_ptr, nbr_idx, out):
     Fast path: the contacts alone (neighbours closer than ``2.2 max R``) often hide
     every direction (interior beads); only otherwise are all listed beads used.
     """
-    M = pos.shape[0]
-    near = 2.2 * R.max()
-    for i in range(M):
-        if _covered(pos, R, nbr_ptr, nbr_idx, i, near) >= 2.0 * math.pi:
-            out[i] = 0.0
-        else:
-            out[i] = max(0.0, 1.0 - _covered(pos, R, nbr_ptr, nbr_idx, i, np.inf) / (2.0 * math.pi))
+    exposure_near(pos, R, nbr_ptr, nbr_idx, nbr_ptr, nbr_idx, out)  # the near list is the full list
 
 
 @nb.njit(cache=True)

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from labkit.models.dem._doc import dem_doc
+
 __all__ = ["exposure"]
 
 
@@ -39,15 +41,11 @@ def _covered_angle(angles: np.ndarray, half: np.ndarray) -> float:
     return float(min(covered, two_pi))
 
 
+@dem_doc
 def exposure(positions: np.ndarray, radii: np.ndarray, *, reach: float | None = None) -> np.ndarray:
     """Exposure ``omega_i`` in [0, 1] of every bead (READINGS 2).
 
-    Parameters
-    ----------
-    positions : (M, 2) ndarray
-        Bead centres, over ``R_wet``.
-    radii : (M,) ndarray
-        Bead radii, over ``R_wet``.
+    {params: positions, radii}
     reach : float, optional
         Ignore beads farther than this from bead ``i`` (their arcs are small);
         ``None`` considers every bead.

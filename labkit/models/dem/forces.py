@@ -18,11 +18,13 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from labkit.models.dem._doc import dem_doc
 from labkit.params import NU
 
 __all__ = ["hertz_force", "capillary_force", "net_forces"]
 
 
+@dem_doc
 def hertz_force(d, R_i, R_j, K_i, K_j):
     """Hertz contact force magnitude (``eqn:contactforce``, ``eqn:eij``); 0 where ``d <= 0``.
 
@@ -30,8 +32,7 @@ def hertz_force(d, R_i, R_j, K_i, K_j):
     ----------
     d : array_like of float
         Overlap ``R_i + R_j - |x_i - x_j|``, over ``R_wet``.
-    R_i, R_j : array_like of float
-        Bead radii, over ``R_wet``.
+    {entries: R_i+R_j}
     K_i, K_j : array_like of float
         Nondimensional bulk moduli (``eqn:Khat``), taken as Young's moduli (READINGS 4).
 
@@ -40,12 +41,9 @@ def hertz_force(d, R_i, R_j, K_i, K_j):
     ndarray of float
         ``(4/3) E_bar R_bar^(1/2) d^(3/2)``, over ``2 pi gamma R_wet``.
 
-    References
-    ----------
-    Cho et al., Soft Matter 2019, ``eqn:contactforce``, ``eqn:eij``.
+    {refs: eqn:contactforce, eqn:eij}
 
-    Examples
-    --------
+    {examples}
     At the wet precompression the Hertz force balances the capillary force:
 
     >>> from labkit.params import k_hat_wet
@@ -59,13 +57,11 @@ def hertz_force(d, R_i, R_j, K_i, K_j):
     return np.where(d > 0, 4.0 / 3.0 * E_bar * np.sqrt(R_bar) * np.maximum(d, 0.0) ** 1.5, 0.0)  # eqn:contactforce
 
 
+@dem_doc
 def capillary_force(R_i, R_j, delta_ij):
     """Capillary bridge force ``a_hat = sqrt(delta_ij R_bar)`` (``eqn:cap``, ``eqn:capbridgeradius``).
 
-    Parameters
-    ----------
-    R_i, R_j : array_like of float
-        Bead radii, over ``R_wet``.
+    {params: R_i+R_j}
     delta_ij : array_like of float
         Equilibrium precompression of the bond (``eqn:dimensionaldelta``), over ``R_wet``.
 
@@ -74,12 +70,9 @@ def capillary_force(R_i, R_j, delta_ij):
     ndarray of float
         The bridge force over ``2 pi gamma R_wet``.
 
-    References
-    ----------
-    Cho et al., Soft Matter 2019, ``eqn:cap``, ``eqn:capbridgeradius``.
+    {refs: eqn:cap, eqn:capbridgeradius}
 
-    Examples
-    --------
+    {examples}
     >>> round(float(capillary_force(1.0, 1.0, 0.22)), 4)     # sqrt(0.22 / 2)
     0.3317
     """
@@ -87,13 +80,11 @@ def capillary_force(R_i, R_j, delta_ij):
     return np.sqrt(delta_ij * R_bar)  # eqn:capbridgeradius
 
 
+@dem_doc
 def net_forces(positions, radii, K_hat, bonds, intact, delta_ij):
     """Net force on every bead: Hertz on all overlapping pairs, capillary on intact bonds.
 
-    Parameters
-    ----------
-    positions : (M, 2) ndarray
-        Bead centres, over ``R_wet``.
+    {params: positions}
     radii, K_hat : (M,) ndarray
         Bead radii (over ``R_wet``) and nondimensional bulk moduli.
     bonds : (B, 2) int ndarray
@@ -108,12 +99,9 @@ def net_forces(positions, radii, K_hat, bonds, intact, delta_ij):
     F : (M, 2) ndarray
         Net force per bead (positive x pushes the bead towards +x).
 
-    References
-    ----------
-    Cho et al., Soft Matter 2019, ``eqn:contactforce``, ``eqn:cap``.
+    {refs: eqn:contactforce, eqn:cap}
 
-    Examples
-    --------
+    {examples}
     Two wet beads at their equilibrium overlap feel no net force:
 
     >>> import numpy as np

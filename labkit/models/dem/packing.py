@@ -13,6 +13,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from labkit._validate import checked
+from labkit.models.dem._doc import dem_doc
 from labkit.params import check_delta_wet
 
 __all__ = ["Packing", "bonds_within", "from_measured", "hexagonal_disk", "hexagonal_disk_count", "polydisperse_disk"]
@@ -45,17 +46,11 @@ class Packing:
         return float(np.max(np.hypot(*self.positions.T) + self.radii))
 
 
+@dem_doc
 def bonds_within(positions: np.ndarray, radii: np.ndarray, delta_wet: float, *, rtol: float = 1e-9) -> np.ndarray:
     """Pairs whose centre distance is at most ``R_i + R_j - delta_wet`` (within ``rtol``).
 
-    Parameters
-    ----------
-    positions : (M, 2) ndarray
-        Bead centres, over ``R_wet``.
-    radii : (M,) ndarray
-        Bead radii, over ``R_wet``.
-    delta_wet : float
-        Wet precompression (``eqn:deltawet``), over ``R_wet``.
+    {params: positions, radii, delta_wet}
     rtol : float
         Relative tolerance on the distance.
 
@@ -84,6 +79,23 @@ def bonds_within(positions: np.ndarray, radii: np.ndarray, delta_wet: float, *, 
     return out[np.lexsort((out[:, 1], out[:, 0]))].astype(np.int64)
 
 
+def _hex_lattice(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """x and y (flat, unit spacing) of the hexagonal lattice sites ``(a + b/2, b sqrt(3)/2)``.
+
+    ``a`` runs over ``[-2k, 2k]`` and ``b`` over ``[-k, k]``.
+    """
+    a, b = np.meshgrid(np.arange(-2 * k, 2 * k + 1), np.arange(-k, k + 1))
+    return (a + 0.5 * b).ravel(), (b * np.sqrt(3.0) / 2.0).ravel()
+
+
+def _wet_lattice(x: np.ndarray, y: np.ndarray, order: np.ndarray, delta_wet: float) -> Packing:
+    """Unit beads at the lattice sites ``order`` picks, spaced ``2 - delta_wet`` and bonded to their neighbours."""
+    pos = np.column_stack([x[order], y[order]]) * (2.0 - delta_wet)
+    radii = np.ones(len(pos))
+    return Packing(positions=pos, radii=radii, bonds=bonds_within(pos, radii, delta_wet))
+
+
+@dem_doc
 def hexagonal_disk(n_spacings: float = 7.0, *, delta_wet: float) -> Packing:
     """Hexagonal monolayer disk: the lattice sites within ``n_spacings`` spacings of the centre.
 
@@ -94,39 +106,32 @@ def hexagonal_disk(n_spacings: float = 7.0, *, delta_wet: float) -> Packing:
     ----------
     n_spacings : float
         Radius of the disk in lattice spacings, >= 0.
-    delta_wet : float
-        Wet precompression, over ``R_wet``.
+    {entries: delta_wet}
 
     Returns
     -------
     Packing
         Centres, unit radii and lattice bonds.
 
-    Raises
-    ------
-    ParameterError
-        A negative ``n_spacings`` or a ``delta_wet`` out of range.
+    {raises: If ``n_spacings`` is negative or ``delta_wet`` out of its range.}
 
     Examples
     --------
-    >>> p = hexagonal_disk(7, delta_wet=0.22)
-    >>> p.M, len(p.bonds)
-    (187, 510)
+    The paper's disk of 187 beads and its 510 lattice bonds:
+
+    >>> disk = hexagonal_disk(7, delta_wet=0.22)
+    >>> [disk.M, disk.bonds.shape[0]]
+    [187, 510]
     """
     n = float(checked("n_spacings", n_spacings, lo=0.0, fix="Pass the disk radius in lattice spacings, >= 0."))
     d = float(check_delta_wet(delta_wet))
-    k = int(np.ceil(n)) + 1
-    a, b = np.meshgrid(np.arange(-2 * k, 2 * k + 1), np.arange(-k, k + 1))
-    x = a + 0.5 * b
-    y = b * np.sqrt(3.0) / 2.0
+    x, y = _hex_lattice(int(np.ceil(n)) + 1)
     keep = np.hypot(x, y) <= n * (1 + 1e-12)
-    pos = np.column_stack([x[keep], y[keep]]) * (2.0 - d)
-    order = np.lexsort((pos[:, 0], pos[:, 1]))
-    pos = pos[order]
-    radii = np.ones(len(pos))
-    return Packing(positions=pos, radii=radii, bonds=bonds_within(pos, radii, d))
+    x, y = x[keep], y[keep]
+    return _wet_lattice(x, y, np.lexsort((x, y)), d)
 
 
+@dem_doc
 def hexagonal_disk_count(M: int, *, delta_wet: float) -> Packing:
     """The ``M`` hexagonal lattice sites nearest the centre (ties broken by angle).
 
@@ -137,17 +142,14 @@ def hexagonal_disk_count(M: int, *, delta_wet: float) -> Packing:
     ----------
     M : int
         Number of beads, >= 1.
-    delta_wet : float
-        Wet precompression, over ``R_wet``.
+    {entries: delta_wet}
 
     Returns
     -------
     Packing
+        ``M`` unit beads on the lattice, spaced ``2 - delta_wet``, with their lattice bonds.
 
-    Raises
-    ------
-    ParameterError
-        ``M < 1`` or a ``delta_wet`` out of range.
+    {raises: If ``M < 1`` or ``delta_wet`` is out of its range.}
 
     Examples
     --------
@@ -157,17 +159,12 @@ def hexagonal_disk_count(M: int, *, delta_wet: float) -> Packing:
     """
     M = int(checked("M", M, lo=1, fix="M is the number of beads, at least 1."))
     d = float(check_delta_wet(delta_wet))
-    k = int(np.ceil(np.sqrt(M / 3.0))) + 3
-    a, b = np.meshgrid(np.arange(-2 * k, 2 * k + 1), np.arange(-k, k + 1))
-    x = (a + 0.5 * b).ravel()
-    y = (b * np.sqrt(3.0) / 2.0).ravel()
+    x, y = _hex_lattice(int(np.ceil(np.sqrt(M / 3.0))) + 3)
     r = np.round(np.hypot(x, y), 9)
-    order = np.lexsort((np.arctan2(y, x), r))[:M]
-    pos = np.column_stack([x[order], y[order]]) * (2.0 - d)
-    radii = np.ones(M)
-    return Packing(positions=pos, radii=radii, bonds=bonds_within(pos, radii, d))
+    return _wet_lattice(x, y, np.lexsort((np.arctan2(y, x), r))[:M], d)
 
 
+@dem_doc
 def from_measured(positions, radii, *, delta_wet: float, bond_tolerance: float = 0.05) -> Packing:
     """A packing from measured bead centres and radii (in units of the mean wet radius).
 
@@ -182,19 +179,16 @@ def from_measured(positions, radii, *, delta_wet: float, bond_tolerance: float =
         Measured centres, in units of the mean wet radius.
     radii : (M,) array_like
         Measured radii, same unit, > 0.
-    delta_wet : float
-        Wet precompression.
+    {entries: delta_wet}
     bond_tolerance : float
         Relative tolerance on the bonded distance.
 
     Returns
     -------
     Packing
+        Copies of the centres and radii, with the bonds of the pairs that touch.
 
-    Raises
-    ------
-    ParameterError
-        Shapes that do not match, non-positive radii or a ``delta_wet`` out of range.
+    {raises: If the shapes do not match, a radius is not positive or ``delta_wet`` is out of its range.}
 
     Examples
     --------
@@ -216,6 +210,7 @@ def from_measured(positions, radii, *, delta_wet: float, bond_tolerance: float =
     return Packing(positions=pos.copy(), radii=rad.copy(), bonds=bonds_within(pos, rad, d, rtol=bond_tolerance))
 
 
+@dem_doc
 def polydisperse_disk(M: int, *, delta_wet: float, polydispersity: float, seed: int = 0) -> Packing:
     """A disk of ``M`` beads with log-normal wet radii of relative spread ``polydispersity``.
 
@@ -229,8 +224,7 @@ def polydisperse_disk(M: int, *, delta_wet: float, polydispersity: float, seed: 
     ----------
     M : int
         Number of beads.
-    delta_wet : float
-        Wet precompression.
+    {entries: delta_wet}
     polydispersity : float
         Coefficient of variation of the wet radii, 0 to 0.5 (0: the hexagonal disk).
     seed : int
@@ -239,11 +233,9 @@ def polydisperse_disk(M: int, *, delta_wet: float, polydispersity: float, seed: 
     Returns
     -------
     Packing
+        The lattice centres and bonds of :func:`hexagonal_disk_count`, with the drawn radii.
 
-    Raises
-    ------
-    ParameterError
-        A ``polydispersity`` outside [0, 0.5].
+    {raises: If ``polydispersity`` is outside [0, 0.5].}
 
     Examples
     --------

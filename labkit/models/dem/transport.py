@@ -2,14 +2,14 @@
 
 Volumes over ``V_wet``, lengths over ``R_wet``, time ``tau = D_wet t / R_pack^2``
 with ``R_pack = rho R_wet``. Dividing ``eqn:discretetransportvol`` by ``V_wet``
-(``V_wet = 4 pi R_wet^3 / 3``) and converting to tau,
+(``V_wet = 4 pi R_wet^3 / 3``) and converting to tau::
 
     dV_i/dtau |_bond = -(3/4) rho^2 a_ij^2 D_ij (V_i - V_j) / (R_i + R_j - delta_ij),
 
 with ``a_ij^2 = delta_ij R_bar`` (``eqn:capbridgeradius``), ``D_ij = min(D_i, D_j)``
 (``eqn:demdiffcoeff``), ``D_i = V_i^(-7/4)`` (``sec:scaling``), on intact bonds
 only; and ``eqn:discreteboundaryflow`` with
-``A_evap = 4 omega pi (R_i - delta_ii/2)^2``,
+``A_evap = 4 omega pi (R_i - delta_ii/2)^2``::
 
     dV_i/dtau |_evap = -3 rho omega_i (R_i - delta_ii/2)^2 Bi (-eps_dry) (V_i - V_dry),
 
