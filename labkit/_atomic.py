@@ -50,7 +50,7 @@ def check_output_folder(out: str | os.PathLike, *, overwrite: bool = False, inpu
     file, must be empty or absent unless ``overwrite``, and its parent must be
     writable. Returns the folder as a Path.
     """
-    from labkit.errors import InputFileError, ParameterError
+    from labkit.errors import ParameterError
 
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -66,12 +66,24 @@ def check_output_folder(out: str | os.PathLike, *, overwrite: bool = False, inpu
     if out.is_dir() and any(out.iterdir()) and not overwrite:
         raise ParameterError(f"{out}/ already holds outputs: choose another output folder or pass --overwrite "
                              "(overwrite=True), which replaces the folder as a whole.")
-    parent = res.parent
+    check_writable(res.parent)                                       # the temporary sibling is made there
+    return out
+
+
+def check_writable(path: str | os.PathLike) -> None:
+    """Refuse, before any computation, an output path whose nearest existing parent cannot be written.
+
+    A folder that exists is itself checked (a sweep writes into it); otherwise its
+    nearest existing ancestor, where it would be created.
+    """
+    from labkit.errors import InputFileError
+
+    p = Path(path).resolve()
+    parent = p if p.is_dir() else p.parent
     while not parent.exists():
         parent = parent.parent
     if not os.access(parent, os.W_OK | os.X_OK):
         raise InputFileError(f"cannot write into {str(parent)!r} (permission denied); choose another output folder.")
-    return out
 
 
 @contextlib.contextmanager

@@ -366,7 +366,7 @@ class AnalysisSpec(_Strict):
     ring: float = Field(0.9, gt=0, lt=1)
     split: float = Field(0.9, gt=0, lt=1)
     close_px: int = Field(2, ge=0)
-    min_crack_deg: float = Field(1.0, ge=0)
+    min_crack_deg: float = Field(1.0, ge=0, lt=360)
 
 
 class BeadsSpec(_Strict):

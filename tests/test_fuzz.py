@@ -114,3 +114,24 @@ def test_simulate_bad_sizes_are_labkit_errors(kwargs):
 
     with pytest.raises(LabkitError):
         labkit.simulate(1.4, 1.0, 0.22, **kwargs)
+
+
+_YY, _XX = np.mgrid[:32, :32]
+_DISK = np.hypot(_YY - 16, _XX - 16) < 10
+_FRAME = np.where(_DISK, 1.0 + np.hypot(_YY - 16, _XX - 16) / 10, 0.1)
+
+
+@SETTINGS
+@given(cx=ANY, cy=ANY, R=ANY, split=ANY, n_bins=st.integers(min_value=-5, max_value=10_000))
+def test_fluorescence_readouts(cx, cy, R, split, n_bins):
+    from labkit.measure.fluorescence import intensity_gradient, radial_profile
+
+    res = _ok_or_labkit_error(intensity_gradient, _FRAME, _DISK, cx, cy, R, split=split)
+    if res is not None:
+        g, bg = res
+        assert math.isfinite(bg) and (math.isnan(g) or math.isfinite(g))   # NaN only when a ring is empty
+    prof = _ok_or_labkit_error(radial_profile, _FRAME, _DISK, cx, cy, R, n_bins=n_bins)
+    if prof is not None:
+        r_c, p = prof
+        assert len(r_c) == len(p) == n_bins and np.all((r_c > 0) & (r_c < 1))
+        assert np.all(np.isnan(p) | ((p >= 0.1) & (p <= 2.0)))           # the frame's values, 0.1 to 2

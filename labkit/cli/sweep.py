@@ -35,9 +35,11 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
     """
     import sys
 
+    from labkit._atomic import check_writable
     from labkit.cli._options import agg
     from labkit.workflows.sweep import sweep as run
 
+    check_writable(out)                                              # a read-only place: refused before any run
     agg()
     r = run(out, S=S, Bi=Bi, delta_wet=delta_wet, f=f, F_fr=F_fr, M=M, H=H, polydispersity=polydispersity,
             seed=seed, transport=transport, samples=samples, sampling=sampling, workers=workers, scheduler=scheduler,

@@ -66,7 +66,8 @@ def shrink_velocity(time_s, radius_um, *, window=None, early_fraction=0.25):
     Raises
     ------
     ParameterError
-        With fewer than 3 measured frames, or fewer than 3 in ``window``.
+        With fewer than 3 measured frames, or fewer than 3 in ``window``, arrays of
+        different shapes or not 1-D, or frames that all have one time.
 
     Examples
     --------
@@ -78,6 +79,9 @@ def shrink_velocity(time_s, radius_um, *, window=None, early_fraction=0.25):
 
     t = np.asarray(time_s, dtype=float)
     R = np.asarray(radius_um, dtype=float)
+    if t.ndim != 1 or R.shape != t.shape:
+        raise ParameterError(f"time_s and radius_um must be 1-D arrays of one length (one value per frame), got "
+                             f"shapes {t.shape} and {R.shape}.")
     ok = np.isfinite(t) & np.isfinite(R)
     t, R = t[ok], R[ok]
     if len(t) < 3:
@@ -91,6 +95,9 @@ def shrink_velocity(time_s, radius_um, *, window=None, early_fraction=0.25):
         sel = (t >= window[0]) & (t <= window[1])
         if np.count_nonzero(sel) < 3:
             raise ParameterError(f"window {window} s holds fewer than 3 frames; widen it.")
+    if np.ptp(t[sel]) <= 0:
+        raise ParameterError(f"time_s must span a time > 0 s in the fitted window, got every frame at {t[sel][0]} s; "
+                             "give each frame its time (--interval).")
     slope, inter, lo, hi = theilslopes(R[sel], t[sel], 0.95)
     ts = t[sel]
     return {"v_um_s": float(-slope), "v_low": float(-hi), "v_high": float(-lo),

@@ -153,12 +153,23 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
         Number of rays for the sub-pixel edge.
     clip_sigma : float
         Robust outlier threshold of the circle fit.
+
+    Raises
+    ------
+    ParameterError
+        A frame that is not 2-D, or an unknown ``polarity``.
+    InputFileError
+        A frame smaller than 3 x 3 px, holding NaN or infinite values, uniform, or
+        with nothing above the background.
     """
     import cv2
 
     img = np.asarray(frame, dtype=np.float32)
     if img.ndim != 2:
         raise ParameterError(f"frame must be 2-D (rows, cols), got shape {img.shape}.")
+    if min(img.shape) < 3:
+        raise InputFileError(f"frame must be at least 3 x 3 px to hold a packing, got shape {img.shape}; check the "
+                             "image (or --crop).")
     if not np.all(np.isfinite(img)):
         raise InputFileError("frame holds NaN or infinite values; clean or drop that frame.")
     if polarity not in ("auto", "bright", "dark"):

@@ -89,8 +89,10 @@ RANGES: dict[str, Range] = {
     "monolayers": Range(1.0, _INF, False, True, "Number of monolayers ``H`` (packing height over bead diameter)",
                         "H is the number of bead layers (packing height over bead diameter); f scales as 1/H.",
                         "A monolayer between two plates is 1.", "eqn:f", 1.0),
-    "M": Range(1.0, _INF, False, True, "Number of beads in the packing's area", "",
-               "M counts the beads in the packing's area; it is at least 1.", "eqn:f, sec:criteria", 187.0),
+    # at most 1e8: a 10 cm monolayer disk of 10 um beads, (R_pack / R_bead)^2; more is no packing of this kind
+    "M": Range(1.0, 1e8, False, False, "Number of beads in the packing's area", "",
+               "M counts the beads in the packing's area, about (R_pack / R_wet)^2 for a disk: at least 1, at "
+               "most 1e8 (a 10 cm disk of 10 um beads).", "eqn:f, sec:criteria", 187.0),
     "V_hat": Range(0.0, _INF, True, True, "Bead volume over its wet volume (in ``[S^-3, 1]`` while drying)", "",
                    "V_hat is a bead volume over its wet volume, in (0, 1] while drying.", "sec:scaling", 0.5),
     "flow_ml_min": Range(0.0, _INF, True, True, "Air flow through a drying test cell, ml/min", "",

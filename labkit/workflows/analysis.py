@@ -162,9 +162,10 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     Raises
     ------
     ParameterError
-        A setting out of range.
+        A setting out of range (``close_px`` an integer in [0, (frame side - 1) / 2],
+        ``min_crack_deg`` in [0, 360)).
     InputFileError
-        The stack cannot be read.
+        The stack cannot be read, or its frames are narrower than 8 px.
 
     References
     ----------
@@ -184,7 +185,7 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     import numpy as np
     import pandas as pd
 
-    from labkit.errors import ParameterError
+    from labkit.errors import InputFileError, ParameterError
     from labkit.measure.cracks import THRESHOLD_UNCERTAINTY, crack_events, observed_regime
     from labkit.measure.timelapse import AnalysisOptions, measure_frame, measure_stack
 
@@ -204,6 +205,13 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     for name, v in (("ring", ring), ("split", split)):
         if not 0 < v < 1:
             raise ParameterError(f"{name} must lie in (0, 1) as a fraction of the packing radius, got {v}.")
+    if isinstance(close_px, bool) or not isinstance(close_px, (int, np.integer)) or close_px < 0:
+        raise ParameterError(f"close_px must be an integer >= 0 (px), got {close_px!r}; 2 is the default, 0 closes "
+                             "nothing.")
+    if not (isinstance(min_crack_deg, (int, float, np.number)) and np.isfinite(min_crack_deg)
+            and 0 <= min_crack_deg < 360):
+        raise ParameterError(f"min_crack_deg must lie in [0, 360) degrees, got {min_crack_deg!r}; 1.0 is the "
+                             "default.")
     if min_gap is not None and not (np.isfinite(min_gap) and 0 < min_gap < 2):
         raise ParameterError(f"min_gap must lie in (0, 2) bead radii, got {min_gap!r}; 0.25 is the default.")
     if void_level is not None and not (np.isfinite(void_level) and 0 < void_level < 1):
@@ -217,6 +225,13 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     st, src = as_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s, z=z, frames=frames,
                        crop=crop)
     n = len(st)
+    side_px = min(st.frame_shape[:2])
+    if side_px < 8:  # the outline's polarity test reads 4 px wide borders: 8 px is the least that leaves a centre
+        raise InputFileError(f"{src}: frames of {st.frame_shape[0]} x {st.frame_shape[1]} px are too narrow to hold "
+                             "a packing (at least 8 px each way); check the file, or --crop.")
+    if 2 * close_px + 1 > side_px:
+        raise ParameterError(f"close_px must be at most {(side_px - 1) // 2} for frames {side_px} px across "
+                             f"(a closing 2 close_px + 1 px wide), got {close_px}; use the default 2.")
     px = st.pixel_size_um
     dt = st.interval_s
     base = AnalysisOptions(polarity=polarity, close_px=close_px, ring=ring, split=split,
