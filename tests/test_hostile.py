@@ -445,10 +445,7 @@ API = [
     ("intensity_gradient R = 0", lambda: _grad((20, 20), (20, 20), 0.0), ["R"], None),
     ("radial_profile n_bins = 0", lambda: _profile(0), ["n_bins"], None),
     ("open_stack(None)", _open_none, ["src"], None),
-    ("water_content unbroadcastable", lambda: _water([0.1, 0.2, 0.3], [0.1, 0.2]), ["r", "tau"],
-     "labkit/models/continuum.py::water_content (not ours): wrap np.broadcast_arrays(r, tau, Bi) in try/except "
-     "ValueError -> ParameterError('r and tau must broadcast together, got shapes ...; pass r[:, None] for a "
-     "profile at every tau')"),
+    ("water_content unbroadcastable", lambda: _water([0.1, 0.2, 0.3], [0.1, 0.2]), ["r", "tau"], None),
     ("simulate n_frames = 0", lambda: _sim(n_frames=0), ["n_frames"], None),
     ("simulate M = 3.5", lambda: _sim_m(3.5), ["M"], None),
     ("detect_beads 1-D", lambda: _beads(np.ones(50)), ["frame"], DETECT_FIX),

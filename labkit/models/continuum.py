@@ -312,7 +312,11 @@ def _series(r, tau, Bi, kernel, at_zero):
     time factor (unique tau) x N exponentials; for grid-like inputs the sum is
     one matrix product.
     """
-    r, tau, Bi = np.broadcast_arrays(r, tau, Bi)
+    try:
+        r, tau, Bi = np.broadcast_arrays(r, tau, Bi)
+    except ValueError:
+        raise ParameterError(f"r, tau and Bi must broadcast together, got shapes {np.shape(r)}, {np.shape(tau)} and "
+                             f"{np.shape(Bi)}; e.g. r[:, None] and tau[None, :] for a grid.") from None
     shape = r.shape
     r, tau, Bi = r.ravel(), tau.ravel(), Bi.ravel()
     out = np.empty(r.size)
