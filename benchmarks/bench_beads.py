@@ -7,9 +7,12 @@ Two frames: 1024 x 1024 with 50 noisy beads (radius 18-30 px, some touching), an
 defocused edges (a dense brightfield monolayer, as in issue 15). Times, in one run,
 OpenCV's ``HoughCircles`` call alone (on the prepared 8-bit
 frame, with the settings of ``hough_settings``), ``hough_candidates`` (that call
-with its preparation: noise estimate, smoothing, Canny threshold) and the full
+with its preparation: noise estimate, smoothing, Canny threshold), ``separation_seeds``
+(the distance-transform seeds of touching beads; only with a known polarity) and the full
 ``detect_beads`` (candidates, refinement, filtering), medians over repeats, and
-prints the ratios and the median radius errors.
+prints the ratios and the median radius errors (refined, and of the candidates
+``detect_beads`` kept: Hough's or the seeds'). Report ``uptime`` beside the figures:
+the machine is shared.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ def main():
     import cv2
     from scipy.spatial import cKDTree
 
-    from labkit.measure.beads import detect_beads, hough_candidates, hough_settings
+    from labkit.measure.beads import detect_beads, hough_candidates, hough_settings, separation_seeds
 
     def timed(fn):
         ts = []
@@ -45,6 +48,7 @@ def main():
         u8, kw = hough_settings(img, *rr)
         tcv, _ = timed(lambda: cv2.HoughCircles(u8, **kw))  # noqa: B023
         th, cand = timed(lambda: hough_candidates(img, *rr))  # noqa: B023
+        ts, seeds = timed(lambda: separation_seeds(img, *rr, pol if pol != "auto" else "bright"))  # noqa: B023
         tf, df = timed(lambda: detect_beads(img, radius_range_px=rr, polarity=pol))  # noqa: B023
         d, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
         hit = d < 0.5 * rad[k]
@@ -53,11 +57,13 @@ def main():
         print("  (median of the repeats; fastest in brackets)")
         print(f"  cv2.HoughCircles alone         {tcv * 1e3:6.1f} ms ({m[0]:.1f})")
         print(f"  hough_candidates (prep + call) {th * 1e3:6.1f} ms ({m[1]:.1f}); {len(cand)} candidates")
-        print(f"  detect_beads with refinement   {tf * 1e3:6.1f} ms ({m[2]:.1f}); {len(df)} beads, "
+        print(f"  separation_seeds               {ts * 1e3:6.1f} ms ({m[2]:.1f}); {len(seeds)} seeds"
+              + (" (not used: polarity auto)" if pol == "auto" else ""))
+        print(f"  detect_beads with refinement   {tf * 1e3:6.1f} ms ({m[3]:.1f}); {len(df)} beads, "
               f"{len(set(k[hit]))} of {len(pos)} true beads found")
         print(f"  ratio detect_beads / cv2.HoughCircles {tf / tcv:.2f}; / hough_candidates {tf / th:.2f}")
         print(f"  median |radius error|: refined {np.median(np.abs(df.radius_px[hit] - rad[k[hit]])):.3f} px, "
-              f"Hough {np.median(np.abs(df.hough_radius_px[hit] - rad[k[hit]])):.3f} px")
+              f"candidates {np.median(np.abs(df.hough_radius_px[hit] - rad[k[hit]])):.3f} px")
 
 
 def _sparse():

@@ -1,5 +1,10 @@
 """Bead detection, sub-pixel sizing and tracking on swelling (or drying) stacks.
 
+0. **Touching beads** (`separation_seeds`, the default when the polarity is known): the peaks of
+   the distance transform of the beads' mask (a local threshold) are the candidates, one per bead
+   however tightly packed; rays of those beads that meet a contact take the bottom of the dip
+   between the two beads as their edge. When their circles cover under half of the mask (rings,
+   irregular blobs), the Hough candidates below are used instead.
 1. **Candidates**: OpenCV's circle Hough transform (``HOUGH_GRADIENT``) on the
    frame smoothed by 1 px (clean frames) or an eighth of the smallest radius (noisy ones), with every setting derived
    from the expected radius range or the image: the minimum centre distance 1.6
@@ -28,11 +33,11 @@
    rays' interior levels agree; no straddling: a circle covering the centres of two
    smaller ones is dropped; one circle per bead); `radius_range_warnings` flags a radius
    range that the sized beads contradict.
-3b. **Forward model** (`forward_fit_radii`): beads whose profile has a rim (dye at the
+4. **Forward model** (`forward_fit_radii`): beads whose profile has a rim (dye at the
    surface), clear of their neighbours, are sized by fitting a blurred disk with a
    blurred rim to their mean radial profile, which puts the edge on the rim's outer
    flank whatever the rim's height and width.
-4. **Tracking**: trackpy's ``link`` over frames on the position and the (weighted) radius,
+5. **Tracking**: trackpy's ``link`` over frames on the position and the (weighted) radius,
    with memory so that beads missed in a frame keep their identity; `drop_short_tracks`
    removes stubs.
 
@@ -46,10 +51,13 @@ import numpy as np
 from labkit.errors import ParameterError
 
 __all__ = ["detect_beads", "drop_short_tracks", "hough_candidates", "hough_settings", "radius_range_warnings",
-           "refine_circles", "track_beads"]
+           "refine_circles", "separation_seeds", "track_beads"]
 
 
 _HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is this many px
+_MIN_COVER = 0.5  # seeds' circles cover at least this fraction of the beads' mask, or Hough is used (measured:
+#                   0.84-1.0 on the dense bead photos, the sparse fluorescent beads and the benchmark's frames;
+#                   0.03 on the disc video, 0.35 on the microgels of 2024-05-01)
 _MAX_SPREAD = 0.5  # interior spread over the bead level above which a circle is not one bead's interior
 
 
@@ -118,6 +126,73 @@ def hough_candidates(img, rmin, rmax):
         c[:, :2] = (c[:, :2] + 0.5) * fac - 0.5                       # pixel centres of the shrunk grid
         c[:, 2] *= fac
     return c
+
+
+def separation_seeds(img, rmin, rmax, polarity):
+    """Candidates ``(x, y, r)`` for touching beads: peaks of the distance transform of the beads' mask.
+
+    The seeds of a distance-transform watershed: the frame is smoothed by a sixth of the smallest
+    radius, turned so that beads are bright (``polarity``), its background (smoothed over twice
+    the largest radius, on a frame shrunk for speed) subtracted, and split by Otsu's threshold.
+    Touching beads merge in that mask only through their contacts, so the Euclidean distance to
+    the nearest background pixel peaks at each bead's centre, at about its radius; peaks at least
+    0.6 of the smallest radius apart and at least half of it deep are the candidates (a gap
+    between three beads, or a contact, is shallower). Hough proposes circles across several
+    touching beads; these seeds cannot span two beads, whose centres are two peaks.
+
+    Parameters
+    ----------
+    img : ndarray, shape (rows, cols)
+        Grey frame.
+    rmin, rmax : float
+        Expected radius range, px.
+    polarity : {"bright", "dark"}
+        Beads brighter or darker than the background.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+        Rows ``(x, y, r)``, px (x the column).
+
+    Examples
+    --------
+    >>> yy, xx = np.mgrid[:80, :120]
+    >>> img = ((np.hypot(xx - 40, yy - 40) < 20) | (np.hypot(xx - 80, yy - 40) < 20)).astype(float)
+    >>> c = separation_seeds(img, 15, 25, "bright")
+    >>> sorted(np.round(c[:, 0]).astype(int).tolist())    # two touching disks, two seeds
+    [40, 80]
+    """
+    return _seeds(img, rmin, rmax, polarity)[0]
+
+
+def _seeds(img, rmin, rmax, polarity):
+    """`separation_seeds` and the beads' mask (uint8, 255 in beads)."""
+    import cv2
+    from skimage.feature import peak_local_max
+
+    f = np.asarray(img, dtype=np.float32)
+    g = cv2.GaussianBlur(f, (0, 0), max(1.0, rmin / 6))
+    if polarity == "dark":
+        g = -g
+    # a local threshold, half-way between the darkest and the brightest level within 1.5 rmax (a gap and
+    # a bead's interior are both that close to every point of a packing): vignetting and uneven light
+    # move both. Computed on the frame shrunk until rmax is about 8 px (smooth fields: cheap there).
+    fac = max(1.0, rmax / 8)
+    small = cv2.resize(g, None, fx=1 / fac, fy=1 / fac, interpolation=cv2.INTER_AREA) if fac > 1 else g
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * int(1.5 * rmax / fac) + 1,) * 2)
+    lo_f, hi_f = cv2.erode(small, k), cv2.dilate(small, k)
+    lo_f = cv2.GaussianBlur(lo_f, (0, 0), rmax / fac)
+    hi_f = cv2.GaussianBlur(hi_f, (0, 0), rmax / fac)
+    if fac > 1:
+        lo_f = cv2.resize(lo_f, (g.shape[1], g.shape[0]), interpolation=cv2.INTER_LINEAR)
+        hi_f = cv2.resize(hi_f, (g.shape[1], g.shape[0]), interpolation=cv2.INTER_LINEAR)
+    # where the local range is under a quarter of the frame's (1st-99th percentile), there is no bead edge
+    # to split (flat background, the dark surround of a vignetted field): no mask
+    p1, p99 = (float(v) for v in np.percentile(g[::4, ::4], [1, 99]))
+    mask = ((g > 0.5 * (lo_f + hi_f)) & (hi_f - lo_f > 0.25 * (p99 - p1))).astype(np.uint8) * 255
+    dt = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
+    pk = peak_local_max(dt, min_distance=max(2, int(0.6 * rmin)), threshold_abs=0.5 * rmin, exclude_border=False)
+    return np.column_stack([pk[:, 1], pk[:, 0], dt[pk[:, 0], pk[:, 1]]]).astype(float).reshape(-1, 3), mask
 
 
 def _ray_profiles(g, x0, y0, r0, ang, t):
@@ -192,13 +267,17 @@ def _rim_edges(p, t, r0, k_up, height):
     return r_edge, ok, np.where(ok, 1.349 * sig, np.nan)
 
 
-def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth_px=1.0, clip_sigma=3.0):
+def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth_px=1.0, clip_sigma=3.0,
+                   contacts=False):
     """Sub-pixel circles from Hough candidates (see the module docstring).
 
     Returns ``(out, polarity)``: ``out`` has rows ``(x, y, r, n_used, contrast, rim, rms, spread)``
     (``rms``: the edge points' rms distance from the fitted circle, px; ``spread``: the interquartile
     spread of the rays' interior levels over the bead's level); ``edge`` is
     ``"plateau"`` (filled beads), ``"rim"`` (a bright rim, e.g. rings) or ``"auto"`` (per bead).
+    ``contacts`` (bool, or one per candidate): where a ray never falls to the half level, take the
+    bottom of the dip between the bead and a touching neighbour as its edge (for candidates from
+    `separation_seeds`, i.e. packings of touching beads).
     """
     import cv2
 
@@ -251,6 +330,24 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
         return (t[k - 1] + f * (t[1] - t[0])) * r0[:, None], hit, k
 
     redge, valid, _ = crossing(0.5)
+    # touching beads: a ray into a contact never falls to the half level (the blurred contact is
+    # shallow); the edge there is the bottom of the dip between the two beads (the contact, by symmetry,
+    # for equal beads; the middle of the gap for a gap), if the ray rises again beyond it by a tenth of
+    # the bead's level (a neighbour) and the dip is below 0.9 of that level (a real contact, not noise)
+    k13 = min(int(np.searchsorted(t, 1.3)), T - 1)
+    if k13 - k07 >= 3 and np.any(contacts):
+        km = k07 + np.argmin(p[:, :, k07:k13], axis=2)
+        kc = np.clip(km, 1, T - 2)
+        pm, pa, pb = p[i0, i1, kc], p[i0, i1, kc - 1], p[i0, i1, kc + 1]
+        beyond = np.max(np.where(idx > km[:, :, None], p, -np.inf), axis=2)
+        lv = top[:, None]
+        dip = ~valid & ~rim[:, None] & np.broadcast_to(np.asarray(contacts, bool), (B,))[:, None]
+        dip &= (km > k07) & (km < k13 - 1) & (pm > 0.5 * lv) & (pm < 0.9 * lv)
+        dip &= beyond - pm > 0.1 * lv
+        den = pa - 2 * pm + pb
+        off = np.clip(np.where(den > 0, 0.5 * (pa - pb) / np.where(den > 0, den, 1.0), 0.0), -0.5, 0.5)
+        redge = np.where(dip, (t[kc] + off * (t[1] - t[0])) * r0[:, None], redge)  # parabolic vertex of the dip
+        valid = valid | dip
     r75, h75, _ = crossing(0.75)
     r25, h25, _ = crossing(0.25)
     width = np.where(valid & h75 & h25, r25 - r75, np.nan)             # 1.349 sigma for a Gaussian edge
@@ -433,51 +530,23 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     return out
 
 
-def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
-                 forward_model="auto"):
-    """Beads in one frame: a DataFrame with ``x_px, y_px, radius_px``.
-
-    Also ``hough_radius_px``, ``n_edge`` (rays used of 64), ``edge_rms_px`` and ``rim`` (the bead
-    was sized by its rim's outer flank). ``edge``: ``"auto"``, ``"plateau"`` or ``"rim"`` (see
-    `refine_circles`). ``flatten_px``: subtract the frame smoothed by a Gaussian of this width
-    (px) first, for uneven illumination (about 1.5 times the largest radius; off by default, as
-    it lowers the interior of dense packings). ``forward_model``: ``"auto"`` sizes beads whose
-    profile has a rim, clear of their neighbours, by `forward_fit_radii` (column ``model``);
-    ``"always"`` every bead clear of its neighbours; ``"never"`` none.
-    """
-    import pandas as pd
-
-    rmin, rmax = (float(v) for v in radius_range_px)
-    if not 0 < rmin < rmax:
-        raise ParameterError(f"radius range must satisfy 0 < min < max (px), got {radius_range_px}; "
-                             "give it with --radius-range in um.")
-    img = np.asarray(frame, dtype=np.float32)
-    if flatten_px:
-        import cv2
-
-        img = img - cv2.GaussianBlur(img, (0, 0), float(flatten_px))
-    cand = hough_candidates(img, rmin, rmax)
-    cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim", "model"]
+def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False):
+    """Refine the candidates and keep the beads (see `detect_beads`): arrays and the accepted ``idx``."""
     if len(cand) == 0:
-        return pd.DataFrame(columns=cols)
-    if not refine:
-        return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
-                             "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False,
-                             "model": False})
-    if polarity not in ("auto", "bright", "dark"):
-        raise ParameterError(f"polarity must be 'auto', 'bright' or 'dark', got {polarity!r}.")
-    if edge not in ("auto", "plateau", "rim"):
-        raise ParameterError(f"edge must be 'auto', 'plateau' or 'rim', got {edge!r}.")
-    if forward_model not in ("auto", "always", "never"):
-        raise ParameterError(f"forward_model must be 'auto', 'always' or 'never', got {forward_model!r}.")
-    ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge)
+        e = np.zeros(0)
+        return e, e, e, e, e, e, np.zeros(0, int)
+    contacts = np.broadcast_to(np.asarray(contacts, bool), (len(cand),))
+    ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge, contacts=contacts)
     # a second pass from the refined circles: rays from a centre a few px off (Hough's, on rings and
     # crowded frames) meet the edge obliquely and cross neighbours; from the refined centre they do not
     # (only where it can matter: the centre moved by more than 1 px, or under 40 of 64 rays were used)
     ok1 = (ref[:, 3] >= 12) & (ref[:, 2] > 0.5 * rmin) & (ref[:, 2] < 1.5 * rmax)
-    ok1 &= (np.hypot(ref[:, 0] - cand[:, 0], ref[:, 1] - cand[:, 1]) > 1.0) | (ref[:, 3] < 40)
+    # (seeds, the distance map's integer peaks: moved by more than a tenth of the radius; their first pass
+    # has the contact rays, so a smaller offset changes the circle by far less than the contact's gap)
+    moved = np.hypot(ref[:, 0] - cand[:, 0], ref[:, 1] - cand[:, 1])
+    ok1 &= (moved > np.where(contacts, np.maximum(1.0, 0.1 * ref[:, 2]), 1.0)) | (ref[:, 3] < 40)
     if ok1.any():
-        ref2, _ = refine_circles(img, ref[ok1, :3], polarity=pol, edge=edge)
+        ref2, _ = refine_circles(img, ref[ok1, :3], polarity=pol, edge=edge, contacts=contacts[ok1])
         ref[ok1] = ref2
     x, y, r, n_edge, contrast, rim, rms, spread = ref.T
     # keep candidates that are beads: a radius in range, an edge on at least 12 of 64 rays, an
@@ -504,27 +573,116 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     for i in range(len(idx)):
         keep[i] = not (close[i] & keep).any()
     idx = idx[keep]
+    return x, y, r, n_edge, rms, rim, idx
+
+
+def _covered(mask, x, y, r):
+    """Fraction of the mask's pixels inside the circles ``(x, y, r)``; 1 without a mask, 0 for an empty one."""
+    import cv2
+
+    if mask is None:
+        return 1.0
+    disk = np.zeros(mask.shape, np.uint8)
+    for xi, yi, ri in zip(x, y, r, strict=True):
+        cv2.circle(disk, (round(xi), round(yi)), round(ri), 255, -1)
+    n = int(np.count_nonzero(mask))
+    return float(np.count_nonzero(mask & disk)) / n if n else 0.0
+
+
+def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
+                 forward_model="auto", candidates="auto"):
+    """Beads in one frame: a DataFrame with ``x_px, y_px, radius_px``.
+
+    Also ``hough_radius_px``, ``n_edge`` (rays used of 64), ``edge_rms_px`` and ``rim`` (the bead
+    was sized by its rim's outer flank). ``edge``: ``"auto"``, ``"plateau"`` or ``"rim"`` (see
+    `refine_circles`). ``flatten_px``: subtract the frame smoothed by a Gaussian of this width
+    (px) first, for uneven illumination (about 1.5 times the largest radius; off by default, as
+    it lowers the interior of dense packings). ``forward_model``: ``"auto"`` sizes beads whose
+    profile has a rim, clear of their neighbours, by `forward_fit_radii` (column ``model``);
+    ``"always"`` every bead clear of its neighbours; ``"never"`` none. ``candidates``: ``"auto"``
+    (with a given polarity, the distance-transform seeds of `separation_seeds`, or Hough's circles
+    where the seeds' circles cover under half of the beads' mask; with ``polarity="auto"``, Hough's),
+    ``"seeds"``, ``"hough"`` or ``"both"``; ``hough_radius_px`` is then the candidate's radius.
+    """
+    import pandas as pd
+
+    rmin, rmax = (float(v) for v in radius_range_px)
+    if not 0 < rmin < rmax:
+        raise ParameterError(f"radius range must satisfy 0 < min < max (px), got {radius_range_px}; "
+                             "give it with --radius-range in um.")
+    img = np.asarray(frame, dtype=np.float32)
+    if flatten_px:
+        import cv2
+
+        img = img - cv2.GaussianBlur(img, (0, 0), float(flatten_px))
+    if polarity not in ("auto", "bright", "dark"):
+        raise ParameterError(f"polarity must be 'auto', 'bright' or 'dark', got {polarity!r}.")
+    if edge not in ("auto", "plateau", "rim"):
+        raise ParameterError(f"edge must be 'auto', 'plateau' or 'rim', got {edge!r}.")
+    if forward_model not in ("auto", "always", "never"):
+        raise ParameterError(f"forward_model must be 'auto', 'always' or 'never', got {forward_model!r}.")
+    if candidates not in ("auto", "hough", "seeds", "both"):
+        raise ParameterError(f"candidates must be 'auto', 'hough', 'seeds' or 'both', got {candidates!r}.")
+    cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim", "model"]
+    if not refine or (polarity == "auto" and candidates in ("auto", "hough")):
+        mode = "hough"                   # the seeds need the polarity; without it, Hough (refine_circles decides)
+    else:
+        mode = candidates
+    if mode == "hough" or not refine:
+        cand = hough_candidates(img, rmin, rmax)
+        mask = None
+    else:
+        pols = ("bright", "dark") if polarity == "auto" else (polarity,)
+        seeded = [_seeds(img, rmin, rmax, p) for p in pols]
+        cand = np.concatenate([c for c, _ in seeded])
+        mask = seeded[0][1] if len(pols) == 1 else None
+        n_seed = len(cand)
+        if mode == "both":
+            cand = np.concatenate([cand, hough_candidates(img, rmin, rmax)])
+    if len(cand) == 0 and mode != "auto":
+        return pd.DataFrame(columns=cols)
+    if not refine:
+        return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
+                             "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False,
+                             "model": False})
+    seeded = np.arange(len(cand)) < (0 if mode == "hough" else n_seed)   # refined with contact edges
+    x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded)
+    if mode == "auto" and _covered(mask, x[idx], y[idx], r[idx]) < _MIN_COVER:
+        # the seeds explain a packing of filled beads; where the circles they give leave most of the beads'
+        # mask uncovered (rings and discs, whose mask is their rim; irregular blobs), Hough's candidates are
+        # used instead, alone (merged, the seeds' off-centre circles on rings competed with Hough's)
+        cand = hough_candidates(img, rmin, rmax)
+        x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge)
+    if len(cand) == 0:
+        return pd.DataFrame(columns=cols)
     idx = idx[np.lexsort((x[idx], y[idx]))]
     r = r.copy()
     model = np.zeros(len(r), bool)
     if len(idx) and forward_model != "never":
         # a bead whose profile has a rim (dye at its surface, refraction): the half-level and flank
         # edges are pulled by the rim; the forward model of the whole profile is not (see forward_fit_radii)
-        q = forward_fit_radii(img, np.column_stack([x[idx], y[idx], r[idx]]), only_rimmed=forward_model == "auto")
-        # a rim: at least a tenth of the core's contrast beyond it, of the same sign (a halo outside a
-        # brightfield bead is not a rim: the model has none outside the edge)
-        rimmed = q[:, 2] * np.sign(q[:, 1]) > 0.1 * np.abs(q[:, 1])
-        if forward_model == "always":
-            rimmed[:] = True
-        sane = (np.abs(q[:, 3] - r[idx]) < 0.1 * r[idx]) & (q[:, 5] < 0.3 * r[idx]) & (q[:, 4] < r[idx])
         # only beads clear of their neighbours (gap over 0.15 r): the profile runs to 1.5 r, and touching
-        # neighbours fill too many of its rays for the trimmed mean (touching rings: the flank edge is better)
+        # neighbours fill too many of its rays for the trimmed mean (touching rings: the flank edge is better);
+        # the others are not fitted at all (a dense packing has few clear beads: most of the cost saved)
         xi, yi, ri = x[idx], y[idx], r[idx]
         gap = np.hypot(xi[:, None] - xi[None, :], yi[:, None] - yi[None, :]) - (ri[:, None] + ri[None, :])
         np.fill_diagonal(gap, np.inf)
-        clear = gap.min(axis=1, initial=np.inf) > 0.15 * ri
-        use = rimmed & sane & clear
-        r[idx[use]] = q[use, 3]
+        use = gap.min(axis=1, initial=np.inf) > 0.15 * ri
+        if use.any():
+            q = forward_fit_radii(img, np.column_stack([xi[use], yi[use], ri[use]]),
+                                  only_rimmed=forward_model == "auto")
+            # a rim: at least a tenth of the core's contrast beyond it, of the same sign (a halo outside a
+            # brightfield bead is not a rim: the model has none outside the edge)
+            rimmed = q[:, 2] * np.sign(q[:, 1]) > 0.1 * np.abs(q[:, 1])
+            if forward_model == "always":
+                rimmed[:] = True
+            sane = (np.abs(q[:, 3] - ri[use]) < 0.1 * ri[use]) & (q[:, 5] < 0.3 * ri[use]) & (q[:, 4] < ri[use])
+            sel = np.flatnonzero(use)
+            use[sel[~(rimmed & sane)]] = False
+            q = q[rimmed & sane]
+        else:
+            q = np.zeros((0, 6))
+        r[idx[use]] = q[:, 3]
         model[idx[use]] = True
     return pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx], "hough_radius_px": cand[idx, 2],
                          "n_edge": n_edge[idx].astype(int), "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool),

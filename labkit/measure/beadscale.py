@@ -135,7 +135,8 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
         small = _shrink(_centre_crop(a, _CROP * r), fac)
         rs = r / fac
         for pol in pols:
-            d = detect_beads(small, radius_range_px=(rs / _STEP, rs * _STEP), polarity=pol, flatten_px=_FLAT * rs)
+            d = detect_beads(small, radius_range_px=(rs / _STEP, rs * _STEP), polarity=pol, flatten_px=_FLAT * rs,
+                             candidates="hough")
             strong = (d.n_edge >= 32) & (d.edge_rms_px <= 0.05 * d.radius_px)
             rad = d.radius_px.to_numpy()[strong.to_numpy()] * fac
             cover = float(np.sum(np.pi * (rad / fac) ** 2) / small.size)

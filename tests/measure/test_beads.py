@@ -124,3 +124,66 @@ def test_real_microgels_no_crash_and_plausible_counts():
     flat = detect_beads(b, radius_range_px=(50, 85), flatten_px=100)
     assert len(flat) > 2 * len(plain) and 12 <= len(flat) <= 40
     assert 55 < np.median(flat.radius_px) < 85
+
+
+def _dense_dark_patch(seed=3):
+    """A hexagonal monolayer of touching dark beads (radius 17-18.15 px, gaps 0.2-2.5 px, blur 3 px).
+
+    The dense frame of benchmarks/bench_beads.py (issue 15's brightfield monolayer), cut to 480 x 300 px.
+    """
+    rng = np.random.default_rng(seed)
+    R, pitch = 18.0, 36.5
+    pos = np.array([[20 + pitch * (j + 0.5 * (i % 2)), 20 + pitch * np.sqrt(3) / 2 * i]
+                    for i in range(9) for j in range(13)])
+    pos = pos[(pos[:, 0] < 480 - 10) & (pos[:, 1] < 300 - 10)]
+    rad = np.minimum(R + rng.uniform(-1.0, 1.0, len(pos)), 0.5 * pitch - 0.1)
+    img, _ = render_beads(pos, rad, np.full(len(pos), 0.6), (300, 480), polarity="dark", background=1.0,
+                          blur_px=3.0, photons=300, read_noise=0.01, supersample=2, seed=seed)
+    return img, pos, rad
+
+
+def test_touching_dark_beads_are_separated():
+    # issue 15's target: >= 90 % of the beads found, < 5 % of the detections not beads. Hough alone on
+    # the full 1280 x 720 frame found 273 of 759; here Hough alone finds under 90 % (measured 50 of 113,
+    # 2 false), the distance-transform seeds all of them (measured 113 of 113, no false one).
+    img, pos, rad = _dense_dark_patch()
+    for cands, should_pass in (("auto", True), ("hough", False)):
+        df = detect_beads(img, radius_range_px=(12, 26), polarity="dark", candidates=cands)
+        d, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+        hit = d < 0.5 * rad[k]                                       # centre inside the bead's inner half
+        found = len(set(k[hit])) / len(pos)
+        false = float(np.mean(~hit)) if len(df) else 0.0
+        assert (found >= 0.9 and false < 0.05) == should_pass, (cands, found, false)
+    # radii: the edge of a bead touching a neighbour lies at the bottom of the blurred dip, half the gap
+    # (0.1-1.25 px) outside the bead; measured median +1.3 px here, +1.2 px on the 1280 x 720 frame. 2 px: the gap plus
+    # the curvature term sigma^2 / (2 R) = 0.25 px, with margin.
+    df = detect_beads(img, radius_range_px=(12, 26), polarity="dark")
+    d, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    assert np.median(np.abs(df.radius_px.to_numpy() - rad[k])) < 2.0
+    assert np.median(d) < 1.0                                        # centres: the dips are symmetric
+
+
+def test_separation_seeds_need_no_hough():
+    # two touching disks give two seeds, one at each centre, within 1 px (integer peaks of the distance map)
+    from labkit.measure.beads import separation_seeds
+
+    yy, xx = np.mgrid[:100, :160]
+    img = ((np.hypot(xx - 50.3, yy - 50.0) < 25) | (np.hypot(xx - 100.3, yy - 50.0) < 25)).astype(float)
+    c = separation_seeds(img, 18, 32, "bright")
+    assert len(c) == 2
+    c = c[np.argsort(c[:, 0])]
+    assert np.allclose(c[:, :2], [[50.3, 50.0], [100.3, 50.0]], atol=1.0)
+    assert np.all(np.abs(c[:, 2] - 25) < 2.5)                       # the smoothing (3 px) and Otsu's level
+    dark = separation_seeds(1 - img, 18, 32, "dark")
+    assert len(dark) == 2
+
+
+def test_unknown_candidate_source_is_refused():
+    from labkit.errors import ParameterError
+
+    img, _, _ = _dense_dark_patch()
+    with pytest.raises(ParameterError, match="candidates"):
+        detect_beads(img, radius_range_px=(12, 26), polarity="dark", candidates="watershed")
+    # a flat frame: no seed, no Hough circle, an empty table with the columns (not an error)
+    flat = detect_beads(np.full((100, 100), 0.5, np.float32), radius_range_px=(12, 26), polarity="dark")
+    assert len(flat) == 0 and "radius_px" in flat.columns

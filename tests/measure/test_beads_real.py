@@ -37,8 +37,8 @@ def _auto(img):
 def test_sparse_fluorescent_beads():
     # fluorescent_beads_sparse.bmp (376 x 492): counted by eye on the frame enlarged twice, 97 beads
     # with their centre in the frame (6 of them cut by the border, 3 saturated white ones in clusters
-    # on the left). Radius about 5-6 px (12 px across). Measured: scale 5.4 px, bright, 90-91 found,
-    # every circle on a bead in the overlay.
+    # on the left). Radius about 5-6 px (12 px across). Measured: scale 5.4 px, bright, 95 found (seeds;
+    # 90-91 with Hough alone), every circle on a bead in the overlay.
     s, d = _auto(_frame("fluorescent_beads_sparse.bmp"))
     assert s.polarity == "bright" and 4 < s.radius_px < 7
     assert 0.9 * 97 <= len(d) <= 97 / 0.95                         # >= 90 % found, < 5 % extra
@@ -71,22 +71,39 @@ def test_dense_bright_beads_scale_and_polarity():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 50 of about 90 beads found (docs/beads.md)")
+def test_dense_bright_beads_in_the_lit_centre():
+    # dense_beads_mono.jpg, counted by eye on the overlay (docs/figures/beads_dense_beads_mono.png) and on
+    # the frame with a 0.4 gamma: 61 beads in the lit disc, every one circled; the others are dim and cut
+    # by the vignetting's edge. Measured 63 circles (2 more on half-lit beads at the rim), none
+    # across two beads, none in a gap (the distance-transform seeds; Hough alone found 50, a few in gaps).
+    _, d = _auto(_frame("dense_beads_mono.jpg"))
+    assert 0.9 * 61 <= len(d) <= 61 / 0.95 + 2                     # + 2: the half-lit ones
+    # no circle across two beads: no circle's disk holds another's centre
+    xy, r = d[["x_px", "y_px"]].to_numpy(), d.radius_px.to_numpy()
+    dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) + np.diag(np.full(len(d), np.inf))
+    assert not np.any(dist < r[:, None])
+
+
+@needs_real
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 63 of about 90 beads found (the dim ones at the vignetted "
+                   "rim are missed; docs/beads.md)")
 def test_dense_bright_beads_count():
     # counted by eye on the frame: about 90 beads fully or mostly visible (75 in the lit centre, 15 dim
-    # ones at the vignetted rim). Measured 50 (range 52-98 px), a few circles in gaps; 40-65 with other
-    # Hough shrinks and range widenings.
+    # ones at the vignetted rim; on the overlay with the seeds 61 in the lit disc, the rest dim and cut by
+    # the vignetting). Measured 63 (range 52-98 px, distance-transform seeds); 50 with Hough alone.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     assert 0.9 * 90 <= len(d) <= 90 / 0.95
 
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: polydisperse beads, 45 circles, a third straddling")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: polydisperse beads, 79 of about 180 circled, about 5 "
+                   "straddling (the small beads lie outside the measured range)")
 def test_polydisperse_bright_beads_count():
     # dense_beads_poly.jpg: about 180 beads of radius 15-90 px by eye (many small ones in the gaps).
-    # Measured: scale 63 px, range 43-98 px (the small beads are outside it), 45 circles, about 15 of
-    # them drawn across several beads.
+    # Measured: scale 63 px, range 43-98 px (the small beads are outside it), 79 circles with the
+    # distance-transform seeds, about 5 of them across several beads by eye (Hough alone: 45, about 15 across).
     _, d = _auto(_frame("dense_beads_poly.jpg"))
     assert 0.9 * 180 <= len(d) <= 180 / 0.95
 
