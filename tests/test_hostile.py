@@ -131,14 +131,6 @@ def _siblings(out: Path) -> set[str]:
 
 ERR, OK = "error", "ok"
 RO = ["cannot write into", "permission denied"]                     # labkit._atomic.check_writable
-DETECT_FIX = ("labkit/measure/beads.py::detect_beads (not ours): first thing, frame = np.asarray(frame); raise "
-              "ParameterError(f'frame must be 2-D (rows, cols), got shape {frame.shape}; pass one grey frame') "
-              "unless frame.ndim == 2 and min(frame.shape) >= 3; now IndexError (1-D) and cv2.error (3-D)")
-BEADS_FIX = ("labkit/workflows/beadsizing.py::size_beads (not ours): once px and the frame shape are known, refuse "
-             "radius_range_um unless both ends are finite with 1 px <= min < max <= half the frame's shorter side "
-             "(ParameterError naming radius_range_um, the range in um and the value), and flatten_um unless finite "
-             "and <= the frame's longer side in um; now inf overflows (internal error) and 1e5 / 1e6 run for "
-             "minutes")
 ANALYZE = ["analyze", NC, "--frames", "0:3", "--overlays", "0", "--workers", "1"]
 
 CLI = [
@@ -206,7 +198,7 @@ CLI = [
     ("sweep into a read-only folder", ["sweep", "--S", "1.3", "--Bi", "1", "--delta-wet", "0.22", "--M", "37",
                                        "--workers", "1", "-o", "{ro}/w"], ERR, RO, "ro/w", None),
     ("beads --radius-range 40 inf", ["beads", str(DATA / "swelling.tif"), "--radius-range", "40", "inf",
-                                     "-o", "{d}/b4"], ERR, ["--radius-range"], "b4", BEADS_FIX),
+                                     "-o", "{d}/b4"], ERR, ["--radius-range"], "b4", None),
     ("1 x 20000 frames", ["analyze", "{strip}", "--pixel-size", "7.44", "--interval", "85", "--workers", "1",
                           "-o", "{d}/o12"], ERR, ["strip.tif"], "o12", None),
     ("20000 x 2 frames", ["analyze", "{tall}", "--pixel-size", "7.44", "--interval", "85", "--workers", "1",
@@ -302,7 +294,6 @@ def test_cli_case(scratch, args, expect, words, out):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=BEADS_FIX)
 @pytest.mark.parametrize("args", [["--flatten", "inf"], ["--flatten", "1e5"], ["--radius-range", "0.001", "1e6"]],
                          ids=["beads --flatten inf", "beads --flatten 1e5", "beads --radius-range 0.001 1e6"])
 def test_beads_sizes_that_cannot_finish_are_refused(scratch, args):
@@ -448,12 +439,9 @@ API = [
     ("water_content unbroadcastable", lambda: _water([0.1, 0.2, 0.3], [0.1, 0.2]), ["r", "tau"], None),
     ("simulate n_frames = 0", lambda: _sim(n_frames=0), ["n_frames"], None),
     ("simulate M = 3.5", lambda: _sim_m(3.5), ["M"], None),
-    ("detect_beads 1-D", lambda: _beads(np.ones(50)), ["frame"], DETECT_FIX),
-    ("detect_beads 3-D", lambda: _beads(np.ones((4, 50, 50))), ["frame"], DETECT_FIX),
-    ("fit_swelling mismatched lengths", lambda: _fit_swelling([0, 1, 2, 3], [1.0, 1.1]), ["radius_um"],
-     "labkit/measure/swelling.py::fit_swelling (not ours): after np.asarray, raise ParameterError('time_s and "
-     "radius_um must be 1-D arrays of one length, got shapes ... and ...') unless t.ndim == 1 and r.shape == "
-     "t.shape; now a numpy broadcast ValueError"),
+    ("detect_beads 1-D", lambda: _beads(np.ones(50)), ["frame"], None),
+    ("detect_beads 3-D", lambda: _beads(np.ones((4, 50, 50))), ["frame"], None),
+    ("fit_swelling mismatched lengths", lambda: _fit_swelling([0, 1, 2, 3], [1.0, 1.1]), ["radius_um"], None),
     ("shrink_velocity mismatched lengths", lambda: _shrink([0, 10, 20, 30], [100.0, 99.0]), ["radius_um"], None),
     ("shrink_velocity 2-D", lambda: _shrink(np.ones((4, 2)), np.ones((4, 2))), ["time_s"], None),
     ("find_cracks R = nan", _cracks_nan, ["R"], None),

@@ -34,6 +34,7 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     OUT/overlay_last.png and OUT/fits.png.
     """
     from labkit._atomic import check_output_folder
+    from labkit.cli._format import measured
     from labkit.cli._options import agg, progress_bar
     from labkit.workflows.beadsizing import size_beads
 
@@ -52,5 +53,10 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     lo, hi = s["radius_range_um"]
     click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({s['radius_range_source']}), polarity {s['polarity']}")
     click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept, {s['n_short']} shorter than {s['min_track']} frames; "
-               f"{s['n_good']} good fits: R_wet = {s['R_wet_um']['mean']} um, S = {s['S']['mean']}, "
-               f"D_wet = {s['D_wet_cm2_s']['mean']} cm^2/s; outputs in {out}/")
+               f"{s['n_good']} good fits: bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "
+               f"S = {measured(s['S']['mean'], s['S']['std'])}, "
+               f"D_wet = {measured(s['D_wet_cm2_s']['mean'], s['D_wet_cm2_s']['std'], 'cm^2/s')} "
+               f"(mean +- std of the good fits); outputs in {out}/")
+
+
+beads.labkit_flags = {"radius_range_um": "--radius-range", "min_track": "--min-track"}

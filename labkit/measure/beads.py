@@ -611,6 +611,9 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         raise ParameterError(f"radius range must satisfy 0 < min < max (px), got {radius_range_px}; "
                              "give it with --radius-range in um.")
     img = np.asarray(frame, dtype=np.float32)
+    if img.ndim != 2 or min(img.shape) < 3:
+        raise ParameterError(f"frame must be a 2-D image of at least 3 x 3 px, got shape {img.shape}; give one frame "
+                             "(rows, cols), e.g. stack[i].")
     if flatten_px:
         import cv2
 

@@ -116,6 +116,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     >>> auto.summary["radius_range_source"], auto.summary["n_good"]
     ('measured', 3)
     """
+    import math
+
     import pandas as pd
 
     from labkit.errors import ParameterError
@@ -123,15 +125,18 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     from labkit.measure.beadscale import check_radius_range, estimate_bead_scale
     from labkit.measure.swelling import fit_swelling
 
-    if flatten_um is not None and not flatten_um > 0:
-        raise ParameterError(f"flatten_um must be a length > 0 um, got {flatten_um}; omit it to not flatten.")
-    ch = None if channel in (None, "grey") else int(channel)
-    st, src = as_stack(stack, channel=ch, pixel_size_um=pixel_size_um, interval_s=interval_s)
+    if flatten_um is not None and not (math.isfinite(flatten_um) and flatten_um > 0):
+        raise ParameterError(f"flatten_um must be a finite length > 0 um, got {flatten_um}; omit it to not flatten.")
+    st, src = as_stack(stack, channel=channel, pixel_size_um=pixel_size_um, interval_s=interval_s)
     if not st.pixel_size_um or not st.interval_s:
         raise ParameterError("size_beads needs pixel_size_um (um/px) and interval_s (s/frame) when the file's "
                              "metadata lacks them (--pixel-size, --interval).")
     px, dt = st.pixel_size_um, st.interval_s
     n_frames = len(st)
+    side_um = min(st.frame_shape) * px                              # no bead, and no background, is larger
+    if flatten_um is not None and flatten_um > max(st.frame_shape) * px:
+        raise ParameterError(f"flatten_um must be at most the frame's size, {max(st.frame_shape) * px:.4g} um, got "
+                             f"{flatten_um:g}; about 1.5 times the largest bead radius is right.")
     if min_track is None:
         min_track = max(3, -(-n_frames // 10))                      # a tenth of the stack, at least 3
     warnings = []
@@ -144,7 +149,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         lo, hi = rng_px[0] * px, rng_px[1] * px
         range_source = "measured"
     else:
-        lo, hi = radius_range_um
+        lo, hi = (float(v) for v in radius_range_um)
+        if not (math.isfinite(lo) and math.isfinite(hi) and px <= lo < hi <= side_um / 2):
+            raise ParameterError(f"radius_range_um must be (min, max) with {px:.3g} <= min < max <= {side_um / 2:.4g} "
+                                 f"um (one pixel to half the frame), got {lo:g} {hi:g}; omit it to measure the bead "
+                                 "scale from the frames.")
         if not 0 < lo < hi:
             raise ParameterError(f"radius_range_um must be (min, max) with 0 < min < max (um), got {lo} {hi}; "
                                  "omit it to measure the bead scale from the frames.")
