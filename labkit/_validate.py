@@ -130,3 +130,22 @@ def scalar_or_array(x: np.ndarray):
     2.0
     """
     return float(x) if np.ndim(x) == 0 else x
+
+
+def frame_series(time_s, values, *, name="radius_um"):
+    """``(t, v)`` as float arrays, checked to be 1-D and of one length (one value per frame time).
+
+    Examples
+    --------
+    >>> t, v = frame_series([0, 1], [5.0, 4.0])
+    >>> t.tolist(), v.tolist()
+    ([0.0, 1.0], [5.0, 4.0])
+    """
+    from labkit.errors import ParameterError
+
+    t = np.asarray(time_s, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if t.ndim != 1 or v.shape != t.shape:
+        raise ParameterError(f"time_s and {name} must be 1-D arrays of one length (one value per frame time), got "
+                             f"shapes {t.shape} and {v.shape}.")
+    return t, v

@@ -77,11 +77,9 @@ def shrink_velocity(time_s, radius_um, *, window=None, early_fraction=0.25):
     """
     from scipy.stats import theilslopes
 
-    t = np.asarray(time_s, dtype=float)
-    R = np.asarray(radius_um, dtype=float)
-    if t.ndim != 1 or R.shape != t.shape:
-        raise ParameterError(f"time_s and radius_um must be 1-D arrays of one length (one value per frame), got "
-                             f"shapes {t.shape} and {R.shape}.")
+    from labkit._validate import frame_series
+
+    t, R = frame_series(time_s, radius_um)
     ok = np.isfinite(t) & np.isfinite(R)
     t, R = t[ok], R[ok]
     if len(t) < 3:

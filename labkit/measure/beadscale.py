@@ -107,10 +107,7 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from labkit.synth import render_beads
-    >>> pos = np.array([[60.0 + 70 * i, 60.0 + 70 * j] for i in range(4) for j in range(3)])
-    >>> img, _ = render_beads(pos, np.full(len(pos), 20.0), np.ones(len(pos)), (240, 320), seed=1)
+    >>> img = _example_image()            # 12 bright beads of radius 20 px on 240 x 320 px
     >>> s = estimate_bead_scale(img)
     >>> s.polarity, bool(abs(s.radius_px - 20) < 1), s.n_beads
     ('bright', True, 12)
@@ -178,10 +175,7 @@ def check_radius_range(frame, radius_range_px, *, polarity="auto"):
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from labkit.synth import render_beads
-    >>> pos = np.array([[60.0 + 70 * i, 60.0 + 70 * j] for i in range(4) for j in range(3)])
-    >>> img, _ = render_beads(pos, np.full(len(pos), 20.0), np.ones(len(pos)), (240, 320), seed=1)
+    >>> img = _example_image()            # 12 bright beads of radius 20 px on 240 x 320 px
     >>> check_radius_range(img, (15, 30))
     []
     >>> check_radius_range(img, (5, 10))[0][:31]
@@ -198,3 +192,11 @@ def check_radius_range(frame, radius_range_px, *, polarity="auto"):
     return [f"the radius range {lo:.1f}-{hi:.1f} px is {which}: the frame's beads measure {s.radius_px:.1f} px "
             f"(range {s.radius_range_px[0]:.1f}-{s.radius_range_px[1]:.1f} px); check --radius-range and "
             "--pixel-size, or omit --radius-range to use the measured scale."]
+
+
+def _example_image():
+    """The docstrings' example: a 4 x 3 grid of bright beads of radius 20 px, 240 x 320 px."""
+    from labkit.synth import render_beads
+
+    pos = np.array([[60.0 + 70 * i, 60.0 + 70 * j] for i in range(4) for j in range(3)])
+    return render_beads(pos, np.full(len(pos), 20.0), np.ones(len(pos)), (240, 320), seed=1)[0]

@@ -6,9 +6,18 @@ import math
 
 import numpy as np
 
+from labkit._docs import fill_doc
 from labkit.errors import ParameterError
 
 __all__ = ["radial_profile", "intensity_gradient"]
+
+#: The parameters both readouts take (see :mod:`labkit._docs`).
+_DOC = fill_doc({
+    "frame": ("(M, N) array_like", "One grey frame (intensity, any units)."),
+    "mask": ("(M, N) array_like of bool", "The packing's pixels."),
+    "cx+cy": ("float", "The packing's centre, px."),
+    "R": ("float", "The packing's radius, px (> 0)."),
+})
 
 
 def _radius_map(shape, cx, cy, R):
@@ -38,6 +47,7 @@ def _checked(frame, mask, cx, cy, R, r_map):
     return img, m.astype(bool, copy=False)
 
 
+@_DOC
 def intensity_gradient(frame, mask, cx, cy, R, *, split=0.9, rim_px=2.0, r_map=None):
     """``(mean I[r >= split R] - mean I[r < split R]) / mean I[r < split R]``, background-subtracted.
 
@@ -46,16 +56,7 @@ def intensity_gradient(frame, mask, cx, cy, R, *, split=0.9, rim_px=2.0, r_map=N
     the background is the median of the pixels outside the packing (outside
     ``mask`` dilated by 5 px).
 
-    Parameters
-    ----------
-    frame : (M, N) array_like
-        One grey frame (intensity, any units).
-    mask : (M, N) array_like of bool
-        The packing's pixels.
-    cx, cy : float
-        The packing's centre, px.
-    R : float
-        The packing's radius, px (> 0).
+    {params: frame, mask, cx+cy, R}
     split : float
         Inner/outer split, over R, in (0, 1).
     rim_px : float
@@ -104,19 +105,11 @@ def intensity_gradient(frame, mask, cx, cy, R, *, split=0.9, rim_px=2.0, r_map=N
     return (i_out - i_in) / i_in, bg
 
 
+@_DOC
 def radial_profile(frame, mask, cx, cy, R, *, background=0.0, n_bins=40, r_map=None):
     """Mean background-subtracted intensity of packing pixels in ``n_bins`` bins of ``r / R`` in [0, 1].
 
-    Parameters
-    ----------
-    frame : (M, N) array_like
-        One grey frame (intensity, any units).
-    mask : (M, N) array_like of bool
-        The packing's pixels.
-    cx, cy : float
-        The packing's centre, px.
-    R : float
-        The packing's radius, px (> 0).
+    {params: frame, mask, cx+cy, R}
     background : float
         Subtracted from every pixel, in the frame's units.
     n_bins : int

@@ -89,11 +89,9 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
     """
     from scipy.optimize import least_squares
 
-    t = np.asarray(time_s, dtype=float)
-    R = np.asarray(radius_um, dtype=float)
-    if t.ndim != 1 or R.shape != t.shape:
-        raise ParameterError(f"time_s and radius_um must be 1-D arrays of one length, got shapes {t.shape} and "
-                             f"{R.shape}; give one radius per frame time.")
+    from labkit._validate import frame_series
+
+    t, R = frame_series(time_s, radius_um)
     ok = np.isfinite(t) & np.isfinite(R)
     t, R = t[ok], R[ok]
     base = {"R_dry_um": np.nan, "R_wet_um": np.nan, "S": np.nan, "D_wet_cm2_s": np.nan, "t0_s": np.nan,

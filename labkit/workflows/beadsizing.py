@@ -14,6 +14,9 @@ __all__ = ["BeadAnalysis", "size_beads"]
 class BeadAnalysis(Result):
     """Bead detections, tracks and per-bead swelling fits, in physical units.
 
+    Made by :func:`size_beads`; tracks shorter than its ``min_track`` are left out of
+    every table and counted in the summary.
+
     Attributes
     ----------
     detections : pandas.DataFrame
