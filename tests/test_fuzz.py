@@ -71,7 +71,9 @@ def test_continuum_water_content(r, tau, Bi):
     psi = _ok_or_labkit_error(continuum.water_content, r, tau, Bi)
     if psi is not None:
         psi = float(psi)
-        assert math.isfinite(psi) and -1e-9 <= psi <= 1 + 1e-9  # a water content lies in [0, 1]
+        # a water content lies in [0, 1], to the series' accuracy: 1e-8 absolute for tau >= 1e-4 (its docstring);
+        # below that, truncated at MAX_TERMS modes, 6e-9 was seen at tau = 1e-308, hence 1e-7
+        assert math.isfinite(psi) and -1e-7 <= psi <= 1 + 1e-7
 
 
 @SETTINGS
