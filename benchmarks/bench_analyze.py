@@ -2,6 +2,7 @@
 
     python benchmarks/bench_analyze.py [--frames 300] [--workers 2]
     python benchmarks/bench_analyze.py --stages     # CPU time of each stage of one frame
+    python benchmarks/bench_analyze.py --sizes 448 --no-memory   # the 448 x 448, N-frame stack only
 
 Writes synthetic TIFF stacks of a drying bead packing (labkit's DEM run of the
 Fig. 4 IC state, S = 1.4, Bi = 20, F_fr = 0.05, rendered with noise and blur at

@@ -38,6 +38,7 @@ kept for comparison only; nothing depends on it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -256,22 +257,28 @@ def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px
         return CrackFrame(R, z, z, z, np.zeros(shape, np.int32))
     if level is not None or parts is not None:
         k = 2 * round(1.5 * R) + 1
-        near = cv2.dilate(solid_full.astype(np.uint8), np.ones((k, k), np.uint8)) > 0   # a square: separable
+        # within solid's bounding box grown by the square's half-side: nothing outside it is near
+        ry, rx = np.flatnonzero(solid_full.any(axis=1)), np.flatnonzero(solid_full.any(axis=0))
+        h = k // 2
+        win = (slice(max(ry[0] - h, 0), ry[-1] + h + 1), slice(max(rx[0] - h, 0), rx[-1] + h + 1))
+        near = cv2.dilate(solid_full[win].astype(np.uint8), np.ones((k, k), np.uint8)) > 0   # a square: separable
         if parts is None:
             _, lab0, st0, _ = cv2.connectedComponentsWithStats((g_full > level).astype(np.uint8), connectivity=8)
             parts = (lab0, st0[:, cv2.CC_STAT_AREA])
         lab0, a0 = parts
-        ring = near & ~solid_full & (lab0 > 0)
+        lab_w = lab0[win]
+        ring = near & ~solid_full[win] & (lab_w > 0)
         if ring.any():
-            ids = np.unique(lab0[ring])
+            ids = np.unique(lab_w[ring])
             ids = ids[a0[ids] >= 0.5 * np.pi * R * R]
             if ids.size:
                 solid_full = solid_full | np.isin(lab0, ids)
     # work in the packing's bounding box (with a margin of 2 R_b + 6 px): most of a frame is background
-    ys, xs = np.nonzero(solid_full[::2, ::2])
+    s2 = solid_full[::2, ::2]
+    ys, xs = np.flatnonzero(s2.any(axis=1)), np.flatnonzero(s2.any(axis=0))   # the rows and columns it spans
     mg = int(2 * R + 6)
-    y0, y1 = max(2 * ys.min() - mg, 0), min(2 * ys.max() + mg + 2, shape[0])
-    x0, x1 = max(2 * xs.min() - mg, 0), min(2 * xs.max() + mg + 2, shape[1])
+    y0, y1 = max(2 * ys[0] - mg, 0), min(2 * ys[-1] + mg + 2, shape[0])
+    x0, x1 = max(2 * xs[0] - mg, 0), min(2 * xs[-1] + mg + 2, shape[1])
     box = (slice(y0, y1), slice(x0, x1))
     g, solid = g_full[box], solid_full[box]
     cy, cx = center_y - y0, center_x - x0
@@ -289,7 +296,9 @@ def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px
     local = np.maximum(local, bg + 0.5 * (fg - bg))                     # floor: voids wider than the beads
     dist = cv2.distanceTransform(np.pad(outline, 1).astype(np.uint8), cv2.DIST_L2, 3)[1:-1, 1:-1]
     mouth_px = max(2.0, 0.35 * R)                                      # the rim: an edge band cut off the voids
-    v = _voids(g, outline, local, bg, dist, mouth_px, R, th, blur_sigma_px)
+    span = local - bg                                                  # computed once for the three passes
+    inner = dist > mouth_px
+    v = _voids(g, outline, span, bg, inner, dist, mouth_px, R, th, blur_sigma_px)
     void, lab, ids, relabel = v["void"], v["lab"], v["ids"], v["relabel"]
     yy, xx, ll, dl, area, dmax = v["yy"], v["xx"], v["ll"], v["dl"], v["area"], v["dmax"]
     mx, my, cxx, cyy, cxy = v["mx"], v["my"], v["cxx"], v["cyy"], v["cxy"]
@@ -301,34 +310,39 @@ def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px
     sel = crack[yy, xx] & (dl <= mouth_px + 1.5)
     kb = (np.mod(np.arctan2(yy[sel] - cy, xx[sel] - cx), 2 * np.pi) / (2 * np.pi) * nbin).astype(np.int64) % nbin
     kc = relabel[ll[sel]]
+    ncr = len(ids)
+    occ = np.zeros((ncr + 1, nbin), bool)
+    occ[kc, kb] = True                                  # the bins each crack's mouth pixels fall in
+    occ = occ[1:]
+    runs = _runs_rows(occ)
+    counts = occ.sum(axis=1)
+    # the major axis of every crack's ellipse at once (y up)
+    cov = np.stack([np.stack([cxx[ids], cxy[ids]], -1), np.stack([cxy[ids], cyy[ids]], -1)], -2)
+    _, ev = np.linalg.eigh(cov) if ncr else (None, np.zeros((0, 2, 2)))
+    ori = np.degrees(np.arctan2(-ev[:, 1, 1], ev[:, 0, 1])) % 180.0
     rows, sectors = [], []
     for j, lid in enumerate(ids, start=1):
-        occ = np.zeros(nbin, bool)
-        occ[kb[kc == j]] = True
-        width, centre, n_mouths = 0.0, float("nan"), 0
-        if occ.any():
-            runs = _runs(occ)
-            n_mouths = len(runs)
-            sectors += [(j, (360.0 * b0 / nbin) % 360.0, 360.0 * (b1 - b0 + 1) / nbin) for b0, b1 in runs]
-            width = 360.0 * occ.sum() / nbin
-            b0, b1 = max(runs, key=lambda r: r[1] - r[0])
+        rj = runs[j - 1]
+        width, centre, n_mouths = 0.0, float("nan"), len(rj)
+        if n_mouths:
+            sectors += [(j, (360.0 * b0 / nbin) % 360.0, 360.0 * (b1 - b0 + 1) / nbin) for b0, b1 in rj]
+            width = 360.0 * counts[j - 1] / nbin
+            b0, b1 = max(rj, key=lambda r: r[1] - r[0])
             centre = (360.0 * ((b0 + b1) / 2 + 0.5) / nbin) % 360.0
-        c = np.array([[cxx[lid], cxy[lid]], [cxy[lid], cyy[lid]]])
-        _, ev = np.linalg.eigh(c)
         rows.append({"crack": j, "angle_deg": centre, "width_deg": width, "n_mouths": n_mouths,
                      "meets_outline": bool(n_mouths), "area_px": float(area[lid]), "depth_px": float(dmax[lid]),
-                     "orientation_deg": float(np.degrees(np.arctan2(-ev[1, 1], ev[0, 1])) % 180.0),
+                     "orientation_deg": float(ori[j - 1]),
                      "centroid_x_px": float(mx[lid] + x0), "centroid_y_px": float(my[lid] + y0)})
-    rim_void = void & (dist <= mouth_px)          # the rim's voids separate clusters too (not counted as cracks)
+    rim_void = void & ~inner          # the rim's voids separate clusters too (not counted as cracks)
     clus, areas = _clusters(outline, crack | rim_void, R, th)
     clusters = [{"cluster": i + 1, "area_px": float(a), "size_beads": float(a / (np.pi * R * R))}
                 for i, a in enumerate(areas)]
     moved = {}
     for sign in sensitivity:
         tm = th.moved(sign)
-        vm = _voids(g, outline, local, bg, dist, mouth_px, R, tm, blur_sigma_px)
+        vm = _voids(g, outline, span, bg, inner, dist, mouth_px, R, tm, blur_sigma_px)
         cm = vm["relabel"][vm["lab"]] > 0
-        sep = cm | (vm["void"] & (dist <= mouth_px))
+        sep = cm | (vm["void"] & ~inner)
         moved[sign] = {"n_cracks": len(vm["ids"]), "n_clusters": len(_clusters(outline, sep, R, tm, labels=False)[1]),
                        "crack_area_fraction": float(cm.sum()) / out_area}
     for r in rows:
@@ -356,16 +370,19 @@ def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px
                       moved, sectors)
 
 
-def _voids(g, outline, local, bg, dist, mouth_px, R, th, blur_sigma_px):
-    """Void pixels, their components and which are cracks (module docstring), with per-component moments."""
+def _voids(g, outline, span, bg, inner, dist, mouth_px, R, th, blur_sigma_px):
+    """Void pixels, their components and which are cracks (module docstring), with per-component moments.
+
+    ``span`` is the local bead level minus ``bg``; ``inner`` is ``dist > mouth_px`` (off the rim)."""
     import cv2
 
-    void = outline & (g < bg + th.level(R, blur_sigma_px) * (local - bg))
+    void = outline & (g < bg + th.level(R, blur_sigma_px) * span)
     # the outline's rim is cut off, so that the notches between edge beads do not join the voids into a
     # ring along the edge; a void reaching the rim meets the outline there
-    n, lab = cv2.connectedComponents((void & (dist > mouth_px)).astype(np.uint8), connectivity=8)
+    vi = void & inner
+    n, lab = cv2.connectedComponents(vi.astype(np.uint8), connectivity=8)
     # second moments of every void (bincount over the labels): the major axis of its ellipse
-    yy, xx = np.nonzero(lab)
+    yy, xx = np.nonzero(vi)
     ll = lab[yy, xx]
     area = np.bincount(ll, minlength=n).astype(float)
     a1 = np.maximum(area, 1)
@@ -376,7 +393,11 @@ def _voids(g, outline, local, bg, dist, mouth_px, R, th, blur_sigma_px):
     major = 4 * np.sqrt(0.5 * (cxx + cyy) + np.sqrt(0.25 * (cxx - cyy) ** 2 + cxy**2))   # as skimage's
     dl = dist[yy, xx]
     dmax = np.zeros(n)
-    np.maximum.at(dmax, ll, dl)
+    if ll.size:                                   # the deepest pixel of each void: a max over each label's run
+        o = np.argsort(ll, kind="stable")
+        lo = ll[o]
+        starts = np.r_[0, np.flatnonzero(lo[1:] != lo[:-1]) + 1]
+        dmax[lo[starts]] = np.maximum.reduceat(dl[o], starts)
     at_edge = np.bincount(ll, dl <= mouth_px + 1.5, n) > 0
     cand = (area >= th.crack_area * R * R) | (major >= th.crack_length * R)
     notch = at_edge & (dmax <= mouth_px + th.crack_depth * R)      # an edge void not reaching in: a notch
@@ -405,16 +426,26 @@ def _clusters(outline, crack, R, th, *, labels=True):
     return remap[clus], areas[keep - 1].astype(float)
 
 
-def _runs(occ):
-    """Runs of True in a circular boolean array: ``[(first, last), ...]``, joined across the end
-    (``last`` may exceed ``len(occ) - 1``: take it modulo the length)."""
-    if occ.all():
-        return [(0, len(occ) - 1)]
-    start = int(np.argmin(occ))                                   # rotate so that it starts on False
-    v = np.roll(occ, -start).astype(np.int8)
-    d = np.diff(np.concatenate([[0], v, [0]]))
-    b, e = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
-    return [(int(bb + start), int(ee + start)) for bb, ee in zip(b, e, strict=True)]   # may run past the end
+def _runs_rows(occ):
+    """Runs of True in each row of a 2-D boolean array, each row circular: a list (per row) of ``[(first, last),
+    ...]``, joined across the end (``last`` may exceed the row length - 1: take it modulo the length), in the
+    order met from the row's first False bin on."""
+    nr, nb = occ.shape
+    out = [[] for _ in range(nr)]
+    if nr == 0:
+        return out
+    full = occ.all(axis=1)
+    start = np.argmin(occ, axis=1)                                # each row rotated to start on False
+    v = np.take_along_axis(occ, (np.arange(nb)[None, :] + start[:, None]) % nb, axis=1).astype(np.int8)
+    d = np.diff(np.pad(v, ((0, 0), (1, 1))), axis=1)
+    rb, cb = np.nonzero(d == 1)                                   # row-major: each row's runs in order
+    _, ce = np.nonzero(d == -1)
+    for r, b, e in zip(rb.tolist(), (cb + start[rb]).tolist(), (ce - 1 + start[rb]).tolist(), strict=True):
+        if not full[r]:
+            out[r].append((b, e))
+    for r in np.flatnonzero(full):
+        out[r] = [(0, nb - 1)]
+    return out
 
 
 # -- generic crack networks ----------------------------------------------------------------------------------
@@ -437,7 +468,33 @@ class CrackNetwork:
     mask: np.ndarray
 
 
-_NB = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], np.float32)
+_OFFSETS8 = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
+
+
+def _at(img, y, x):
+    """``img[y, x]`` at the given pixels, 0 where they fall outside the image."""
+    ok = (y >= 0) & (y < img.shape[0]) & (x >= 0) & (x < img.shape[1])
+    out = np.zeros(len(y), img.dtype)
+    out[ok] = img[y[ok], x[ok]]
+    return out
+
+
+def _label_pixels(shape, y, x):
+    """8-connected component labels (1, 2, ...) of the pixels ``(y, x)`` given in raster order, numbered in
+    raster order of their first pixel (as ``skimage.measure.label``): OpenCV labels them, then renumbered."""
+    import cv2
+
+    if len(y) == 0:
+        return np.zeros(0, np.int32)
+    img = np.zeros(shape, np.uint8)
+    img[y, x] = 1
+    n, lab = cv2.connectedComponents(img, connectivity=8, ltype=cv2.CV_32S)
+    lp = lab[y, x]
+    first = np.full(n, len(y), np.int64)
+    np.minimum.at(first, lp, np.arange(len(y)))                          # the first pixel of each label
+    new = np.zeros(n, np.int32)
+    new[np.argsort(first[1:], kind="stable") + 1] = np.arange(1, n, dtype=np.int32)
+    return new[lp]
 
 
 def _skeleton_graph(mask, *, dt=None, labels=None):
@@ -450,32 +507,42 @@ def _skeleton_graph(mask, *, dt=None, labels=None):
     ``labels`` (an int image) gives each segment the ``component`` it lies in.
     """
     import cv2
-    from skimage.measure import label, regionprops
     from skimage.morphology import skeletonize
 
-    sk = skeletonize(mask)
-    if not sk.any():
+    mask = np.asarray(mask, bool)
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if rows.size == 0:
+        return {"segments": [], "junctions": [], "skeleton": np.zeros(mask.shape, bool)}
+    # the skeleton within the mask's bounding box and a 1 px margin (the same as on the whole image:
+    # outside the box the mask is empty); everything after that works on the
+    # skeleton's pixels (a few thousand), not on whole images
+    oy, ox = max(int(rows[0]) - 1, 0), max(int(cols[0]) - 1, 0)
+    crop = (slice(oy, int(rows[-1]) + 2), slice(ox, int(cols[-1]) + 2))
+    sk = np.zeros(mask.shape, bool)
+    sk[crop] = skeletonize(mask[crop])
+    sy, sx = np.nonzero(sk[crop])                                        # raster order
+    if sy.size == 0:
         return {"segments": [], "junctions": [], "skeleton": sk}
-    nb = cv2.filter2D(sk.astype(np.float32), -1, _NB, borderType=cv2.BORDER_CONSTANT)
-    junc = sk & (nb >= 3)
-    bl = label(sk & ~junc, connectivity=2)
-    n = int(bl.max()) + 1
-    if dt is None:
+    cshape = sk[crop].shape
+    if dt is None:         # on the whole mask: OpenCV's values on a crop differ from these in the last bits
         dt = cv2.distanceTransform(np.pad(mask, 1).astype(np.uint8), cv2.DIST_L2, 3)[1:-1, 1:-1]
-    p = np.pad(bl, 1)
-    c = p[1:-1, 1:-1]
+    sy, sx = sy + oy, sx + ox
+    nb = sum(_at(sk, sy + dy, sx + dx) for dy, dx in _OFFSETS8).astype(np.int64)   # skeleton neighbours
+    isj = nb >= 3
+    yy, xx = sy[~isj], sx[~isj]
+    ll = _label_pixels(cshape, yy - oy, xx - ox)                          # the segments, 8-connected
+    n = int(ll.max(initial=0)) + 1
+    bl = np.zeros(sk.shape, np.int32)
+    bl[yy, xx] = ll
 
     def same(dy, dx):
-        o = p[1 + dy:p.shape[0] - 1 + dy, 1 + dx:p.shape[1] - 1 + dx]
-        return (c > 0) & (o == c)
+        return _at(bl, yy + dy, xx + dx) == ll
 
     right, down = same(0, 1), same(1, 0)
-    dr = same(1, 1) & ~same(0, 1) & ~same(1, 0)
-    dlft = same(1, -1) & ~same(0, -1) & ~same(1, 0)
-    n_o = np.bincount(c[right | down], minlength=n) + np.bincount(c[right & down], minlength=n)
-    n_d = np.bincount(c[dr], minlength=n) + np.bincount(c[dlft], minlength=n)
-    yy, xx = np.nonzero(bl)
-    ll = bl[yy, xx]
+    dr = same(1, 1) & ~right & ~down
+    dlft = same(1, -1) & ~same(0, -1) & ~down
+    n_o = np.bincount(ll[right | down], minlength=n) + np.bincount(ll[right & down], minlength=n)
+    n_d = np.bincount(ll[dr], minlength=n) + np.bincount(ll[dlft], minlength=n)
     npx = np.bincount(ll, minlength=n)
     a1 = np.maximum(npx, 1)
     mx, my = np.bincount(ll, xx, n) / a1, np.bincount(ll, yy, n) / a1
@@ -489,39 +556,53 @@ def _skeleton_graph(mask, *, dt=None, labels=None):
     order = np.lexsort((dd, ll))
     first = order[np.r_[True, ll[order][1:] != ll[order][:-1]]]
     segs = []
-    for k in first:
-        lb = int(ll[k])
-        segs.append({"segment": len(segs), "length_px": float(n_o[lb] + np.sqrt(2) * n_d[lb] + 1.0),
-                     "mean_width_px": float(max(width[lb], 1.0)),
-                     "orientation_deg": float(ori[lb]) if npx[lb] > 1 else float("nan"),
-                     "x_px": float(xx[k]), "y_px": float(yy[k]), "n_px": int(npx[lb]),
-                     "component": int(labels[yy[k], xx[k]]) if labels is not None else 0})
+    length = (n_o + np.sqrt(2) * n_d + 1.0).tolist()
+    width, ori, npx_l = np.maximum(width, 1.0).tolist(), ori.tolist(), npx.tolist()
+    comp = labels[yy[first], xx[first]].tolist() if labels is not None else [0] * len(first)
+    for lb, cmp_, x_, y_ in zip(ll[first].tolist(), comp, xx[first].tolist(), yy[first].tolist(), strict=True):
+        segs.append({"segment": len(segs), "length_px": length[lb], "mean_width_px": width[lb],
+                     "orientation_deg": ori[lb] if npx_l[lb] > 1 else float("nan"),
+                     "x_px": float(x_), "y_px": float(y_), "n_px": npx_l[lb], "component": int(cmp_)})
     juncs = []
-    jl = label(junc, connectivity=2)
-    for q in regionprops(jl):
-        r0, c0, r1, c1 = q.bbox
-        r0, c0 = max(r0 - 1, 0), max(c0 - 1, 0)
-        win_b = bl[r0:r1 + 1, c0:c1 + 1]
-        win_j = cv2.dilate((jl[r0:r1 + 1, c0:c1 + 1] == q.label).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
-        touching = np.unique(win_b[win_j & (win_b > 0)])
-        deg = len(touching)
-        if deg < 3:
-            continue
-        jy, jx = q.centroid
-        if deg >= 4:
-            kind = "X"
-        else:
-            # direction of each branch: the mean of its pixels within 6 px of the junction
-            ya, xa = max(int(jy) - 6, 0), max(int(jx) - 6, 0)
-            win = bl[ya:int(jy) + 7, xa:int(jx) + 7]
-            dirs = []
-            for lb in touching:
-                wy, wx = np.nonzero(win == lb)
-                dirs.append(np.arctan2(wy.mean() + ya - jy, wx.mean() + xa - jx))
-            a = np.sort(np.mod(dirs, 2 * np.pi))
-            gaps = np.diff(np.concatenate([a, [a[0] + 2 * np.pi]]))
-            kind = "T" if np.degrees(gaps.max()) > 150.0 else "Y"             # T: two branches in line
-        juncs.append({"junction": len(juncs), "x_px": float(jx), "y_px": float(jy), "degree": int(deg), "kind": kind})
+    jy_px, jx_px = sy[isj], sx[isj]
+    lj = _label_pixels(cshape, jy_px - oy, jx_px - ox)                            # the junctions, 8-connected
+    nj = int(lj.max(initial=0))
+    if nj:
+        # the branches each junction touches: the labels of ``bl`` in its 8-neighbourhood (its 3 x 3 dilation),
+        # all junctions at once; the centroid as regionprops' (the mean of its pixels' coordinates)
+        cnt = np.bincount(lj, minlength=nj + 1)
+        cen_y = np.bincount(lj, jy_px, nj + 1) / np.maximum(cnt, 1)
+        cen_x = np.bincount(lj, jx_px, nj + 1) / np.maximum(cnt, 1)
+        keys = []
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                ny, nx = jy_px + dy, jx_px + dx
+                ok = (ny >= 0) & (ny < bl.shape[0]) & (nx >= 0) & (nx < bl.shape[1])
+                b = bl[ny[ok], nx[ok]]
+                keys.append(lj[ok][b > 0].astype(np.int64) * n + b[b > 0])
+        pairs = np.unique(np.concatenate(keys))
+        pj, pb = pairs // n, pairs % n                                   # sorted by junction, then branch
+        degree = np.bincount(pj, minlength=nj + 1)
+        first_pair = np.searchsorted(pj, np.arange(nj + 1))
+        for q in range(1, nj + 1):
+            deg = int(degree[q])
+            if deg < 3:
+                continue
+            jy, jx = float(cen_y[q]), float(cen_x[q])
+            if deg >= 4:
+                kind = "X"
+            else:
+                # direction of each branch: the mean of its pixels within 6 px of the junction
+                ya, xa = max(int(jy) - 6, 0), max(int(jx) - 6, 0)
+                win = bl[ya:int(jy) + 7, xa:int(jx) + 7]
+                dirs = []
+                for lb in pb[first_pair[q]:first_pair[q] + deg]:
+                    wy, wx = np.nonzero(win == lb)
+                    dirs.append(math.atan2(wy.sum() / wy.size + ya - jy, wx.sum() / wx.size + xa - jx))
+                a = np.sort(np.mod(dirs, 2 * np.pi))
+                gaps = np.diff(np.concatenate([a, [a[0] + 2 * np.pi]]))
+                kind = "T" if np.degrees(gaps.max()) > 150.0 else "Y"         # T: two branches in line
+            juncs.append({"junction": len(juncs), "x_px": jx, "y_px": jy, "degree": deg, "kind": kind})
     return {"segments": segs, "junctions": juncs, "skeleton": sk}
 
 
@@ -674,6 +755,31 @@ def find_cracks(mask, cx, cy, R, *, ring=0.9, min_angle_deg=1.0, n_samples=2880)
     sums the void on the ring, including runs narrower than ``min_angle_deg``
     (which are not counted as cracks).
 
+    Parameters
+    ----------
+    mask : (M, N) bool ndarray
+        The packing's pixels.
+    cx, cy : float
+        The centre (px).
+    R : float
+        The packing's radius (px), finite and > 0.
+    ring : float
+        The ring's radius over ``R``, finite and > 0.
+    min_angle_deg : float
+        Narrower void runs are not counted as cracks (degrees, >= 0).
+    n_samples : int
+        Points on the ring (>= 8).
+
+    Returns
+    -------
+    (float, list of Crack)
+
+    Raises
+    ------
+    ParameterError
+        A centre, radius or ring that is not finite (a NaN radius would read as a 360-degree crack),
+        ``R`` or ``ring`` not > 0, or ``mask`` not 2-D.
+
     Examples
     --------
     >>> import numpy as np
@@ -684,6 +790,18 @@ def find_cracks(mask, cx, cy, R, *, ring=0.9, min_angle_deg=1.0, n_samples=2880)
     >>> len(cracks), 3 < total < 6
     (1, True)
     """
+    mask = np.asarray(mask, bool)
+    if mask.ndim != 2:
+        raise ParameterError(f"mask must be a 2-D boolean image, got shape {mask.shape}.")
+    for name, v in (("cx", cx), ("cy", cy), ("R", R), ("ring", ring), ("min_angle_deg", min_angle_deg)):
+        if not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
+            raise ParameterError(f"{name} must be a finite number, got {v!r}; pass the packing's fitted centre and "
+                                 "radius (segment_packing).")
+    if R <= 0 or ring <= 0 or min_angle_deg < 0:
+        raise ParameterError(f"R and ring must be > 0 and min_angle_deg >= 0, got R={R!r}, ring={ring!r}, "
+                             f"min_angle_deg={min_angle_deg!r}; ring is a fraction of R, e.g. 0.9.")
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 8:
+        raise ParameterError(f"n_samples must be an integer >= 8, got {n_samples!r}; 2880 is the default.")
     th = np.arange(n_samples) * (2 * np.pi / n_samples)
     on = _sample(mask, cx + ring * R * np.cos(th), cy + ring * R * np.sin(th))
     void = ~on

@@ -14,6 +14,8 @@ to a given radius.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from labkit.errors import ParameterError
@@ -41,6 +43,18 @@ class BeadScale(tuple):
     @property
     def contrast(self) -> float:
         return self[1]
+
+
+@functools.lru_cache(maxsize=8)
+def _window_and_rings(n):
+    """The ``n x n`` Hann window (float32) and each pixel's ring (distance from the centre of the shifted
+    autocorrelation, rounded) for the radial average; the same for every frame of a stack, so kept."""
+    win = np.outer(np.hanning(n), np.hanning(n)).astype(np.float32)
+    yy, xx = np.indices((n, n))
+    k = np.rint(np.hypot(yy - n // 2, xx - n // 2)).astype(np.int64).ravel()
+    win.flags.writeable = False
+    k.flags.writeable = False
+    return win, k
 
 
 def bead_scale(image, center_x, center_y, radius_px, *, max_half_px=128, min_contrast=MIN_CONTRAST) -> BeadScale:
@@ -92,14 +106,12 @@ def bead_scale(image, center_x, center_y, radius_px, *, max_half_px=128, min_con
         return BeadScale(np.nan, 0.0)
     n = min(crop.shape)
     crop = crop[:n, :n] - cv2.GaussianBlur(crop[:n, :n], (0, 0), n / 8)   # high-pass: the drying gradient out
-    win = np.outer(np.hanning(n), np.hanning(n)).astype(np.float32)
+    win, k = _window_and_rings(n)
     crop = (crop - crop.mean()) * win
     f = cv2.dft(crop, flags=cv2.DFT_COMPLEX_OUTPUT)
     power = f[..., 0] ** 2 + f[..., 1] ** 2                                # Wiener-Khinchin: |F|^2
     ac = cv2.idft(np.stack([power, np.zeros_like(power)], -1), flags=cv2.DFT_SCALE | cv2.DFT_REAL_OUTPUT)
     ac = np.fft.fftshift(ac)
-    yy, xx = np.indices(ac.shape)
-    k = np.rint(np.hypot(yy - n // 2, xx - n // 2)).astype(np.int64).ravel()
     prof = np.bincount(k, ac.ravel()) / np.maximum(np.bincount(k), 1)
     prof = prof[: n // 2] / prof[0]
     lag = np.arange(len(prof))

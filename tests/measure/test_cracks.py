@@ -297,3 +297,54 @@ def test_dem_ic_final_clusters_match_the_contact_graph(dem_runs, name, px_per_R)
         # of beads 0.1-0.25 R apart that the image does not resolve
         strict = _dem_clusters(run.frames[last], run.bonds, 0.0022)
         assert abs(measured - strict) <= 0.1 * strict, (measured, strict)
+
+
+# -- the pieces behind the speed-ups (issue 13 item 7) and bad input to the legacy ring readout --------------
+
+def test_runs_of_each_row_are_joined_across_the_end():
+    from labkit.measure.cracks import _runs_rows
+
+    occ = np.zeros((4, 10), bool)
+    occ[0, [0, 1, 8, 9]] = True          # one run across the end: bins 8, 9, 10, 11 (= 8, 9, 0, 1)
+    occ[1, [2, 3, 6]] = True             # two runs
+    occ[2] = True                        # the whole circle
+    assert _runs_rows(occ) == [[(8, 11)], [(2, 3), (6, 6)], [(0, 9)], []]
+
+
+def test_pixel_labels_are_numbered_as_skimage_numbers_them():
+    # the reference is scikit-image's own labelling (raster order of each component's first pixel),
+    # on random masks where OpenCV's block scan meets components in another order
+    from skimage.measure import label
+
+    from labkit.measure.cracks import _label_pixels
+
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        m = rng.random((int(rng.integers(1, 40)), int(rng.integers(1, 40)))) < rng.random() * 0.6
+        y, x = np.nonzero(m)
+        assert np.array_equal(_label_pixels(m.shape, y, x), label(m, connectivity=2)[y, x])
+
+
+def test_network_degree_of_a_plus_is_four_and_a_corner_is_not_a_junction():
+    m = np.zeros((120, 120), bool)
+    m[59:62, 5:115] = True
+    m[5:115, 59:62] = True               # a plus: one X junction, four branches
+    net = crack_network(m)
+    assert net.junctions["kind"].tolist() == ["X"] and net.junctions["degree"].tolist() == [4]
+    assert abs(net.junctions["x_px"].iloc[0] - 60) <= 1.5 and abs(net.junctions["y_px"].iloc[0] - 60) <= 1.5
+    m = np.zeros((120, 120), bool)
+    m[59:62, 5:62] = True
+    m[5:62, 59:62] = True                # an L: two branches meet, no junction
+    assert crack_network(m).junctions.empty
+
+
+@pytest.mark.parametrize("kw", [{"R": float("nan")}, {"R": 0.0}, {"cx": float("nan")}, {"ring": float("nan")},
+                                {"n_samples": 3}])
+def test_legacy_ring_rejects_a_nan_radius_instead_of_a_full_circle_crack(kw):
+    from labkit.errors import ParameterError
+    from labkit.measure.cracks import find_cracks
+
+    args = {"cx": 25.0, "cy": 25.0, "R": 20.0} | {k: v for k, v in kw.items() if k in ("cx", "cy", "R")}
+    opt = {k: v for k, v in kw.items() if k not in ("cx", "cy", "R")}
+    with pytest.raises(ParameterError, match=next(iter(kw))):
+        find_cracks(np.ones((50, 50), bool), args["cx"], args["cy"], args["R"], **opt)
