@@ -267,6 +267,9 @@ def check_plot_path(path) -> Path:
         raise ParameterError(f"a plot file must end in .png, .pdf or .svg, got {path.name!r}; rename it.")
     if path.is_dir():
         raise ParameterError(f"the plot path {str(path)!r} is a folder; give a file name ending in .png.")
+    from labkit._atomic import check_writable
+
+    check_writable(path.parent)                                      # before any computation
     return path
 
 
