@@ -321,6 +321,7 @@ def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px
     _, ev = np.linalg.eigh(cov) if ncr else (None, np.zeros((0, 2, 2)))
     ori = np.degrees(np.arctan2(-ev[:, 1, 1], ev[:, 0, 1])) % 180.0
     rows, sectors = [], []
+    polys = _outlines(clab, len(ids), x0, y0)
     for j, lid in enumerate(ids, start=1):
         rj = runs[j - 1]
         width, centre, n_mouths = 0.0, float("nan"), len(rj)
@@ -332,7 +333,8 @@ def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px
         rows.append({"crack": j, "angle_deg": centre, "width_deg": width, "n_mouths": n_mouths,
                      "meets_outline": bool(n_mouths), "area_px": float(area[lid]), "depth_px": float(dmax[lid]),
                      "orientation_deg": float(ori[j - 1]),
-                     "centroid_x_px": float(mx[lid] + x0), "centroid_y_px": float(my[lid] + y0)})
+                     "centroid_x_px": float(mx[lid] + x0), "centroid_y_px": float(my[lid] + y0),
+                     "polygon": polys[j - 1]})
     rim_void = void & ~inner          # the rim's voids separate clusters too (not counted as cracks)
     clus, areas = _clusters(outline, crack | rim_void, R, th)
     clusters = [{"cluster": i + 1, "area_px": float(a), "size_beads": float(a / (np.pi * R * R))}
@@ -943,4 +945,24 @@ def observed_regime(n_cracks, n_clusters, crack_area_fraction, *, valid=None) ->
     else:
         out.update(regime="IC", rule=f"the last measured frame ({last}) shows {int(ncl[last])} cluster(s) and "
                                      f"{int(nc[last])} open crack(s)")
+    return out
+
+
+def _outlines(labels, n, x0, y0):
+    """The outer contour of every label ``1..n`` as a ``(K, 2)`` array of x, y px (frame coordinates, pixel centres).
+
+    Traced by OpenCV on each label's bounding box only; the longest contour of a label split in parts.
+    """
+    import cv2
+    from scipy import ndimage
+
+    out = []
+    for j, sl in enumerate(ndimage.find_objects(labels, max_label=n), start=1):
+        if sl is None:
+            out.append(np.zeros((0, 2)))
+            continue
+        patch = np.ascontiguousarray(labels[sl] == j, dtype=np.uint8)
+        cs, _ = cv2.findContours(patch, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        c = max(cs, key=len).reshape(-1, 2).astype(float) if cs else np.zeros((0, 2))
+        out.append(np.add(c, (sl[1].start + x0, sl[0].start + y0)))
     return out

@@ -26,6 +26,8 @@ class TimelapseAnalysis(Result):
         its ``crack_angle_deg``), area, skeleton length, mean width, orientation, depth.
     clusters : pandas.DataFrame
         One row per cluster and frame: area and size in bead areas.
+    crack_polygons : pandas.DataFrame
+        The outer contour of every crack of ``cracks`` (``frame, crack, vertex, x_px, y_px``).
     profiles : pandas.DataFrame
         The radial intensity profile of every frame (``r_over_R``, ``intensity``).
     summary : dict
@@ -45,6 +47,7 @@ class TimelapseAnalysis(Result):
     overlay_frames: tuple = ()
     source: Path | None = None
     clusters: object = None
+    crack_polygons: object = None
     _stack: object = field(default=None, repr=False, compare=False)
 
     def _inputs(self):
@@ -88,6 +91,8 @@ class TimelapseAnalysis(Result):
         write_csv(folder / "cracks.csv", self.cracks)
         if self.clusters is not None:
             write_csv(folder / "clusters.csv", self.clusters)
+        if self.crack_polygons is not None:               # ImageJ ROIs and napari shapes (labkit.interop)
+            write_csv(folder / "crack_polygons.csv", self.crack_polygons)
         write_csv(folder / "radial_profiles.csv", self.profiles)
         (folder / "overlays").mkdir()
         pics = []
@@ -374,7 +379,11 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     if n_overlays > 0:
         frames = {int(i) for i in np.unique(np.linspace(0, n - 1, max(1, min(n_overlays, n))).round().astype(int))}
         frames |= {int(ev[k]) for k in ("first_opening_frame", "max_frame", "closure_frame") if ev.get(k) is not None}
+    polys = pd.DataFrame([(r.frame, c["crack"], v, x, y) for r in results for c in r.cracks
+                          for v, (x, y) in enumerate(np.asarray(c.get("polygon", ()), float).reshape(-1, 2))],
+                         columns=["frame", "crack", "vertex", "x_px", "y_px"])
     return TimelapseAnalysis(ts, cr, prof, summary, opts, overlay_frames=tuple(sorted(frames)), source=src,
+                             crack_polygons=polys,
                              clusters=cl, _stack=st)
 
 
