@@ -14,7 +14,7 @@ import math
 import numba as nb
 import numpy as np
 
-NU = 1.0 / 3.0
+from labkit.params.state import NU  # Poisson's ratio, defined once (numba freezes it at compile time)
 
 # relaxation status codes
 CONVERGED, MAX_ITER, OVERSTRETCHED, REBUILD = 0, 1, 2, 3

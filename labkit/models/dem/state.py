@@ -30,7 +30,7 @@ from scipy.spatial import cKDTree
 from labkit.errors import ParameterError
 from labkit.models.dem import _kernels as kernels
 from labkit.models.dem.packing import Packing
-from labkit.params import eps_dry, k_hat_wet
+from labkit.params import delta_hat, delta_hat_pair, eps_dry, k_hat, k_hat_wet
 
 __all__ = ["DryingState"]
 
@@ -266,7 +266,7 @@ class DryingState:
         self.g = np.empty(len(bonds))
         self.k = np.empty(M)
         self.tau = 0.0
-        self.R0_pack = _packing_radius(pos, self.R, self.d_w * self.v**2.25, edge)
+        self.R0_pack = _packing_radius(pos, self.R, np.asarray(delta_hat(self.v, self.d_w)), edge)
         self.series = {k: [] for k in _SERIES}
         self.evaporated = 0.0
         self.frames = []
@@ -285,9 +285,9 @@ class DryingState:
 
     def _props(self, v):
         R = self.r_wet * np.cbrt(v)
-        K = self.Kw * v**-2.25                                              # eqn:Khat
+        K = np.asarray(k_hat(v, self.d_w))                                  # eqn:Khat
         b = self.bonds
-        dij = 0.5 * self.d_w * (v[b[:, 0]] ** 2.25 + v[b[:, 1]] ** 2.25)    # eqn:dimensionaldelta
+        dij = np.asarray(delta_hat_pair(v[b[:, 0]], v[b[:, 1]], self.d_w))  # eqn:dimensionaldelta
         return R, K, dij
 
     @property
@@ -420,7 +420,8 @@ class DryingState:
         ts, v, w = self.series, self.v, self.w
         psi = self.psi
         ts["tau"].append(self.tau)
-        ts["packing_radius"].append(_packing_radius(self.pos, self.R, self.d_w * v**2.25, self.edge) / self.R0_pack)
+        d_self = np.asarray(delta_hat(v, self.d_w))
+        ts["packing_radius"].append(_packing_radius(self.pos, self.R, d_self, self.edge) / self.R0_pack)
         ts["n_broken"].append(int(np.sum(self.intact == 0)))
         ts["strain_energy"].append(self.strain_energy())
         ts["psi_mean"].append(float(np.sum(w * psi) / np.sum(w)))

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from labkit.params import delta_hat_pair, eps_dry
+from labkit.params import delta_hat, delta_hat_pair, eps_dry
 
 __all__ = ["volume_rates"]
 
@@ -83,7 +83,7 @@ def volume_rates(V_hat, bonds, intact, omega, *, S, delta_wet, Bi, rho):
         q = 0.75 * rho**2 * a2 * D_ij * (V[i] - V[j]) / (R[i] + R[j] - d_ij)  # eqn:discretetransportvol
         np.add.at(rate, i, -q)
         np.add.at(rate, j, q)
-    d_ii = delta_wet * V**2.25
+    d_ii = np.asarray(delta_hat(V, delta_wet))                   # eqn:delta
     e = float(eps_dry(S, delta_wet))
     area = np.asarray(omega) * (R - d_ii / 2.0) ** 2                    # A_evap / (4 pi R_wet^2)
     evap = -3.0 * rho * area * Bi * (-e) * (V - S**-3.0)               # eqn:discreteboundaryflow
