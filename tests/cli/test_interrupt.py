@@ -49,6 +49,7 @@ def _earlier(out: Path) -> dict:
     ("simulate", ["simulate", "--S", "1.4", "--Bi", "20", "--delta-wet", "0.22", "--M", "721", "--F-fr", "0.003"],
      2.0),
     ("analyze", ["analyze", DATA / "rc.tif", "--protocol", DATA / "protocol.yaml", "--workers", "2"], 2.0),
+    ("beads", ["beads", DATA / "swelling.tif", "--radius-range", "40", "110"], 1.5),
 ])
 def test_ctrl_c_keeps_the_earlier_folder_whole(tmp_path, name, args, wait_s):
     out = tmp_path / "OUT"
@@ -70,3 +71,26 @@ def test_ctrl_c_without_an_earlier_run_leaves_no_folder(tmp_path):
     _interrupt_after(proc, 2.0)
     assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".RUN.")]
+
+
+def test_ctrl_c_during_a_sweep_keeps_what_finished_and_it_resumes(tmp_path):
+    # a sweep writes as it goes (to resume), not as one transaction: after SIGINT its stored runs are whole
+    # and a second call finishes the rest without running the stored ones again
+    import pandas as pd
+
+    out = tmp_path / "SW"
+    args = ["sweep", "--S", "1.4", "--Bi", "0.3,1,3,10,20,30", "--delta-wet", "0.22", "--M", "187", "--F-fr",
+            "0.003", "--workers", "1", "-o", out]
+    proc = _start(args, tmp_path)
+    took = _interrupt_after(proc, 8.0)                   # the Dask cluster takes a few seconds to start
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr.read()
+    print(f"the sweep stopped {took:.2f} s after SIGINT")
+    assert took < 15.0, f"the sweep took {took:.1f} s to stop"   # the local Dask cluster's shutdown
+    done = pd.read_parquet(out / "results.parquet") if (out / "results.parquet").exists() else pd.DataFrame()
+    again = _start(args, tmp_path)
+    assert again.wait(timeout=300) == 0, again.stderr.read()
+    final = pd.read_parquet(out / "results.parquet")
+    assert len(final) == 6 and final.key.is_unique
+    if len(done):
+        kept = final.set_index("key").loc[done.key, "finished_at"]
+        assert (kept.to_numpy() == done.finished_at.to_numpy()).all()       # stored runs were not run again
