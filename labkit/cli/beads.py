@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import click
 
-from labkit.cli._options import calibration_options, channel_option, echo_notes, out_option, overwrite_option
+from labkit.cli._options import (
+    calibration_options,
+    channel_option,
+    echo_notes,
+    out_option,
+    overwrite_option,
+    selection_options,
+)
 
 
 @click.command()
@@ -21,12 +28,14 @@ from labkit.cli._options import calibration_options, channel_option, echo_notes,
               help="Subtract the background smoothed over this length (um) first, for uneven illumination "
                    "(about 1.5x the largest radius).")
 @channel_option
+@selection_options
 @click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
 @click.option("--min-track", type=click.IntRange(min=1), default=None,
               help="Drop tracks spanning fewer frames (default: a tenth of the stack, at least 3).")
 @out_option
 @overwrite_option
-def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, direction, min_track,
+def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, frames, crop, z,
+          direction, min_track,
           out, overwrite):
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
@@ -44,7 +53,7 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     try:
         b = size_beads(stack, radius_range_um=radius_range, pixel_size_um=pixel_size_um, interval_s=interval_s,
                        polarity=polarity, edge=edge, flatten_um=flatten_um, channel=channel, direction=direction,
-                       min_track=min_track, progress=bar.update)
+                       min_track=min_track, frames=frames, crop=crop, z=z, progress=bar.update)
     finally:
         bar.close()
     echo_notes(b.summary["warnings"], prefix="warning")

@@ -66,7 +66,8 @@ class BeadAnalysis(Result):
 
 
 def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
-               flatten_um=None, channel=None, direction="auto", min_track=None, progress=None) -> BeadAnalysis:
+               flatten_um=None, channel=None, direction="auto", min_track=None, frames=None, crop=None, z=None,
+               progress=None) -> BeadAnalysis:
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
     Parameters
@@ -88,7 +89,13 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     flatten_um : float, optional
         Subtract the background smoothed over this length (um) first.
     channel : int or "grey", optional
-        The channel of colour frames.
+        The channel of colour frames or hyperstacks.
+    frames : str or slice, optional
+        Only these frames, ``"START:STOP[:STEP]"`` (0-based, STOP excluded); times follow the step.
+    crop : (x0, y0, x1, y1), optional
+        Only this rectangle of each frame, px.
+    z : int, optional
+        The Z plane of a hyperstack with several.
     direction : {"auto", "swelling", "drying"}
         The direction of the size change fitted.
     min_track : int, optional
@@ -121,6 +128,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     """
     import math
 
+    import numpy as np
     import pandas as pd
 
     from labkit.errors import ParameterError
@@ -130,7 +138,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
 
     if flatten_um is not None and not (math.isfinite(flatten_um) and flatten_um > 0):
         raise ParameterError(f"flatten_um must be a finite length > 0 um, got {flatten_um}; omit it to not flatten.")
-    st, src = as_stack(stack, channel=channel, pixel_size_um=pixel_size_um, interval_s=interval_s)
+    st, src = as_stack(stack, channel=channel, pixel_size_um=pixel_size_um, interval_s=interval_s, frames=frames,
+                       crop=crop, z=z)
     if not st.pixel_size_um or not st.interval_s:
         raise ParameterError("size_beads needs pixel_size_um (um/px) and interval_s (s/frame) when the file's "
                              "metadata lacks them (--pixel-size, --interval).")
@@ -180,7 +189,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     det = track_beads(det, search_range_px=0.5 * rng_px[0])
     det, counts = drop_short_tracks(det, min_track=min_track)
     det = det.copy()
-    det["time_s"] = det["frame"] * dt
+    det["time_s"] = np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()] if st.interval_s else \
+        det["frame"] * dt
     det["radius_um"] = det["radius_px"] * px
     det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um"]].sort_values(
         ["particle", "frame"])
