@@ -47,7 +47,8 @@ channel_option = click.option("--channel", type=_Channel(), default=None,
 
 
 def selection_options(f):
-    """--frames START:STOP[:STEP], --crop X0 Y0 X1 Y1 and --z: what is read of the stack."""
+    """--channel, --frames START:STOP[:STEP], --crop X0 Y0 X1 Y1 and --z: what is read of the stack."""
+    f = channel_option(f)
     f = click.option("--z", "z", type=click.IntRange(0), default=None,
                      help="Z plane of a hyperstack with several (0-based).")(f)
     f = click.option("--crop", "crop", nargs=4, type=int, default=None, metavar="X0 Y0 X1 Y1",

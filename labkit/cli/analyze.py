@@ -4,14 +4,7 @@ from __future__ import annotations
 
 import click
 
-from labkit.cli._options import (
-    calibration_options,
-    channel_option,
-    echo_notes,
-    out_option,
-    overwrite_option,
-    selection_options,
-)
+from labkit.cli._options import calibration_options, echo_notes, out_option, overwrite_option, selection_options
 
 
 @click.command()
@@ -21,7 +14,6 @@ from labkit.cli._options import (
               help="Protocol YAML: the material (S, delta_wet, D_wet) for the Biot estimates.")
 @click.option("--beads", "beads_dir", type=click.Path(exists=True, file_okay=False),
               help="A labkit beads folder: the protocol's from_beads fields (S, R_wet, D_wet) for the Biot number.")
-@channel_option
 @selection_options
 @click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default=None,
               help="bright: packing brighter than the background (fluorescence); dark: photographs.")

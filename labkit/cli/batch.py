@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from labkit.cli._options import calibration_options, channel_option, selection_options
+from labkit.cli._options import calibration_options, selection_options
 
 
 @click.command()
@@ -12,7 +12,6 @@ from labkit.cli._options import calibration_options, channel_option, selection_o
 @click.option("--protocol", type=click.Path(dir_okay=False), default=None,
               help="Protocol YAML for every stack (material, analysis and imaging settings).")
 @calibration_options
-@channel_option
 @selection_options
 @click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default=None,
               help="bright: packing brighter than the background (fluorescence); dark: photographs.")

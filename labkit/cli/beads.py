@@ -4,14 +4,7 @@ from __future__ import annotations
 
 import click
 
-from labkit.cli._options import (
-    calibration_options,
-    channel_option,
-    echo_notes,
-    out_option,
-    overwrite_option,
-    selection_options,
-)
+from labkit.cli._options import calibration_options, echo_notes, out_option, overwrite_option, selection_options
 
 
 @click.command()
@@ -27,7 +20,6 @@ from labkit.cli._options import (
 @click.option("--flatten", "flatten_um", type=float, default=None,
               help="Subtract the background smoothed over this length (um) first, for uneven illumination "
                    "(about 1.5x the largest radius).")
-@channel_option
 @selection_options
 @click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
 @click.option("--min-track", type=click.IntRange(min=1), default=None,

@@ -70,7 +70,6 @@ def swelling_radius(t, R_dry, R_wet, D, t0, swelling=True):
     return np.cbrt(V)
 
 
-_model = swelling_radius  # the former private name, still imported by tests/cli/test_cli_beads.py
 
 
 def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rmse_frac=0.02):

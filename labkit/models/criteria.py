@@ -272,9 +272,6 @@ def regime_codes(S, Bi, delta_wet, f, constants=None):
     return code, dict(S_NC=snc, S_IC=sic, Bi_RC=brc, Bi_IC=bic)
 
 
-_regime_codes = regime_codes  # the former private name, for callers not yet updated
-
-
 @_doc
 def predict_regime(S, Bi, delta_wet, f):
     """Predicted cracking regime, ``"NC"``, ``"RC"`` or ``"IC"`` (READINGS 6).

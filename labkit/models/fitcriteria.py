@@ -39,7 +39,7 @@ def _sig(x):
 
 def regime_probabilities(S, Bi, delta_wet, f, constants, *, w_Bi=0.1, w_S=0.01):
     """``(P_NC, P_RC, P_IC)`` of runs under soft borders (see the module docstring)."""
-    _, b = criteria._regime_codes(S, Bi, delta_wet, f, constants=constants)
+    _, b = criteria.regime_codes(S, Bi, delta_wet, f, constants=constants)
     S, Bi = np.broadcast_arrays(np.asarray(S, float), np.asarray(Bi, float))
 
     def past(x, border, w):  # probability that x lies past a finite border; 0 past an infinite one
@@ -163,7 +163,7 @@ def fit_criteria(df, *, n_boot: int = 100, seed: int = 0, fix: dict | None = Non
     consts = {k: est.get(k, fix.get(k)) for k in PAPER}
 
     def agree(c):
-        pc, _ = criteria._regime_codes(S, Bi, dw, f, constants=c)
+        pc, _ = criteria.regime_codes(S, Bi, dw, f, constants=c)
         return float(np.mean(pc == code))
 
     out = {"n_runs": len(d), "n_boot": int(n_boot), "objective": objective, "loss": float(best.fun),

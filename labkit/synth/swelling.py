@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from labkit.measure.swelling import swelling_radius as _model
+from labkit.measure.swelling import swelling_radius
 from labkit.synth.disk import render_beads
 
 __all__ = ["swelling_stack"]
@@ -41,7 +41,8 @@ def swelling_stack(n_beads=12, *, shape=(400, 440), times_s=None, pixel_size_um=
     pos = np.array(pos)
     frames = []
     for i, t in enumerate(times):
-        R_um = np.array([_model(np.array([t]), Rw[k] / s[k], Rw[k], D[k], t0[k], True)[0] for k in range(n_beads)])
+        R_um = np.array([swelling_radius(np.array([t]), Rw[k] / s[k], Rw[k], D[k], t0[k], True)[0]
+                         for k in range(n_beads)])
         img, _ = render_beads(pos + np.asarray(drift_px) * i, R_um / pixel_size_um, np.ones(n_beads), shape,
                               seed=seed * 1000 + i, **look)
         frames.append(img)

@@ -11,7 +11,7 @@ from scipy.spatial import cKDTree
 
 from labkit.cli import main
 from labkit.measure.beads import detect_beads
-from labkit.measure.swelling import _model, fit_swelling, sphere_uptake
+from labkit.measure.swelling import fit_swelling, sphere_uptake, swelling_radius
 from labkit.params import friction_from_tilt, precompression_from_bridges
 from labkit.synth import render_beads
 from labkit.synth.swelling import swelling_stack
@@ -68,7 +68,7 @@ def test_sphere_uptake_short_time_form_matches_the_series():
 @pytest.mark.parametrize("swelling", [True, False])
 def test_fit_recovers_a_known_history(swelling):
     t = np.linspace(0, 150, 50)
-    R = _model(t, 51.5, 67.0, 86.0, 12.0, swelling) + np.random.default_rng(1).normal(0, 0.1, 50)
+    R = swelling_radius(t, 51.5, 67.0, 86.0, 12.0, swelling) + np.random.default_rng(1).normal(0, 0.1, 50)
     f = fit_swelling(t, R)
     assert f["good"]
     assert f["R_wet_um"] == pytest.approx(67.0, rel=0.005) and f["S"] == pytest.approx(1.3, abs=0.01)

@@ -145,7 +145,7 @@ def test_fit_recovers_known_constants():
     Bi = 10 ** rng.uniform(-1.5, 2.5, n)
     f = rng.choice([0.04, 0.3, 0.7], n)
     truth = {"C_RC": 3.0, "C_IC": 0.25, "C_SIC": 1.25, "C_OFFSET": 0.1}
-    code, _ = criteria._regime_codes(S, Bi, 0.22, f, constants=truth)
+    code, _ = criteria.regime_codes(S, Bi, 0.22, f, constants=truth)
     df = pd.DataFrame({"S": S, "Bi": Bi, "delta_wet": 0.22, "f": f, "status": "ok",
                        "regime": np.asarray(criteria.REGIMES)[code]})
     for objective in ("agreement", "likelihood"):
@@ -163,7 +163,7 @@ def test_fit_bootstrap_intervals_cover_the_estimate():
     S = rng.uniform(1.15, 1.7, n)
     Bi = 10 ** rng.uniform(-1.5, 2.5, n)
     f = rng.choice([0.04, 0.7], n)
-    code, _ = criteria._regime_codes(S, Bi, 0.22, f)
+    code, _ = criteria.regime_codes(S, Bi, 0.22, f)
     df = pd.DataFrame({"S": S, "Bi": Bi, "delta_wet": 0.22, "f": f, "status": "ok",
                        "regime": np.asarray(criteria.REGIMES)[code]})
     res = fit_criteria(df, n_boot=8, fix={"C_OFFSET": 0.1})

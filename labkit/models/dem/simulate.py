@@ -35,7 +35,7 @@ from labkit.models.dem.packing import Packing, polydisperse_disk
 from labkit.models.dem.state import DryingState
 from labkit.params import check_Bi, check_delta_wet, check_S, friction_parameter
 
-__all__ = ["DEMResult", "simulate", "classify"]
+__all__ = ["DEMResult", "simulate"]
 
 
 @dataclass
@@ -79,11 +79,6 @@ class DEMResult:
             "inputs": self.inputs, "counters": self.counters,
         }
         return out
-
-
-def classify(n_bonds, broken_tau, energy_tau, energy, final_pos, bonds):
-    """The paper's literal rule; kept for older callers: :func:`.classify.classify_paper`."""
-    return classify_paper(n_bonds, broken_tau, energy_tau, energy, final_pos, bonds)
 
 
 def simulate(
