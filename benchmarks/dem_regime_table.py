@@ -62,10 +62,10 @@ def _border_distance(d):
     """Smallest distance of each run from a finite border: decades for Bi, relative for S (over 0.1)."""
     import numpy as np
 
-    from labkit.models.criteria import _regime_codes
+    from labkit.models.criteria import regime_codes
 
-    _, b = _regime_codes(d.S.to_numpy(float), d.Bi.to_numpy(float), d.delta_wet.to_numpy(float),
-                         d.f.to_numpy(float))
+    _, b = regime_codes(d.S.to_numpy(float), d.Bi.to_numpy(float), d.delta_wet.to_numpy(float),
+                        d.f.to_numpy(float))
     dist = np.full(len(d), np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
         for k in ("Bi_RC", "Bi_IC"):
