@@ -11,8 +11,13 @@ with its preparation: noise estimate, smoothing, Canny threshold), ``separation_
 (the distance-transform seeds of touching beads; only with a known polarity) and the full
 ``detect_beads`` (candidates, refinement, filtering), medians over repeats, and
 prints the ratios and the median radius errors (refined, and of the candidates
-``detect_beads`` kept: Hough's or the seeds'). Report ``uptime`` beside the figures:
-the machine is shared.
+``detect_beads`` kept: Hough's or the seeds'; on the touching beads also with
+``gap_model=True``). Report ``uptime`` beside the figures: the machine is shared.
+
+``--against FILE`` also times the ``detect_beads`` of another copy of ``labkit/measure/beads.py``
+(e.g. ``git show HEAD:labkit/measure/beads.py > /tmp/beads_head.py``), alternating with this
+one's on the same frames, and prints the ratio: a comparison that the machine's load moves less
+than two separate runs.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import numpy as np
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=20)
+    ap.add_argument("--against", default=None, help="another beads.py to time alternately with this one")
     a = ap.parse_args()
     import cv2
     from scipy.spatial import cKDTree
@@ -64,6 +70,36 @@ def main():
         print(f"  ratio detect_beads / cv2.HoughCircles {tf / tcv:.2f}; / hough_candidates {tf / th:.2f}")
         print(f"  median |radius error|: refined {np.median(np.abs(df.radius_px[hit] - rad[k[hit]])):.3f} px, "
               f"candidates {np.median(np.abs(df.hough_radius_px[hit] - rad[k[hit]])):.3f} px")
+        if pol != "auto":   # touching beads: the contact edges by the gap model (detect_beads(gap_model=True))
+            tg, dg = timed(lambda: detect_beads(img, radius_range_px=rr, polarity=pol, gap_model=True))  # noqa: B023
+            dgk, kg = cKDTree(pos).query(dg[["x_px", "y_px"]].to_numpy())
+            hg = dgk < 0.5 * rad[kg]
+            print(f"  detect_beads, gap_model=True   {tg * 1e3:6.1f} ms ({timed.mins[-1] * 1e3:.1f}); "
+                  f"{len(set(kg[hg]))} of {len(pos)} found, median |radius error| "
+                  f"{np.median(np.abs(dg.radius_px[hg] - rad[kg[hg]])):.3f} px")
+        if a.against:
+            _against(a.against, a.repeat, img, rr, pol, detect_beads)
+
+
+def _against(path, repeat, img, rr, pol, detect_beads):
+    """Median times of ``detect_beads`` from ``path`` and from labkit, alternating, and their ratio."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("beads_other", path)
+    other = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(other)
+    other.detect_beads(img, radius_range_px=rr, polarity=pol)              # warm-up
+    ta, tb = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        other.detect_beads(img, radius_range_px=rr, polarity=pol)
+        ta.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        detect_beads(img, radius_range_px=rr, polarity=pol)
+        tb.append(time.perf_counter() - t0)
+    ma, mb = statistics.median(ta), statistics.median(tb)
+    print(f"  alternating with {path}: {ma * 1e3:.1f} ms against {mb * 1e3:.1f} ms here, ratio here / there "
+          f"{mb / ma:.2f} (fastest {min(tb) / min(ta):.2f})")
 
 
 def _sparse():

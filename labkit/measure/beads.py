@@ -3,8 +3,11 @@
 0. **Touching beads** (`separation_seeds`, the default when the polarity is known): the peaks of
    the distance transform of the beads' mask (a local threshold) are the candidates, one per bead
    however tightly packed; rays of those beads that meet a contact take the bottom of the dip
-   between the two beads as their edge. When their circles cover under half of the mask (rings,
-   irregular blobs), the Hough candidates below are used instead.
+   between the two beads as their edge. When their circles cover under half of the mask, beads
+   seen only by a closed rim (phase contrast: the interior at the background's level) are looked
+   for in the filled mask of strong gradients (`labkit.measure._beadfill`); where those circles
+   too cover under half of their mask (rings, whose filled mask is the packing), the Hough
+   candidates below are used instead.
 1. **Candidates**: OpenCV's circle Hough transform (``HOUGH_GRADIENT``) on the
    frame smoothed by 1 px (clean frames) or an eighth of the smallest radius (noisy ones), with every setting derived
    from the expected radius range or the image: the minimum centre distance 1.6
@@ -200,13 +203,17 @@ def _ray_profiles(g, x0, y0, r0, ang, t):
     import cv2
 
     rr = (np.asarray(r0)[:, None] * t[None, :]).astype(np.float32)[:, None, :]   # (B, 1, T), float32 for remap
-    X = np.asarray(x0).astype(np.float32)[:, None, None] + np.cos(ang).astype(np.float32)[None, :, None] * rr
-    Y = np.asarray(y0).astype(np.float32)[:, None, None] + np.sin(ang).astype(np.float32)[None, :, None] * rr
+    X = np.multiply(np.cos(ang).astype(np.float32)[None, :, None], rr)             # in place below: fewer copies
+    X += np.asarray(x0).astype(np.float32)[:, None, None]
+    Y = np.multiply(np.sin(ang).astype(np.float32)[None, :, None], rr)
+    Y += np.asarray(y0).astype(np.float32)[:, None, None]
     B, A, T = len(rr), len(ang), len(t)
     Xf, Yf = X.reshape(B * A, T), Y.reshape(B * A, T)
+    prof = np.empty((B * A, T), np.float32)
     step = 32000                                                     # cv2.remap maps must stay < 32767 rows
-    prof = np.concatenate([cv2.remap(g, Xf[s:s + step], Yf[s:s + step], cv2.INTER_LINEAR,
-                                     borderMode=cv2.BORDER_REPLICATE) for s in range(0, B * A, step)])
+    for s in range(0, B * A, step):
+        cv2.remap(g, Xf[s:s + step], Yf[s:s + step], cv2.INTER_LINEAR, dst=prof[s:s + step],
+                  borderMode=cv2.BORDER_REPLICATE)
     return prof.reshape(B, A, T)
 
 
@@ -267,8 +274,41 @@ def _rim_edges(p, t, r0, k_up, height):
     return r_edge, ok, np.where(ok, 1.349 * sig, np.nan)
 
 
+def _robust_circle_fits(x0, y0, ang, redge, valid, clip_sigma):
+    """Robust circle fits to the edge points of many beads: ``(cx, cy, R, used, rms)``.
+
+    The fit starts from the rays whose edge distance from the candidate's centre is typical (within
+    3 robust standard deviations, at least 1/3 px: an off-centre candidate spreads them by its
+    offset), as the algebraic fit is pulled far by outliers (a neighbour's rim, a dust speck), and
+    drops points beyond ``clip_sigma`` robust standard deviations over up to 4 refits.
+    """
+    ex = x0[:, None] + np.cos(ang)[None, :] * redge
+    ey = y0[:, None] + np.sin(ang)[None, :] * redge
+    rv = np.where(valid, redge, np.nan)
+    m0 = _row_nanmedian(rv)
+    s0 = 1.4826 * _row_nanmedian(np.abs(rv - m0[:, None]))
+    used = valid & (np.abs(redge - m0[:, None]) < 3 * np.maximum(s0, 1 / 3)[:, None])
+    used = np.where(used.sum(axis=1)[:, None] >= 12, used, valid)
+    cx, cy, R = _batched_circles(ex, ey, used)
+    for _ in range(4):  # robust refits, all beads at once
+        res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
+        rm = np.where(used, res, np.nan)
+        med = _row_nanmedian(rm)
+        s = 1.4826 * _row_nanmedian(np.abs(rm - med[:, None])) + 1e-9
+        new = valid & (np.abs(res - med[:, None]) < clip_sigma * np.maximum(s, 0.05)[:, None])
+        new = np.where(new.sum(axis=1)[:, None] >= 12, new, used)
+        if np.array_equal(new, used):
+            break
+        used = new
+        cx, cy, R = _batched_circles(ex, ey, used)
+    n_used = used.sum(axis=1)
+    res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
+    rms = np.sqrt(np.sum(np.where(used, res, 0.0) ** 2, axis=1) / np.maximum(n_used, 1))
+    return cx, cy, R, used, rms
+
+
 def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth_px=1.0, clip_sigma=3.0,
-                   contacts=False):
+                   contacts=False, gap_model=False):
     """Sub-pixel circles from Hough candidates (see the module docstring).
 
     Returns ``(out, polarity)``: ``out`` has rows ``(x, y, r, n_used, contrast, rim, rms, spread)``
@@ -277,7 +317,9 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     ``"plateau"`` (filled beads), ``"rim"`` (a bright rim, e.g. rings) or ``"auto"`` (per bead).
     ``contacts`` (bool, or one per candidate): where a ray never falls to the half level, take the
     bottom of the dip between the bead and a touching neighbour as its edge (for candidates from
-    `separation_seeds`, i.e. packings of touching beads).
+    `separation_seeds`, i.e. packings of touching beads). ``gap_model``: move that edge inward by half
+    the gap that a blurred gap between two flat plateaus of the bead's level would leave at the dip's
+    depth (for beads seen as flat disks; on shaded spheres the dip is their limbs, not a gap).
     """
     import cv2
 
@@ -298,8 +340,10 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     # by 0.07 px), 161 samples at most
     t = np.linspace(0.5, 1.5, int(np.clip(np.ceil(4 * float(r0.max())), 32, 160)) + 1)
     B, T = len(cand), len(t)
-    prof = _ray_profiles(g, x0, y0, r0, ang, t)
-    p = sign * (prof - bg)                                           # bead above 0, background at 0
+    p = _ray_profiles(g, x0, y0, r0, ang, t)
+    p -= np.float32(bg)                                              # bead above 0, background at 0
+    if sign < 0:
+        np.negative(p, out=p)
     k07 = int(np.argmax(t > 0.7))
     inner = np.median(p[:, ::2, :k07:2].reshape(B, -1), axis=1)     # the bead's interior plateau
     i0, i1 = np.meshgrid(np.arange(B), np.arange(n_rays), indexing="ij")
@@ -321,9 +365,11 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
 
     def crossing(fraction):
         level = fraction * top[:, None, None]
-        below = (p < level) & after
-        hit = below.any(axis=2)
-        k = np.clip(np.where(hit, np.argmax(below, axis=2), 1), 1, T - 1)  # first sample below
+        below = p < level
+        below &= after
+        k = np.argmax(below, axis=2)
+        hit = below[i0, i1, k]                                       # (argmax is 0 where no sample is below)
+        k = np.clip(np.where(hit, k, 1), 1, T - 1)                   # first sample below
         pa, pb = p[i0, i1, k - 1], p[i0, i1, k]
         lv = level[:, :, 0]
         f = np.clip((pa - lv) / np.where(pa != pb, pa - pb, 1.0), 0, 1)
@@ -335,55 +381,51 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     # for equal beads; the middle of the gap for a gap), if the ray rises again beyond it by a tenth of
     # the bead's level (a neighbour) and the dip is below 0.9 of that level (a real contact, not noise)
     k13 = min(int(np.searchsorted(t, 1.3)), T - 1)
-    if k13 - k07 >= 3 and np.any(contacts):
-        km = k07 + np.argmin(p[:, :, k07:k13], axis=2)
+    r75, h75, _ = crossing(0.75)
+    r25, h25, _ = crossing(0.25)
+    cand_dip = ~valid & ~rim[:, None] & np.broadcast_to(np.asarray(contacts, bool), (B,))[:, None]
+    if k13 - k07 >= 3 and cand_dip.any():
+        bi, ai = np.nonzero(cand_dip)                                # only the rays without a half-level edge
+        q = p[bi, ai]                                                # (n, T)
+        km = k07 + np.argmin(q[:, k07:k13], axis=1)
         kc = np.clip(km, 1, T - 2)
-        pm, pa, pb = p[i0, i1, kc], p[i0, i1, kc - 1], p[i0, i1, kc + 1]
-        beyond = np.max(np.where(idx > km[:, :, None], p, -np.inf), axis=2)
-        lv = top[:, None]
-        dip = ~valid & ~rim[:, None] & np.broadcast_to(np.asarray(contacts, bool), (B,))[:, None]
-        dip &= (km > k07) & (km < k13 - 1) & (pm > 0.5 * lv) & (pm < 0.9 * lv)
+        j = np.arange(len(q))
+        pm, pa, pb = q[j, kc], q[j, kc - 1], q[j, kc + 1]
+        beyond = np.max(np.where(idx[0] > km[:, None], q, -np.inf), axis=1)
+        lv = top[bi]
+        dip = (km > k07) & (km < k13 - 1) & (pm > 0.5 * lv) & (pm < 0.9 * lv)
         dip &= beyond - pm > 0.1 * lv
         den = pa - 2 * pm + pb
         off = np.clip(np.where(den > 0, 0.5 * (pa - pb) / np.where(den > 0, den, 1.0), 0.0), -0.5, 0.5)
-        redge = np.where(dip, (t[kc] + off * (t[1] - t[0])) * r0[:, None], redge)  # parabolic vertex of the dip
-        valid = valid | dip
-    r75, h75, _ = crossing(0.75)
-    r25, h25, _ = crossing(0.25)
+        e_dip = (t[kc] + off * (t[1] - t[0])) * r0[bi]               # parabolic vertex of the dip
+        if gap_model:
+            # the dip is the middle of the gap, half the gap outside the bead's edge. A gap of width w between
+            # two plateaus at the bead's level, blurred by sigma, keeps at its middle the level
+            # 1 - erf(w / (2 sqrt 2 sigma)) of theirs, so w = 2 sqrt(2) sigma erfinv(1 - dip / level), with sigma
+            # the bead's blur from its half-level rays (25-75 % crossings, 1.349 sigma), else the frame's
+            # median; the edge is put where a half-level edge would lie (sigma^2 / (2 r) inside the edge: the
+            # curvature term is added back to every ray's circle below)
+            from scipy.special import erfinv
+
+            sig_b = _row_nanmedian(np.where(valid & h75 & h25, r25 - r75, np.nan)) / 1.349
+            fin = np.isfinite(sig_b)
+            sig_b = np.where(fin, sig_b, np.median(sig_b[fin]) if fin.any() else 0.0)
+            sg = sig_b[bi]
+            w_gap = 2 * np.sqrt(2) * sg * erfinv(np.clip(1 - pm / lv, 0.0, 0.999))
+            e_dip = e_dip - 0.5 * w_gap - sg**2 / (2 * np.maximum(r0[bi], 1e-6))
+        redge[bi[dip], ai[dip]] = e_dip[dip]
+        valid[bi[dip], ai[dip]] = True
     width = np.where(valid & h75 & h25, r25 - r75, np.nan)             # 1.349 sigma for a Gaussian edge
     if rim.any():  # rim beads only: their edges from the outer flank (see _rim_edges)
         rb = np.flatnonzero(rim)
         e, ok, w = _rim_edges(p[rb], t, r0[rb], k_up[rb], peak[rb] - np.maximum(inner[rb], 0))
         redge[rb], valid[rb], width[rb] = e, ok, w
     valid &= top[:, None] > 0
-    ex = x0[:, None] + np.cos(ang)[None, :] * redge
-    ey = y0[:, None] + np.sin(ang)[None, :] * redge
     contrast = top / max(float(np.percentile(sign * (sample - bg), 99.5)), 1e-12)
-    # start the robust fit from the rays whose edge distance from the candidate's centre is typical
-    # (within 3 robust standard deviations, at least 1 px: an off-centre candidate spreads them by
-    # its offset): the algebraic fit is pulled far by outliers (a neighbour's rim, a dust speck)
-    rv = np.where(valid, redge, np.nan)
-    m0 = _row_nanmedian(rv)
-    s0 = 1.4826 * _row_nanmedian(np.abs(rv - m0[:, None]))
-    used = valid & (np.abs(redge - m0[:, None]) < 3 * np.maximum(s0, 1 / 3)[:, None])
-    used = np.where(used.sum(axis=1)[:, None] >= 12, used, valid)
-    cx, cy, R = _batched_circles(ex, ey, used)
-    for _ in range(4):  # robust refits, all beads at once
-        res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
-        rm = np.where(used, res, np.nan)
-        med = _row_nanmedian(rm)
-        s = 1.4826 * _row_nanmedian(np.abs(rm - med[:, None])) + 1e-9
-        new = valid & (np.abs(res - med[:, None]) < clip_sigma * np.maximum(s, 0.05)[:, None])
-        new = np.where(new.sum(axis=1)[:, None] >= 12, new, used)
-        if np.array_equal(new, used):
-            break
-        used = new
-        cx, cy, R = _batched_circles(ex, ey, used)
+    cx, cy, R, used, rms = _robust_circle_fits(x0, y0, ang, redge, valid, clip_sigma)
+    n_used = used.sum(axis=1)
     w = _row_nanmedian(np.where(used, width, np.nan))
     sigma = np.where(np.isfinite(w), w, 0.0) / 1.349
-    n_used = used.sum(axis=1)
-    res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
-    rms = np.sqrt(np.sum(np.where(used, res, 0.0) ** 2, axis=1) / np.maximum(n_used, 1))
     few = n_used < 12
     with np.errstate(divide="ignore", invalid="ignore"):
         corr = np.where(R > 0, sigma**2 / (2 * np.where(R > 0, R, 1.0)), 0.0)  # half-level contour of a blurred disk
@@ -530,13 +572,13 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     return out
 
 
-def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False):
+def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_model=False):
     """Refine the candidates and keep the beads (see `detect_beads`): arrays and the accepted ``idx``."""
     if len(cand) == 0:
         e = np.zeros(0)
         return e, e, e, e, e, e, np.zeros(0, int)
     contacts = np.broadcast_to(np.asarray(contacts, bool), (len(cand),))
-    ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge, contacts=contacts)
+    ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge, contacts=contacts, gap_model=gap_model)
     # a second pass from the refined circles: rays from a centre a few px off (Hough's, on rings and
     # crowded frames) meet the edge obliquely and cross neighbours; from the refined centre they do not
     # (only where it can matter: the centre moved by more than 1 px, or under 40 of 64 rays were used)
@@ -546,7 +588,8 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False):
     moved = np.hypot(ref[:, 0] - cand[:, 0], ref[:, 1] - cand[:, 1])
     ok1 &= (moved > np.where(contacts, np.maximum(1.0, 0.1 * ref[:, 2]), 1.0)) | (ref[:, 3] < 40)
     if ok1.any():
-        ref2, _ = refine_circles(img, ref[ok1, :3], polarity=pol, edge=edge, contacts=contacts[ok1])
+        ref2, _ = refine_circles(img, ref[ok1, :3], polarity=pol, edge=edge, contacts=contacts[ok1],
+                                 gap_model=gap_model)
         ref[ok1] = ref2
     x, y, r, n_edge, contrast, rim, rms, spread = ref.T
     # keep candidates that are beads: a radius in range, an edge on at least 12 of 64 rays, an
@@ -567,13 +610,57 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False):
     idx = idx[np.argsort(-n_edge[idx], kind="stable")]
     # one circle per bead: drop a circle whose centre lies within the half-sum of radii of a
     # circle with more edge points (greedy, in order of edge support)
-    xi, yi, ri = x[idx], y[idx], r[idx]
-    close = np.hypot(xi[:, None] - xi[None, :], yi[:, None] - yi[None, :]) <= 0.5 * (ri[:, None] + ri[None, :])
-    keep = np.zeros(len(idx), bool)
-    for i in range(len(idx)):
-        keep[i] = not (close[i] & keep).any()
+    keep = _greedy_one_per_bead(x[idx], y[idx], r[idx])
     idx = idx[keep]
     return x, y, r, n_edge, rms, rim, idx
+
+
+def _greedy_one_per_bead(x, y, r):
+    """Greedy keep mask, in the given order: a circle is dropped when its centre lies within the half-sum
+    of radii of an earlier kept circle (pairs from a k-d tree: a dense frame has ~1000 circles)."""
+    from scipy.spatial import cKDTree
+
+    n = len(x)
+    keep = np.ones(n, bool)
+    if n < 2:
+        return keep
+    xy = np.column_stack([x, y])
+    pairs = cKDTree(xy).query_pairs(float(np.max(r)), output_type="ndarray")
+    if len(pairs) == 0:
+        return keep
+    i, j = pairs.min(axis=1), pairs.max(axis=1)                     # i earlier than j
+    close = np.hypot(*(xy[i] - xy[j]).T) <= 0.5 * (r[i] + r[j])
+    i, j = i[close], j[close]
+    order = np.argsort(j, kind="stable")
+    i, j = i[order], j[order]
+    starts = np.searchsorted(j, np.arange(n + 1))
+    for k in np.unique(j):                                           # k in increasing order: earlier ones final
+        keep[k] = not keep[i[starts[k]:starts[k + 1]]].any()
+    return keep
+
+
+def _filled_beads(img, rmin, rmax):
+    """Beads seen by their rim only: seeds and refinement on `edge_filled_image`, and the mask's cover.
+
+    Returns the candidates, `_refine_select`'s arrays and the fraction of the filled mask the accepted
+    circles cover.
+    """
+    from labkit.measure._beadfill import edge_filled_image
+
+    ff, core = edge_filled_image(img, rmin, rmax, inner=True)
+    fc, fmask = _seeds(ff, rmin, rmax, "bright")
+    x, y, r, n_edge, rms, rim, idx = _refine_select(ff, fc, rmin, rmax, "bright", "plateau",
+                                                    np.ones(len(fc), bool))
+    cover = _covered(fmask, x[idx], y[idx], r[idx]) if len(idx) else 0.0
+    if len(idx):
+        # the filled mask's edge is the outer edge of the rim's gradient band; the core's the inner one: the
+        # radius half-way (the rim's centre line), where the core's edge was found on at least 12 rays
+        ref, _ = refine_circles(core, np.column_stack([x[idx], y[idx], r[idx]]), polarity="bright",
+                                edge="plateau", contacts=True)
+        ok = (ref[:, 3] >= 12) & (ref[:, 2] < r[idx]) & (ref[:, 2] > 0.5 * r[idx])
+        r = r.copy()
+        r[idx[ok]] = 0.5 * (r[idx[ok]] + ref[ok, 2])
+    return fc, x, y, r, n_edge, rms, rim, idx, cover
 
 
 def _covered(mask, x, y, r):
@@ -590,7 +677,7 @@ def _covered(mask, x, y, r):
 
 
 def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
-                 forward_model="auto", candidates="auto"):
+                 forward_model="auto", candidates="auto", gap_model=False):
     """Beads in one frame: a DataFrame with ``x_px, y_px, radius_px``.
 
     Also ``hough_radius_px``, ``n_edge`` (rays used of 64), ``edge_rms_px`` and ``rim`` (the bead
@@ -600,9 +687,16 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     it lowers the interior of dense packings). ``forward_model``: ``"auto"`` sizes beads whose
     profile has a rim, clear of their neighbours, by `forward_fit_radii` (column ``model``);
     ``"always"`` every bead clear of its neighbours; ``"never"`` none. ``candidates``: ``"auto"``
-    (with a given polarity, the distance-transform seeds of `separation_seeds`, or Hough's circles
-    where the seeds' circles cover under half of the beads' mask; with ``polarity="auto"``, Hough's),
-    ``"seeds"``, ``"hough"`` or ``"both"``; ``hough_radius_px`` is then the candidate's radius.
+    (with a given polarity, the distance-transform seeds of `separation_seeds`; where the seeds' circles
+    cover under half of the beads' mask, the beads outlined by closed rims of strong gradient
+    (`labkit.measure._beadfill.edge_filled_image`, phase contrast), if their circles cover at least half of
+    that filled mask, else Hough's circles; with ``polarity="auto"``, Hough's), ``"seeds"``, ``"hough"``,
+    ``"both"`` or ``"filled"`` (the filled rims alone; no forward model, the radius half-way across the
+    rim's gradient band); ``hough_radius_px`` is then the candidate's radius. ``gap_model``: size touching
+    beads by a model of the blurred gap at each contact instead of the dip's middle (see `refine_circles`;
+    for beads seen as flat disks: on the synthetic 1280 x 720 monolayer of the benchmark the median radius
+    error falls from 1.15 to 0.17 px, while on the shaded spheres of ``dense_beads_poly.jpg`` 86 circles are
+    kept instead of 105, hence off by default).
     """
     import pandas as pd
 
@@ -624,14 +718,18 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         raise ParameterError(f"edge must be 'auto', 'plateau' or 'rim', got {edge!r}.")
     if forward_model not in ("auto", "always", "never"):
         raise ParameterError(f"forward_model must be 'auto', 'always' or 'never', got {forward_model!r}.")
-    if candidates not in ("auto", "hough", "seeds", "both"):
-        raise ParameterError(f"candidates must be 'auto', 'hough', 'seeds' or 'both', got {candidates!r}.")
+    if candidates not in ("auto", "hough", "seeds", "both", "filled"):
+        raise ParameterError(f"candidates must be 'auto', 'hough', 'seeds', 'both' or 'filled', got {candidates!r}.")
     cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim", "model"]
     if not refine or (polarity == "auto" and candidates in ("auto", "hough")):
         mode = "hough"                   # the seeds need the polarity; without it, Hough (refine_circles decides)
     else:
         mode = candidates
-    if mode == "hough" or not refine:
+    filled = False
+    if mode == "filled" and refine:
+        cand, x, y, r, n_edge, rms, rim, idx, _ = _filled_beads(img, rmin, rmax)
+        filled = True
+    elif mode == "hough" or not refine:
         cand = hough_candidates(img, rmin, rmax)
         mask = None
     else:
@@ -648,20 +746,29 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
                              "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False,
                              "model": False})
-    seeded = np.arange(len(cand)) < (0 if mode == "hough" else n_seed)   # refined with contact edges
-    x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded)
+    if not filled:
+        seeded = np.arange(len(cand)) < (0 if mode == "hough" else n_seed)   # refined with contact edges
+        x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded, gap_model)
     if mode == "auto" and _covered(mask, x[idx], y[idx], r[idx]) < _MIN_COVER:
         # the seeds explain a packing of filled beads; where the circles they give leave most of the beads'
-        # mask uncovered (rings and discs, whose mask is their rim; irregular blobs), Hough's candidates are
-        # used instead, alone (merged, the seeds' off-centre circles on rings competed with Hough's)
-        cand = hough_candidates(img, rmin, rmax)
-        x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge)
+        # mask uncovered, the beads may be seen by their rim only (phase contrast: the interior at the
+        # background's level): the filled mask of closed rims (`_filled_beads`), if its circles cover at least
+        # half of it. Otherwise (rings and discs, whose filled mask also fills the gaps between them; irregular
+        # blobs) Hough's candidates are used instead, alone (merged, the seeds' off-centre circles on rings
+        # competed with Hough's)
+        fcand, fx, fy, fr, fn, frms, frim, fidx, fcover = _filled_beads(img, rmin, rmax)
+        if len(fidx) and fcover >= _MIN_COVER:
+            cand, x, y, r, n_edge, rms, rim, idx = fcand, fx, fy, fr, fn, frms, frim, fidx
+            filled = True
+        else:
+            cand = hough_candidates(img, rmin, rmax)
+            x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge)
     if len(cand) == 0:
         return pd.DataFrame(columns=cols)
     idx = idx[np.lexsort((x[idx], y[idx]))]
     r = r.copy()
     model = np.zeros(len(r), bool)
-    if len(idx) and forward_model != "never":
+    if len(idx) and forward_model != "never" and not filled:   # (a filled mask has no bead profile)
         # a bead whose profile has a rim (dye at its surface, refraction): the half-level and flank
         # edges are pulled by the rim; the forward model of the whole profile is not (see forward_fit_radii)
         # only beads clear of their neighbours (gap over 0.15 r): the profile runs to 1.5 r, and touching

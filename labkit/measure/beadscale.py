@@ -19,6 +19,13 @@ finds it by trying scales and keeping the one the image supports best:
    polarity. The radius range is the 5th to 95th percentile of the accepted radii at
    that trial (and its neighbours on the ladder, for polydisperse beads), widened by
    15 % each way.
+4. **Small beads among large ones**: the lower end is extended to the 5th percentile of
+   the depths of the distance-transform seeds (`labkit.measure.beads.separation_seeds`,
+   one per filled bead, at about its radius) found on the whole frame down to a third
+   of that lower end: small beads in the gaps of a polydisperse packing cover too little
+   of the frame for any trial to score by them. Only where the seeds explain the frame
+   as filled beads (see `_extend_to_small_beads`), and the best trial held at least 10
+   strong beads.
 
 Images are ``(row, col)``.
 """
@@ -39,6 +46,10 @@ _FLAT = 3.0         # each trial subtracts the frame smoothed over 3 r (vignetti
 _WIDEN = 1.15       # the range: 5th-95th percentile of the radii, widened by 15 % (25 %: wider Hough ranges
 #                     drew more circles across two discs, 51 against 58 of about 70 on the disc video)
 _TRIAL_PX = 10.0     # radius, px, the frame is shrunk to for a trial (Hough and rays work well from 6 px)
+_SEED_DIV = 3.0      # the seeds that extend the range look for beads down to a third of its lower end
+_SEED_MIN = 20       # and count only when there are at least this many in the range (a packing, not specks)
+_SEED_TRIAL_MIN = 10  # ... and only after the best trial saw a packing: at least this many strong beads
+#                      (measured: 22-51 on the bead photos, the fluorescent beads and the discs; 3 on either microgel)
 
 
 @dataclass(frozen=True)
@@ -152,8 +163,32 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
                 abs(np.log(t["radius_px"] / best["radius_px"])) < 1.01 * np.log(_STEP):
             rad = np.concatenate([rad, found[(t["radius_px"], pol)]])
     lo, hi = np.percentile(rad, [5, 95])
-    return BeadScale(float(np.median(found[(best["radius_px"], pol)])), (float(lo / _WIDEN), float(hi * _WIDEN)), pol,
-                     int(best["n"]), trials)
+    lo, hi = lo / _WIDEN, hi * _WIDEN
+    r_med = float(np.median(found[(best["radius_px"], pol)]))
+    if best["n"] >= _SEED_TRIAL_MIN:
+        lo = _extend_to_small_beads(a, lo, hi, r_med, pol, min_radius_px)
+    return BeadScale(r_med, (float(lo), float(hi)), pol, int(best["n"]), trials)
+
+
+def _extend_to_small_beads(a, lo, hi, r_med, pol, min_radius_px):
+    """The lower end of the range, extended to the small beads of a polydisperse packing (step 4).
+
+    Small beads in the gaps of large ones cover little of the frame, so no trial scores by them; the
+    distance-transform seeds find one peak per filled bead whatever its size, at about its radius.
+    Only where the seeds explain the frame as filled beads: at least ``_SEED_MIN`` of them in the
+    measured range, with a median depth within 0.7-1.2 of the measured radius (measured: 0.89-0.93 on
+    the dense bead photos and the fluorescent beads; 0.46 on the ring-shaped discs, whose mask is their
+    rim; 1.49 and 10 seeds in all on the microgels, irregular blobs).
+    """
+    from labkit.measure.beads import separation_seeds
+
+    seeds = separation_seeds(a, lo, hi, pol)
+    if len(seeds) < _SEED_MIN or not 0.7 < np.median(seeds[:, 2]) / r_med < 1.2:
+        return lo
+    small = separation_seeds(a, max(min_radius_px, lo / _SEED_DIV), hi, pol)
+    # the 5th percentile of their depths (dense_beads_poly.jpg: 13.8 px against the trials' 43 px; the
+    # fluorescent beads 4.3 against 4.4; the monodisperse photo 25 against 52, where nothing is smaller)
+    return min(lo, max(min_radius_px, float(np.percentile(small[:, 2], 5))))
 
 
 def check_radius_range(frame, radius_range_px, *, polarity="auto"):

@@ -163,6 +163,19 @@ def test_touching_dark_beads_are_separated():
     assert np.median(d) < 1.0                                        # centres: the dips are symmetric
 
 
+def test_gap_model_sizes_touching_flat_beads():
+    # gap_model=True: the edge of a ray into a contact is moved inward by half the gap that a blurred gap between
+    # two flat plateaus leaves at the dip's depth. Measured on this patch: median |error| 0.27 px (1.25 px without,
+    # every bead too large by 0.7-1.6 px, 5th-95th percentile). 0.5 px lies below the smallest error without the
+    # model (0.71 px, 5th percentile), so the test fails if the correction is not applied; all beads still found.
+    img, pos, rad = _dense_dark_patch()
+    df = detect_beads(img, radius_range_px=(12, 26), polarity="dark", gap_model=True)
+    d, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    hit = d < 0.5 * rad[k]
+    assert len(set(k[hit])) == len(pos) and hit.all()
+    assert np.median(np.abs(df.radius_px.to_numpy() - rad[k])) < 0.5
+
+
 def test_separation_seeds_need_no_hough():
     # two touching disks give two seeds, one at each centre, within 1 px (integer peaks of the distance map)
     from labkit.measure.beads import separation_seeds

@@ -75,7 +75,8 @@ def test_dense_bright_beads_in_the_lit_centre():
     # dense_beads_mono.jpg, counted by eye on the overlay (docs/figures/beads_dense_beads_mono.png) and on
     # the frame with a 0.4 gamma: 61 beads in the lit disc, every one circled; the others are dim and cut
     # by the vignetting's edge. Measured 63 circles (2 more on half-lit beads at the rim), none
-    # across two beads, none in a gap (the distance-transform seeds; Hough alone found 50, a few in gaps).
+    # across two beads, none in a gap (the distance-transform seeds; Hough alone found 50, a few in gaps);
+    # 61 since the range reaches down to the seeds' depths (25-98 px), none across two beads.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     assert 0.9 * 61 <= len(d) <= 61 / 0.95 + 2                     # + 2: the half-lit ones
     # no circle across two beads: no circle's disk holds another's centre
@@ -86,26 +87,67 @@ def test_dense_bright_beads_in_the_lit_centre():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 63 of about 90 beads found (the dim ones at the vignetted "
-                   "rim are missed; docs/beads.md)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 61 of about 90 beads found (the dim ones at the vignetted "
+                   "rim are missed; flattening the light did not help: docs/beads.md)")
 def test_dense_bright_beads_count():
     # counted by eye on the frame: about 90 beads fully or mostly visible (75 in the lit centre, 15 dim
     # ones at the vignetted rim; on the overlay with the seeds 61 in the lit disc, the rest dim and cut by
-    # the vignetting). Measured 63 (range 52-98 px, distance-transform seeds); 50 with Hough alone.
+    # the vignetting). Measured 63 (range 52-98 px, distance-transform seeds); 50 with Hough alone; 61 with the
+    # range 25-98 px; 61-65 on the frame flattened by a local 5th-95th percentile envelope, a 0.4 or 0.6 gamma or a log.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     assert 0.9 * 90 <= len(d) <= 90 / 0.95
 
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: polydisperse beads, 79 of about 180 circled, about 5 "
-                   "straddling (the small beads lie outside the measured range)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: polydisperse beads, 105 of about 180 circled (many small "
+                   "beads in the gaps have no seed)")
 def test_polydisperse_bright_beads_count():
     # dense_beads_poly.jpg: about 180 beads of radius 15-90 px by eye (many small ones in the gaps).
-    # Measured: scale 63 px, range 43-98 px (the small beads are outside it), 79 circles with the
-    # distance-transform seeds, about 5 of them across several beads by eye (Hough alone: 45, about 15 across).
+    # Measured: scale 63 px; range 43-98 px from the trials, 79 circles, about 5 of them across several beads
+    # (Hough alone: 45, about 15 across); with the range extended to the seeds' depths (14-98 px), 105 circles,
+    # none holding another's centre (the overlay in docs/beads.md).
     _, d = _auto(_frame("dense_beads_poly.jpg"))
     assert 0.9 * 180 <= len(d) <= 180 / 0.95
+
+
+@needs_real
+@pytest.mark.slow
+def test_polydisperse_bright_beads_range_reaches_the_small_ones():
+    # what holds on dense_beads_poly.jpg: the smallest beads (radius about 15-20 px by eye) lie inside the
+    # measured range, at least 100 circles (measured 105; 79 before the range reached them), and none across
+    # several beads: no circle's disk holds another's centre
+    s, d = _auto(_frame("dense_beads_poly.jpg"))
+    assert s.radius_range_px[0] < 20
+    assert len(d) >= 100
+    xy, r = d[["x_px", "y_px"]].to_numpy(), d.radius_px.to_numpy()
+    dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) + np.diag(np.full(len(d), np.inf))
+    assert not np.any(dist < r[:, None])
+
+
+def _hits(d, eye_xy, tol_px, margin_px, shape):
+    """Eye-listed beads found (a detection within ``tol_px``) and detections on no listed bead, counting only
+    detections whose centre lies at least ``margin_px`` inside the frame (as the listed beads do)."""
+    h, w = shape
+    d = d[(d.x_px >= margin_px) & (d.x_px < w - margin_px) & (d.y_px >= margin_px) & (d.y_px < h - margin_px)]
+    xy = d[["x_px", "y_px"]].to_numpy()
+    dist = np.hypot(*(xy[:, None, :] - np.asarray(eye_xy, float)[None]).transpose(2, 0, 1)).reshape(len(xy), -1)
+    found = int(np.sum(dist.min(axis=0, initial=np.inf) < tol_px))
+    off = int(np.sum(dist.min(axis=1, initial=np.inf) >= tol_px))
+    return found, off, len(d)
+
+
+# Microgels, counted by eye on the overlays (docs/figures/beads_microgels_*.png, 720 px wide) and on crops of the
+# frame at full size: the centres below (x, y in px of the frame, read to about 5 px) of the beads whose centre lies
+# at least half a radius inside the frame. A bead cut by the border leaves only an arc, and whether its centre (and
+# so half of it) is in view cannot be told by eye; the code's centre for those lies within 10 px of the border either
+# way. The earlier whole-frame counts ("about 14", "about 30") include them.
+MG0501 = [(220, 150), (260, 410), (525, 500), (780, 505), (285, 685), (745, 780), (970, 890), (1005, 250),
+          (1120, 445), (205, 925)]      # 10 beads of radius about 120 px (by a profile across one: 120 px)
+MG0130 = [(115, 100), (525, 125), (740, 55), (775, 260), (980, 295), (260, 355), (535, 330), (140, 480), (640, 500),
+          (845, 515), (1085, 480), (410, 605), (900, 650), (180, 745), (695, 740), (1120, 745), (870, 845), (505, 915),
+          (710, 950)]   # 19 of radius about 70 px; not listed: a speckled disc without a rim at (300, 870) and a
+#                         diffuse light patch at (930, 750), neither a microgel's rim
 
 
 @needs_real
@@ -113,7 +155,7 @@ def test_polydisperse_bright_beads_count():
 def test_microgels_scale():
     # microgels_20240501: about 14 large microgels (radius 115-130 px by eye), 10 of them whole. What
     # holds: the scale (measured 135 px) and at least 8 of them found (measured 9-11, with 2 large
-    # false circles in the empty background).
+    # false circles in the empty background; 10, none false, since the filled rims are used).
     s, d = _auto(_frame("microgels_20240501_153509_01.tif"))
     assert 100 < s.radius_px < 150
     assert len(d) >= 8
@@ -121,12 +163,43 @@ def test_microgels_scale():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 2-3 of about 30 phase-contrast microgels found")
+def test_brightfield_microgels_found_by_their_rims():
+    # microgels_20240501, the 10 listed beads (MG0501): at least 90 % found and fewer than 5 % of the detections
+    # (centres half a radius inside the frame) on no listed bead. Measured: 9 of 10 (the one at the bottom border,
+    # its rim open there, is missed), none off; the radii 109-126 px (a profile across (780, 505): 120 px).
+    img = _frame("microgels_20240501_153509_01.tif")
+    _, d = _auto(img)
+    found, off, n = _hits(d, MG0501, 0.5 * 120, 60, img.shape)      # tolerance: half a radius, as for the beads above
+    assert found >= 0.9 * len(MG0501)
+    assert off < 0.05 * n
+    assert 100 < np.median(d.radius_px) < 135                        # 115-130 by eye
+
+
+@needs_real
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: phase-contrast microgels, 18 of 19 found but 1 of 19 "
+                   "detections on a diffuse light patch (5.3 %, the target is under 5 %)")
 def test_phase_contrast_microgels_count():
-    # microgels_20240130: about 30 phase-contrast microgels (radius about 65 px) on an uneven
-    # background, 27 of them at least half in view (by eye). Measured: scale 79 px, 2-3 found.
-    _, d = _auto(_frame("microgels_20240130_102159_01.tif"))
-    assert len(d) >= 0.9 * 27
+    # microgels_20240130: about 30 phase-contrast microgels (radius about 70 px) on an uneven background; the 19 of
+    # MG0130. Measured: 2-3 found before (scale 79 px); with the filled rims 18 of 19, and 1 of the 19 detections
+    # half a radius inside the frame on the light patch at (930, 750). In the whole frame 25 circles.
+    img = _frame("microgels_20240130_102159_01.tif")
+    _, d = _auto(img)
+    found, off, n = _hits(d, MG0130, 0.5 * 75, 40, img.shape)
+    assert found >= 0.9 * len(MG0130) and off < 0.05 * n
+
+
+@needs_real
+@pytest.mark.slow
+def test_phase_contrast_microgels_found_by_their_rims():
+    # what holds on microgels_20240130 (see the strict xfail above): at least 17 of the 19 listed (measured 18), at
+    # most one detection off them (measured 1, the light patch), radii 60-80 px (a profile across (695, 740): the rim
+    # at 68-71 px from the centre; measured there 69.5)
+    img = _frame("microgels_20240130_102159_01.tif")
+    _, d = _auto(img)
+    found, off, _ = _hits(d, MG0130, 0.5 * 75, 40, img.shape)
+    assert found >= 17 and off <= 1
+    assert 60 < np.median(d.radius_px) < 80
 
 
 @needs_real
