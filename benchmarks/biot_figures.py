@@ -3,10 +3,11 @@ paper formula's factor.
 
     nice -n 10 python benchmarks/biot_figures.py      # after benchmarks/biot_roundtrip.py (reads its JSON)
 
-Writes docs/figures/biot_outline_model.png: (a) the exact outline of labkit's DEM (S = 1.4,
+Writes docs/figures/biot_outline_model.png: (a, b) the exact tip outline of labkit's DEM (S = 1.4,
 delta_wet = 0.22 and S = 1.3, delta_wet = 0.35; M = 187, F_fr = 0.003) against the outline model
-at the DEM's Bi (no fitted parameter); (b) the paper formula's Bi over the DEM's Bi on the round
-trips of benchmarks/biot_roundtrip.py, against the initial factor omega_e (1 - delta_wet/2)^2.
+at the DEM's Bi (no fitted parameter): the DEM surrogate (solid) and the continuum limit alone
+(dashed); (c) the paper formula's and the designated Bi over the DEM's Bi on the round trips of
+benchmarks/biot_roundtrip.py, against the initial factor omega_e (1 - delta_wet/2)^2.
 """
 
 from __future__ import annotations
@@ -20,9 +21,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from labkit.inference.outline import outline_table, wet_geometry
+from labkit.inference.outline import outline_table, tip_outline, wet_geometry
 from labkit.models.dem.simulate import simulate
-from labkit.synth import dem_frames_at, outline_circle
+from labkit.synth import dem_frames_at
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -32,15 +33,18 @@ def main():
     tau = np.arange(0.0, 0.501, 0.01)
     for a, (S, d) in zip(ax[:2], [(1.4, 0.22), (1.3, 0.35)], strict=True):
         for k, Bi in enumerate([1.0, 3.0, 10.0, 30.0, 100.0]):
-            r = simulate(S, Bi, d, M=187, F_fr=0.003, n_frames=100_000)
+            r = simulate(S, Bi, d, M=187, F_fr=0.003, n_frames=100_000, relaxation="fire")
             fr = dem_frames_at(r.frames, tau)
-            O = np.array([outline_circle(f["positions"], f["radii"])[2] for f in fr])
+            O = np.array([tip_outline(f["positions"], f["radii"]) for f in fr])
             g = wet_geometry(O[0] * 67.0, 67.0, d)
-            st, be = outline_table(S, d, g["rho"], g["edge_exposure"], tau[-1]).curves(tau)(np.log(Bi))
-            model = (O[0] - 1.0) * (1 + st) + be                     # bead units
             a.plot(tau, O / O[0], "o", ms=2.5, color=f"C{k}", label=f"DEM Bi = {Bi:g} ({r.regime})")
-            a.plot(tau, model / O[0], "-", color=f"C{k}", lw=1)
-        a.set_title(f"S = {S}, delta_wet = {d}: DEM outline (dots), model (lines)", fontsize=9)
+            for dem, ls in ((True, "-"), (False, "--")):
+                tab = outline_table(S, d, g["rho"], g["edge_exposure"], tau[-1], dem_correction=dem)
+                st, be = tab.curves(tau)(np.log(Bi))
+                model = (O[0] - 1.0) * (1 + st) + be                 # bead units
+                a.plot(tau, model / O[0], ls, color=f"C{k}", lw=1)
+        a.set_title(f"S = {S}, delta_wet = {d}: DEM tip outline (dots),\nDEM surrogate (lines), "
+                    "continuum limit (dashed)", fontsize=9)
         a.set_xlabel("tau = D_wet t / R_pack^2")
         a.set_ylabel("outline radius / wet")
         a.legend(fontsize=7)

@@ -28,8 +28,9 @@ CASES = [(1.3, 0.35), (1.4, 0.22)]
 
 
 def _fit(rt, R, S, d, tau_fit):
-    b = biot_estimates(rt["time_s"], R, S=S, delta_wet=d, D_wet_cm2_s=8.6e-7, bead_radius_um=67.0, tau_fit=tau_fit)
-    return b
+    # the DEM surrogate for DEM frames; the continuum outline model for the continuum's own frames
+    return biot_estimates(rt["time_s"], R, S=S, delta_wet=d, D_wet_cm2_s=8.6e-7, bead_radius_um=67.0, tau_fit=tau_fit,
+                          dem_surrogate=rt["truth"]["source"] == "dem")
 
 
 def main():
@@ -46,7 +47,7 @@ def main():
     print("| --- " * 14 + "|")
     for S, d in CASES:
         for Bi in [float(x) for x in a.bi.split(",")]:
-            run = simulate(S, Bi, d, M=187, F_fr=0.003, n_frames=100_000)
+            run = simulate(S, Bi, d, M=187, F_fr=0.003, n_frames=100_000, relaxation="fire")
             for px in [float(x) for x in a.px.split(",")]:
                 runs = [("dem", None)] + ([("continuum", None)] if a.continuum else [])
                 for src, _ in runs:

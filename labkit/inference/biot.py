@@ -2,8 +2,9 @@
 
 The designated estimate (``method = "outline_fit"``) fits a forward model of
 what the camera sees, :mod:`labkit.inference.outline` (the DEM's continuum
-limit with the edge beads as one ring, and the outline of the edge beads'
-outer edge), to the measured outline radius over the first frames, for the DEM
+limit with the edge beads as one ring, the tip outline of the edge beads, and
+the DEM-surrogate correction tabulated from labkit's DEM), to the measured tip
+outline (``segment_packing(...).hull_radius_px``) over the first frames, for the DEM
 Biot number ``Bi`` (labkit's public Bi, the paper's, the one of
 :mod:`labkit.models.criteria`) and the wet outline radius. The Fourier number
 is ``tau = D_wet t / R_pack^2`` with the given ``D_wet`` and the area-equivalent
@@ -110,7 +111,8 @@ def _noise_um(R):
     return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / math.sqrt(6.0))
 
 
-def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um, tau_fit=0.5, t_wet_s=None):
+def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um, tau_fit=0.5, t_wet_s=None,
+                dem_surrogate=None):
     """Fit the outline model (:mod:`labkit.inference.outline`) to R(t) for the DEM Biot number.
 
     Parameters
@@ -118,7 +120,7 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
     time_s : (N,) array_like
         Frame times, s; the wet state is ``t_wet_s`` (default: the first frame).
     radius_um : (N,) array_like
-        Outline radius per frame (e.g. ``segment_packing(...).radius_px`` times the pixel size), um.
+        Tip-outline radius per frame (``segment_packing(...).hull_radius_px`` times the pixel size), um.
     S, delta_wet : float
         Shrink ratio and wet precompression of the beads.
     D_wet_cm2_s : float
@@ -129,6 +131,11 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
         Fit the frames up to this DEM Fourier number ``D_wet t / R_pack^2`` (> 0).
     t_wet_s : float, optional
         Time of the wet state, s.
+    dem_surrogate : bool, optional
+        Add the DEM-surrogate correction (:func:`labkit.inference.outline.dem_outline_correction`,
+        docs/physics.md 23) so that the model is labkit's DEM rather than its continuum limit.
+        Default: where it is tabulated (S 1.2-1.5, delta_wet 0.15-0.35), else not (and
+        ``model["dem_surrogate"]`` says so).
 
     Returns
     -------
@@ -152,19 +159,21 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
 
     >>> import numpy as np
     >>> from labkit.inference.outline import outline_table, wet_geometry
-    >>> g = wet_geometry(861.8, 67.0, 0.22)
+    >>> g = wet_geometry(893.3, 67.0, 0.22)                       # the tip outline of 187 beads
     >>> t = np.arange(40) * 85.3                                   # s
     >>> tau = 86.0 * t / (g["rho"] * 67.0) ** 2
-    >>> st, be = outline_table(1.4, 0.22, g["rho"], g["edge_exposure"], tau.max()).curves(tau)(np.log(20.0))
-    >>> R = (861.8 - 67.0) * (1 + st) + 67.0 * be
+    >>> table = outline_table(1.4, 0.22, g["rho"], g["edge_exposure"], tau.max(), dem_correction=True)
+    >>> st, be = table.curves(tau)(np.log(20.0))
+    >>> R = (893.3 - 67.0) * (1 + st) + 67.0 * be
     >>> fit = fit_outline(t, R, S=1.4, delta_wet=0.22, D_wet_cm2_s=8.6e-7, bead_radius_um=67.0)
     >>> round(fit["Bi"], 2)
     20.0
     """
     from scipy.optimize import least_squares
 
-    from labkit.inference.outline import BI_GRID, outline_table, wet_geometry
+    from labkit.inference.outline import BI_GRID, correction_covers, outline_table, wet_geometry
 
+    use_dem = correction_covers(S, delta_wet) if dem_surrogate is None else bool(dem_surrogate)
     t = np.asarray(time_s, dtype=float)
     R = np.asarray(radius_um, dtype=float)
     ok = np.isfinite(t) & np.isfinite(R)
@@ -189,7 +198,7 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
         ts, Rs = tau[sel], R[sel]
         if _pass == 0:   # the table's ring width hardly moves with the refined outline: built once
             table = outline_table(float(S), float(delta_wet), geo["rho"], geo["edge_exposure"],
-                                  float(ts.max()) * 1.02)
+                                  float(ts.max()) * 1.02, dem_correction=use_dem)
         curves = table.curves(np.minimum(ts, table.tau[-1]))
 
         def model(p, curves=curves):
@@ -246,7 +255,8 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
         "fit_quality": quality,
         "model": {"bead_radius_um": b, "D_wet_cm2_s": float(D_wet_cm2_s), "t_wet_s": t0, "tau_fit": float(tau_fit),
                   "rho": geo["rho"], "packing_radius_wet_um": geo["rho"] * b, "M": geo["M"],
-                  "edge_exposure": geo["edge_exposure"], "K": table.K, "c_D": table.c_D,
+                  "edge_exposure": geo["edge_exposure"], "K": table.K, "c_D": table.c_D, "dem_surrogate": use_dem,
+                  "outline": "tip outline (circle through the convex hull of the edge; hull_radius_px)",
                   "Bi_grid": [float(BI_GRID[0]), float(BI_GRID[-1])]},
         "curve": {"time_s": (t0 + tt * (geo["rho"] * b) ** 2 / D).tolist(),
                   "radius_um": ((res.x[1] - b) * (1 + st) + b * be).tolist(),
@@ -255,7 +265,7 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
 
 
 def biot_estimates(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um=None, window=None,
-                   tau_fit=0.5, t_wet_s=None, fit=True):
+                   tau_fit=0.5, t_wet_s=None, fit=True, dem_surrogate=None):
     """The designated Biot number from the outline R(t), with the paper's formula beside it.
 
     Parameters
@@ -263,7 +273,8 @@ def biot_estimates(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_
     time_s : (N,) array_like
         Frame times, s.
     radius_um : (N,) array_like
-        Outline radius of the packing per frame, um.
+        Tip-outline radius of the packing per frame (``segment_packing(...).hull_radius_px`` times the
+        pixel size), um.
     S, delta_wet : float
         Shrink ratio and wet precompression.
     D_wet_cm2_s : float
@@ -280,6 +291,8 @@ def biot_estimates(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_
         Time of the wet state (default: the first frame).
     fit : bool
         False: only the velocity-based estimates (no designated Bi).
+    dem_surrogate : bool, optional
+        As in :func:`fit_outline` (default: the DEM surrogate where it is tabulated).
 
     Returns
     -------
@@ -331,18 +344,22 @@ def biot_estimates(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_
             notes.append("no bead_radius_um: the outline model assumed 67 um (sephadex-g50f); pass the measured one")
         try:
             f = fit_outline(t, R, S=S, delta_wet=delta_wet, D_wet_cm2_s=D_wet_cm2_s, bead_radius_um=bead_radius_um,
-                            tau_fit=tau_fit, t_wet_s=t_wet_s)
+                            tau_fit=tau_fit, t_wet_s=t_wet_s, dem_surrogate=dem_surrogate)
         except ParameterError as exc:
             notes.append(f"no designated Bi: {exc}")
         else:
             K = f["model"]["K"]
             out.update({"Bi": f["Bi"], "ci95": f["ci95"], "method": "outline_fit",
-                        "method_description": "fit of the DEM's continuum limit with the edge beads as one ring "
-                                              "and the outline of their outer edge (labkit.inference.outline)",
+                        "method_description": "fit of the DEM's continuum limit with the edge beads as one ring, "
+                                              "the tip outline of the edge beads and the DEM-surrogate correction "
+                                              "(labkit.inference.outline)",
                         "fit_quality": f["fit_quality"], "Bi_continuum": f["Bi"] * K,
                         "R_outline_wet_um": f["R_outline_wet_um"], "model": f["model"], "curve": f["curve"]})
             if not f["fit_quality"]["good"]:
                 notes.append("the outline fit is poor (see fit_quality): treat Bi with care")
+            if not f["model"]["dem_surrogate"]:
+                notes.append("outline model without the DEM-surrogate correction (S, delta_wet outside its table, "
+                             "or dem_surrogate=False): the continuum limit, 1.1-2.4 times high at delta_wet = 0.35")
     out["notes"] = notes
     return out
 

@@ -26,7 +26,7 @@ LOOK = dict(photons=300.0, read_noise=0.01, blur_px=1.2, gradient=(3e-4, -2e-4),
 
 
 def measure_frames(images, pixel_size_um, **segment_kw):
-    """Outline radius (um) of each frame by :func:`labkit.measure.packing.segment_packing`.
+    """Tip-outline radius (um) of each frame: ``segment_packing(...).hull_radius_px`` times the pixel size.
 
     Parameters
     ----------
@@ -40,7 +40,8 @@ def measure_frames(images, pixel_size_um, **segment_kw):
     Returns
     -------
     (T,) ndarray
-        Outline radius per frame, um.
+        Tip-outline radius per frame (the circle through the convex hull of the edge, what the
+        Biot fit models; docs/physics.md 23), um.
 
     Examples
     --------
@@ -51,14 +52,16 @@ def measure_frames(images, pixel_size_um, **segment_kw):
     """
     from labkit.measure.packing import segment_packing
 
-    return np.array([segment_packing(im, **segment_kw).radius_px * pixel_size_um for im in images])
+    return np.array([segment_packing(im, **segment_kw).hull_radius_px * pixel_size_um for im in images])
 
 
 def _render(frames, S, px_per_R, shape, seed, look):
+    """Rendered frames and the exact tip outline of their disks, px."""
+    from labkit.inference.outline import tip_outline
     from labkit.synth import render_dem_frames
 
-    imgs, truth = render_dem_frames(frames, S=S, shape=shape, px_per_R=px_per_R, seed=seed, **look)
-    return imgs, np.array([t["radius_px"] for t in truth])
+    imgs, _ = render_dem_frames(frames, S=S, shape=shape, px_per_R=px_per_R, seed=seed, **look)
+    return imgs, np.array([tip_outline(f["positions"], f["radii"]) * px_per_R for f in frames])
 
 
 def dem_roundtrip(S, Bi, delta_wet, *, M=187, F_fr=0.003, dtau=0.01, tau_end=0.5, R_wet_um=67.0,
@@ -88,7 +91,8 @@ def dem_roundtrip(S, Bi, delta_wet, *, M=187, F_fr=0.003, dtau=0.01, tau_end=0.5
     -------
     dict
         ``truth`` (the DEM's Bi, regime, ...), ``biot`` (the :func:`biot_estimates` block),
-        ``time_s``, ``radius_um`` (measured) and ``radius_truth_um`` (exact outline of the rendered disks).
+        ``time_s``, ``radius_um`` (measured tip outline) and ``radius_truth_um`` (exact tip outline of the
+        rendered disks, :func:`labkit.inference.outline.tip_outline`).
 
     Examples
     --------
@@ -102,7 +106,8 @@ def dem_roundtrip(S, Bi, delta_wet, *, M=187, F_fr=0.003, dtau=0.01, tau_end=0.5
     from labkit.models.dem.simulate import simulate
     from labkit.synth import dem_frames_at
 
-    r = result if result is not None else simulate(S, Bi, delta_wet, M=M, F_fr=F_fr, n_frames=100_000)
+    r = result if result is not None else simulate(S, Bi, delta_wet, M=M, F_fr=F_fr, n_frames=100_000,
+                                                                   relaxation="fire")
     rho = r.inputs["rho"]
     tau = np.arange(0.0, tau_end + 1e-9, dtau)
     frames = dem_frames_at(r.frames, tau)
@@ -124,7 +129,8 @@ def continuum_frames(tau_c, *, Bi_continuum, S, delta_wet, M=187):
 
     The beads of the wet hexagonal disk (``hexagonal_disk_count(M)``) sit at
     Lagrangian radii ``r_i``; each moves radially by ``u_r(r_i)`` of the
-    plane-stress solution and takes the volume of its cell of
+    plane-stress solution (the beads of the outermost shell by the edge ring's
+    ``u_r(r_e) / r_e``) and takes the volume of its cell of
     :func:`labkit.models.fullcontinuum.solve_edge_ring` (the edge ring for the
     beads of the outermost shell).
 
@@ -184,6 +190,9 @@ def continuum_frames(tau_c, *, Bi_continuum, S, delta_wet, M=187):
         with np.errstate(invalid="ignore", divide="ignore"):
             u = np.where(r_i > 0, (4.0 / 3.0) * I_at / np.where(r_i > 0, r_i, 1.0), 0.0) + (2.0 / 3.0) * r_i * I_f[-1]
         scale = np.where(r_i > 0, 1.0 + u / np.where(r_i > 0, r_i, 1.0), 1.0)
+        # the edge beads are the edge ring: their centres move with its stretch u_r(r_e) / r_e (the ring has no
+        # resolution within it; extrapolating u_r to the protruding beads at r_i ~ 1.05 does not belong to the model)
+        scale = np.where(edge, 1.0 + sol.edge_stretch[k, 0], scale)
         frames.append({"tau": float(t), "positions": p.positions * scale[:, None],
                        "radii": np.cbrt(V[cell]), "psi": psi[cell], "intact": np.ones(len(p.bonds), np.uint8)})
     return frames, rho
@@ -194,8 +203,9 @@ def continuum_roundtrip(S, Bi_continuum, delta_wet, *, M=187, dtau_c=None, tau_e
     """Continuum-model frames (Bi in eqn:bc's convention) -> measured outline -> Bi, converted back.
 
     Times: the continuum's ``tau_c`` is ``c_D`` times the DEM's tau (docs/physics.md 10); frames are
-    taken every 0.01 DEM tau up to ``tau_end`` (DEM tau). Returns the dict of :func:`dem_roundtrip`
-    with ``truth["Bi_continuum"]`` and ``truth["Bi"] = Bi_continuum / K``.
+    taken every 0.01 DEM tau up to ``tau_end`` (DEM tau). The fit is the continuum outline model
+    (``dem_surrogate=False``: these frames are the continuum's, not the DEM's). Returns the dict of
+    :func:`dem_roundtrip` with ``truth["Bi_continuum"]`` and ``truth["Bi"] = Bi_continuum / K``.
 
     Examples
     --------
@@ -216,7 +226,7 @@ def continuum_roundtrip(S, Bi_continuum, delta_wet, *, M=187, dtau_c=None, tau_e
     R_um = measure_frames(imgs, px_um)
     t_s = tau * (rho * R_wet_um) ** 2 / (D_wet_cm2_s * 1e8)
     est = biot_estimates(t_s, R_um, S=S, delta_wet=delta_wet, D_wet_cm2_s=D_wet_cm2_s, bead_radius_um=R_wet_um,
-                         tau_fit=tau_fit)
+                         tau_fit=tau_fit, dem_surrogate=False)               # the continuum is the truth here
     om = wet_geometry(truth_px[0] * px_um, R_wet_um, delta_wet)["edge_exposure"]
     return {"truth": {"source": "continuum", "S": S, "Bi_continuum": Bi_continuum, "delta_wet": delta_wet, "M": M,
                       "Bi": float(biot_continuum_to_dem(Bi_continuum, S, delta_wet, edge_exposure=om)), "rho": rho},

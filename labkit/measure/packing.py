@@ -16,6 +16,12 @@ centres at integers):
 5. Robust circle fit to the edge points: points that dip inward (crack mouths)
    or stick out by more than 3 robust standard deviations are excluded and the
    fit repeated, so crack gaps do not bias the radius.
+6. The tip outline (``hull_radius_px``): the circle fitted to the convex hull of
+   the kept edge points, sampled along the rays (:func:`hull_circle`). The hull
+   runs over the edge beads' tips and bridges the valleys between them, which
+   blur fills in and which deepen as the beads shrink, so it moves with the
+   beads' outer edge where the half-level circle moves 0.6-0.8 times as much
+   (docs/physics.md 23). It is the outline the Biot fit uses.
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ import numpy as np
 
 from labkit.errors import InputFileError, ParameterError
 
-__all__ = ["PackingMeasurement", "segment_packing", "fit_circle"]
+__all__ = ["PackingMeasurement", "segment_packing", "fit_circle", "hull_circle"]
 
 
 @dataclass
@@ -47,6 +53,7 @@ class PackingMeasurement:
     edge_used: np.ndarray
     edge_sigma_px: float = float("nan")   # Gaussian blur of the outer edge in ``flat`` (px), see segment_packing
     parts: tuple | None = None            # (labels, areas) of every component of ``flat > level`` (clusters apart)
+    hull_radius_px: float = float("nan")  # circle through the convex hull of the kept edge points (bead tips)
 
 
 def _lsq(A, b):
@@ -66,6 +73,66 @@ def fit_circle(x, y):
     sol = _lsq(A, b)
     cx, cy = sol[0] / 2, sol[1] / 2
     return float(cx), float(cy), float(np.sqrt(sol[2] + cx * cx + cy * cy))
+
+
+def hull_circle(x, y, center, *, n_rays=360):
+    """Circle fitted to the convex hull of the points ``(x, y)``, sampled along ``n_rays`` rays from ``center``.
+
+    The hull is the outline over the tips of a ring of beads (it bridges the valleys between them
+    and crack mouths); sampling it along equally spaced rays weights every direction alike.
+
+    Parameters
+    ----------
+    x, y : (N,) array_like
+        Edge points (N >= 3, not all on a line), any length unit.
+    center : (2,) array_like
+        Origin of the rays, inside the hull.
+    n_rays : int
+        Number of rays.
+
+    Returns
+    -------
+    cx, cy, radius : float
+        The fitted circle (Kasa), in the unit of the input.
+
+    Raises
+    ------
+    ParameterError
+        With fewer than 3 points.
+
+    Examples
+    --------
+    The hull of a square's corners and of points inside it is the square; its circle lies
+    between the inscribed (1) and circumscribed (1.41) ones:
+
+    >>> cx, cy, r = hull_circle([1, -1, -1, 1, 0.2], [1, 1, -1, -1, 0.1], (0.0, 0.0))
+    >>> round(cx, 6) == 0 and 1.0 < r < 1.41
+    True
+    """
+    import cv2
+
+    pts = np.column_stack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
+    if len(pts) < 3:
+        raise ParameterError(f"hull_circle needs at least 3 edge points, got {len(pts)}.")
+    c = np.asarray(center, dtype=float)
+    q = pts - c
+    v = q[cv2.convexHull(q.astype(np.float32), returnPoints=False)[:, 0]]   # hull vertices, in order
+    if np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]) < 0:
+        v = v[::-1]                                                          # counter-clockwise
+    phi = np.arctan2(v[:, 1], v[:, 0])
+    k0 = int(np.argmin(phi))
+    v, phi = np.roll(v, -k0, axis=0), np.roll(phi, -k0)                      # increasing angles
+    ang = np.linspace(-np.pi, np.pi, int(n_rays), endpoint=False)
+    k = (np.searchsorted(phi, ang, side="right") - 1) % len(v)              # the hull edge each ray crosses
+    a, b = v[k], v[(k + 1) % len(v)]
+    e = b - a
+    ux, uy = np.cos(ang), np.sin(ang)
+    den = ux * e[:, 1] - uy * e[:, 0]                                        # ray t u against edge a + s e
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]) / den
+    ok = np.isfinite(t) & (t > 0)
+    ux, uy = ux[:, None], uy[:, None]
+    return fit_circle(c[0] + ux[ok, 0] * t[ok], c[1] + uy[ok, 0] * t[ok])
 
 
 def _poly_background(img, mask, step=6):
@@ -228,8 +295,9 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
     w = 3.0 * smooth_px + 3.0
     rin = (rr > R - w - 3.0) & (rr < R - w)
     rout = (rr > R + w) & (rr < R + w + 6.0)
+    bg_ray = np.median(prof[:, rout], axis=1) if rout.any() else None   # each ray's background
     if rin.any() and rout.any():
-        lev = 0.5 * (np.median(prof[:, rin], axis=1) + np.median(prof[:, rout], axis=1))
+        lev = 0.5 * (np.median(prof[:, rin], axis=1) + bg_ray)
         redge, ok = _outer_crossing(prof, rr, lev)
         ok &= lev > bg_level
         ex = cx0 + np.cos(ang) * redge
@@ -246,8 +314,29 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
             break
         used = new
         cx, cy, R = fit_circle(ex[used], ey[used])
+    from scipy.spatial import QhullError
+
+    # the tips: per ray, the level half-way between the brightest part of the edge bead it crosses
+    # (the 90th percentile of the profile within the inner band up to the edge) and the background,
+    # so that neither the valleys between edge beads nor their brightening as they dry (1 / V) move it
+    tip_band = (rr > R - w - 3.0) & (rr < R)
+    if tip_band.any() and bg_ray is not None:
+        band = np.sort(prof[:, tip_band], axis=1)
+        peak = band[:, int(0.9 * (band.shape[1] - 1))]                   # the 90th percentile (lower sample)
+        lev_t = 0.5 * (peak + bg_ray)
+        rt, okt = _outer_crossing(prof, rr, lev_t)
+        # a ray on a tip sees a bead brighter than the global half level, and its tip edge lies within the
+        # edge's blur of the half-level edge (a ray into a gap between edge beads does neither)
+        okt &= used & (peak > level) & (np.abs(rt - redge) < w)
+        tx, ty = cx0 + np.cos(ang) * rt, cy0 + np.sin(ang) * rt
+    else:
+        okt, tx, ty = used, ex, ey
+    try:
+        hull_r = hull_circle(tx[okt], ty[okt], (cx, cy), n_rays=n_rays)[2]
+    except (ParameterError, QhullError):   # fewer than 3 points, or all on a line: no tip outline
+        hull_r = float("nan")
     return PackingMeasurement(cx, cy, R, area, level, polarity, mask, solid, flat, ang,
-                              np.hypot(ex - cx, ey - cy), used, _edge_sigma(prof, rr, redge, used), parts)
+                              np.hypot(ex - cx, ey - cy), used, _edge_sigma(prof, rr, redge, used), parts, hull_r)
 
 
 def _edge_sigma(prof, rr, redge, used):

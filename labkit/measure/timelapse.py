@@ -96,6 +96,7 @@ class FrameResult:
     ring_crack_angle_deg: float = np.nan
     clusters: list = field(default_factory=list)
     moved: dict = field(default_factory=dict)
+    hull_radius_px: float = np.nan      # the tip outline (segment_packing's hull circle), for the Biot fit
 
 
 def measure_frame(img, index, opts: AnalysisOptions, *, keep=False):
@@ -163,7 +164,7 @@ def measure_frame(img, index, opts: AnalysisOptions, *, keep=False):
                       float(areas.mean() / (np.pi * rb * rb)) if areas.size else np.nan,
                       float(areas.max() / cf.outline_area_px) if areas.size else np.nan,
                       cf.n_segments, cf.n_junctions, cf.skeleton_length_px, ring_total, cf.clusters,
-                      {str(k): v for k, v in cf.moved.items()})
+                      {str(k): v for k, v in cf.moved.items()}, m.hull_radius_px)
     return (res, (m, cf)) if keep else res
 
 

@@ -18,8 +18,9 @@ class TimelapseAnalysis(Result):
     ----------
     timeseries : pandas.DataFrame
         One row per frame: ``frame``, ``time_s``, the outline's centre and
-        radius (``radius_px``, ``radius_um``), area, intensity gradient, crack
-        angle and count.
+        radius (``radius_px``, ``radius_um``: the half-level circle), the tip outline
+        (``tip_radius_px``, ``tip_radius_um``: the circle through the edge beads' tips, which
+        the Biot fit uses; docs/physics.md 23), area, intensity gradient, crack angle and count.
     cracks : pandas.DataFrame
         One row per crack and frame (:func:`labkit.measure.cracks.measure_cracks`): its sector
         where it meets the outline (``angle_deg``, ``width_deg``; the widths of a frame add up to
@@ -287,7 +288,7 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     t = np.asarray(ft.time, dtype=float) if dt else np.arange(n, dtype=float)
     um = px if px else np.nan
     col = {k: np.array([getattr(r, k) for r in results], dtype=float) for k in (
-        "center_x_px", "center_y_px", "radius_px", "area_px", "intensity_gradient", "crack_angle_deg", "background",
+        "center_x_px", "center_y_px", "radius_px", "hull_radius_px", "area_px", "intensity_gradient", "crack_angle_deg", "background",
         "bead_radius_px", "bead_scale_px", "outline_area_px", "crack_area_px", "crack_area_fraction", "pore_area_px",
         "mean_cluster_beads", "largest_cluster_fraction", "skeleton_length_px", "ring_crack_angle_deg")}
     ts = pd.DataFrame({
@@ -296,6 +297,7 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
         "status": [r.status for r in results],
         "center_x_px": col["center_x_px"], "center_y_px": col["center_y_px"],
         "radius_px": col["radius_px"], "radius_um": col["radius_px"] * um,
+        "tip_radius_px": col["hull_radius_px"], "tip_radius_um": col["hull_radius_px"] * um,
         "area_px": col["area_px"],
         "intensity_gradient": col["intensity_gradient"],
         "crack_angle_deg": col["crack_angle_deg"],
@@ -414,9 +416,12 @@ def _biot(summary, proto, beads, t, ts, px, dt) -> list:
 
         mat = get_material("sephadex-g50f")
         notes.append("no --protocol: Biot estimates use the sephadex-g50f preset (S, delta_wet, D_wet)")
-    ok = np.isfinite(ts["radius_um"].to_numpy())
+    # the tip outline (the circle through the edge beads' tips) is what the outline model describes
+    # (docs/physics.md 23); the half-level circle ``radius_um`` moves 0.6-0.9 times as much
+    R_tip = ts["tip_radius_um"].to_numpy()
+    ok = np.isfinite(R_tip)
     if ok.sum() >= 3:
-        summary["biot"] = biot_estimates(t[ok], ts["radius_um"].to_numpy()[ok], S=mat.S, delta_wet=mat.delta_wet,
+        summary["biot"] = biot_estimates(t[ok], R_tip[ok], S=mat.S, delta_wet=mat.delta_wet,
                                          D_wet_cm2_s=mat.D_wet_cm2_s, bead_radius_um=mat.R_wet_um)
         summary["biot"]["material"] = mat.name
     return notes

@@ -169,7 +169,7 @@ def watch(folder, *, protocol, out, beads=None, pixel_size_um=None, interval_s=N
                 try:
                     with open_stack(p) as st:
                         img = st[0]
-                    row["radius_um"] = segment_packing(img, polarity=polarity).radius_px * px
+                    row["radius_um"] = segment_packing(img, polarity=polarity).hull_radius_px * px
                 except LabkitError as exc:
                     row["status"] = " ".join(str(exc).split())[:200]
                 tracker.add(row["time_s"], row["radius_um"])

@@ -14,12 +14,16 @@ S, DW, D_CM2_S, BEAD_UM = 1.4, 0.22, 8.6e-7, 67.0
 D_UM2_S = D_CM2_S * 1e8
 
 
-def _model_curve(Bi, *, n=51, dtau=0.01, O0=861.8, noise_um=0.0, seed=0):
-    """The outline model's own R(t) at the DEM Bi, frames every dtau (DEM tau), with seeded noise."""
+def _model_curve(Bi, *, n=51, dtau=0.01, O0=893.3, noise_um=0.0, seed=0, dem=True):
+    """The outline model's own R(t) at the DEM Bi, frames every dtau (DEM tau), with seeded noise.
+
+    ``O0`` 893.3 um: the tip outline of the 187-bead disk of 67 um beads at delta_wet 0.22.
+    ``dem``: with the DEM-surrogate correction (the fit's default model)."""
     g = wet_geometry(O0, BEAD_UM, DW)
     tau = np.arange(n) * dtau
     t = tau * (g["rho"] * BEAD_UM) ** 2 / D_UM2_S                  # tau = D_wet t / R_pack^2
-    st, be = outline_table(S, DW, g["rho"], g["edge_exposure"], tau.max()).curves(tau)(np.log(Bi))
+    table = outline_table(S, DW, g["rho"], g["edge_exposure"], tau.max(), dem_correction=dem)
+    st, be = table.curves(tau)(np.log(Bi))
     R = (O0 - BEAD_UM) * (1 + st) + BEAD_UM * be
     return t, R + np.random.default_rng(seed).normal(0.0, noise_um, n)
 
@@ -48,7 +52,48 @@ def test_outline_fit_is_exact_on_noise_free_model_curves():
     t, R = _model_curve(7.0)
     f = fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
     assert f["Bi"] == pytest.approx(7.0, rel=0.01)
-    assert f["R_outline_wet_um"] == pytest.approx(861.8, abs=0.05)
+    assert f["R_outline_wet_um"] == pytest.approx(893.3, abs=0.05)
+    assert f["model"]["dem_surrogate"] is True
+
+
+def test_continuum_outline_model_without_the_dem_surrogate():
+    # the continuum limit's own curve, fitted with dem_surrogate=False: exact to the table's 1 %;
+    # fitted with the surrogate it is read as another Bi (the correction is not zero at Bi = 7)
+    t, R = _model_curve(7.0, dem=False)
+    f = fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM, dem_surrogate=False)
+    assert f["Bi"] == pytest.approx(7.0, rel=0.01)
+    assert f["model"]["dem_surrogate"] is False
+    g = fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    assert abs(g["Bi"] / 7.0 - 1.0) > 0.02
+
+
+def test_outside_the_surrogate_table_the_continuum_model_is_used_and_said():
+    from labkit.inference.outline import correction_covers, dem_outline_correction
+
+    assert not correction_covers(1.8, DW)
+    with pytest.raises(ParameterError, match="S in"):
+        dem_outline_correction(1.8, DW, [0.0], [0.1])
+    t, R = _model_curve(7.0, dem=False)
+    b = biot_estimates(t, R, S=1.8, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    assert b["model"]["dem_surrogate"] is False
+    assert any("DEM-surrogate" in n for n in b["notes"])
+
+
+def test_dem_surrogate_recovers_a_held_out_dem_run():
+    # labkit's DEM at S = 1.3, delta_wet = 0.35, Bi = 2 (not a Bi of the surrogate's table: 0.56, 1.78, 5.6,
+    # ...), the exact tip outline of its disks every 0.01 tau to 0.5 (about 2 s): the issue's 25 %. The
+    # continuum outline alone reads it 1.45 times high (measured: 2.13 and 2.90; docs/biot.md).
+    from labkit.inference.outline import tip_outline
+    from labkit.models.dem.simulate import simulate
+    from labkit.synth import dem_frames_at
+
+    r = simulate(1.3, 2.0, 0.35, M=187, F_fr=0.003, n_frames=100_000, relaxation="fire")
+    tau = np.arange(0.0, 0.5001, 0.01)
+    O = np.array([tip_outline(f["positions"], f["radii"]) for f in dem_frames_at(r.frames, tau)]) * BEAD_UM
+    t = tau * (r.inputs["rho"] * BEAD_UM) ** 2 / D_UM2_S
+    kw = dict(S=1.3, delta_wet=0.35, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    assert fit_outline(t, O, **kw)["Bi"] == pytest.approx(2.0, rel=0.25)
+    assert fit_outline(t, O, dem_surrogate=False, **kw)["Bi"] > 1.25 * 2.0
 
 
 def test_early_window_uses_only_frames_up_to_tau_early():

@@ -42,7 +42,10 @@ def test_dem_round_trip_rc_recovers_bi_and_regime_and_early_prediction():
     for t, R in zip(rt["time_s"][tau <= TAU_EARLY + 1e-9], rt["radius_um"][tau <= TAU_EARLY + 1e-9], strict=True):
         tr.add(t, R)
     early = tr.estimate()
-    assert early["fit_quality"]["n_frames"] == 11
+    # the 11 frames fed (tau = 0, ..., 0.10 by the DEM's R_pack); the fit computes tau with the R_pack of the
+    # measured wet outline, 0.2 px inside the exact one here, so the last frame may fall at tau = 0.1005
+    assert early["fit_quality"]["n_frames"] in (10, 11)
+    assert early["fit_quality"]["tau_window"][1] <= TAU_EARLY + 1e-9
     assert predict_regime(S, early["Bi"], d, F) == "RC"
 
 
@@ -57,16 +60,18 @@ def test_measured_outline_follows_the_rendered_disks():
 
 
 CASES = [(S, d, Bi) for S, d in [(1.3, 0.35), (1.4, 0.22)] for Bi in (1.0, 3.0, 10.0, 30.0, 100.0)]
-# cases where the designated Bi is within 25 % at 8 px per bead radius (docs/biot.md); the others are
-# within a factor 2.3 (S = 1.3, delta_wet = 0.35, Bi = 1: the packing barely moves, 4 um in tau 0.5)
-WITHIN_25 = {(1.3, 0.35, 10.0), (1.3, 0.35, 30.0), (1.4, 0.22, 1.0), (1.4, 0.22, 3.0), (1.4, 0.22, 30.0)}
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("px", [8.0, 16.0])
 @pytest.mark.parametrize("S, d, Bi", CASES)
-def test_dem_round_trip_regime_and_bi(S, d, Bi):
-    rt = dem_roundtrip(S, Bi, d, F_fr=F_FR)
+def test_dem_round_trip_regime_and_bi(S, d, Bi, px):
+    # labkit's DEM (M = 187, F_fr = 0.003), frames every 0.01 tau to 0.5 with noise, blur, gradient and
+    # vignetting, the tip outline of segment_packing, the DEM-surrogate outline model (docs/biot.md):
+    # the issue's 25 % on every case (measured 0.91-1.20 of the DEM's Bi; docs/data/biot_roundtrip.json)
+    rt = dem_roundtrip(S, Bi, d, F_fr=F_FR, px_per_R=px)
     b = rt["biot"]
+    assert b["model"]["dem_surrogate"] is True
     early = BiotTracker(S=S, delta_wet=d, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
     for t, R in zip(rt["time_s"], rt["radius_um"], strict=True):
         early.add(t, R)
@@ -76,22 +81,28 @@ def test_dem_round_trip_regime_and_bi(S, d, Bi):
         assert predict_regime(S, Bi, d, F) == rt["truth"]["regime"]
         assert predict_regime(S, b["Bi"], d, F) == rt["truth"]["regime"]
         assert predict_regime(S, e["Bi"], d, F) == rt["truth"]["regime"]
-    if (S, d, Bi) in WITHIN_25:
-        assert b["Bi"] == pytest.approx(Bi, rel=0.25)
-    else:
-        assert Bi / 2.5 < b["Bi"] < 2.5 * Bi
+    assert b["Bi"] == pytest.approx(Bi, rel=0.25)
+
+
+# S = 1.3, delta_wet = 0.35, Bi = 1 in the continuum model: the outline moves by 0.09 um up to tau = 0.5 (the
+# pitch's growth cancels the edge beads' shrinkage, docs/physics.md 23), so its Bi is not identifiable there
+NOT_IDENTIFIABLE = {(1.3, 0.35, 1.0)}
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("px", [8.0, 16.0])
 @pytest.mark.parametrize("S, d, Bi", CASES)
-def test_continuum_round_trip_regime_and_bi(S, d, Bi):
-    # frames from the continuum model at Bi_c (eqn:bc's convention); the fitted DEM Bi converts back
-    rt = continuum_roundtrip(S, float(biot_dem_to_continuum(Bi, S, d)), d)
+def test_continuum_round_trip_regime_and_bi(S, d, Bi, px):
+    # frames from the continuum model at Bi_c (eqn:bc's convention), fitted with the continuum outline model
+    # (no DEM surrogate: these frames are the continuum's); the fitted DEM Bi converts back
+    rt = continuum_roundtrip(S, float(biot_dem_to_continuum(Bi, S, d)), d, px_per_R=px)
     bi_true = rt["truth"]["Bi"]
     b = rt["biot"]
+    assert b["model"]["dem_surrogate"] is False
     assert b["Bi_continuum"] == pytest.approx(b["Bi"] * b["model"]["K"], rel=1e-12)
     if _away_from_border(S, bi_true, d):
         assert predict_regime(S, b["Bi"], d, F) == predict_regime(S, bi_true, d, F)
-    # within 25 % except S = 1.3, delta_wet = 0.35, Bi = 1, where the packing barely moves (1.44; docs/biot.md)
-    tol = 0.6 if (S == 1.3 and Bi == 1.0) else 0.25
-    assert b["Bi"] == pytest.approx(bi_true, rel=tol)
+    if (S, d, Bi) in NOT_IDENTIFIABLE:
+        assert np.ptp(rt["radius_truth_um"]) < 0.5          # the exact outline moves less than 0.5 um
+    else:
+        assert b["Bi"] == pytest.approx(bi_true, rel=0.25)
