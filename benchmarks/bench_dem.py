@@ -8,7 +8,10 @@ with F_fr = 0 when ``--frictionless``). The first runs compile the numba kernels
 run alternately in the same process, so that the ratio of their times is
 measured under the same load (the machine is shared: the load average from
 ``os.getloadavg`` is printed beside each line). Relaxation throughput is
-bead-iterations of FIRE per second of time spent in the relaxation.
+bead-iterations of FIRE per second of time spent in the relaxation. For the last run of
+each size a second line splits the wall time: relaxations in the drying steps, relaxations
+after bond breaks (``DryingState.break_bonds``), the exposure, the transport solves, and
+the rest (coefficients, recording, Python).
 """
 
 from __future__ import annotations
@@ -34,16 +37,26 @@ def main():
     from labkit.models.dem import state
 
     timer = {"t": 0.0}
-    orig = state._Mechanics.relax
+    phases = dict.fromkeys(("relax", "relax_breaks", "exposure", "transport"), 0.0)
 
-    def timed(self, *args):
-        t0 = time.perf_counter()
-        try:
-            return orig(self, *args)
-        finally:
-            timer["t"] += time.perf_counter() - t0
+    def timed(cls, name, key):
+        orig = getattr(cls, name)
 
-    state._Mechanics.relax = timed
+        def run(self, *args):
+            t0 = time.perf_counter()
+            try:
+                return orig(self, *args)
+            finally:
+                phases[key] += time.perf_counter() - t0
+                if key == "relax":
+                    timer["t"] += time.perf_counter() - t0
+
+        setattr(cls, name, run)
+
+    timed(state._Mechanics, "relax", "relax")
+    timed(state.DryingState, "break_bonds", "relax_breaks")     # its relaxations after bond breaks
+    timed(state._Sight, "exposure", "exposure")
+    timed(state.DryingState, "_implicit_step", "transport")
     rels = a.relaxations.split(",")
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
           f"S = 1.4, Bi = 20, delta_wet = 0.22, F_fr = {a.F_fr:g}")
@@ -56,9 +69,11 @@ def main():
         for _ in range(reps):
             for rel in rels:
                 timer["t"] = 0.0
+                for k in phases:
+                    phases[k] = 0.0
                 load = os.getloadavg()[0]
                 r = sim.simulate(1.4, 20.0, 0.22, M=M, F_fr=a.F_fr, n_frames=2, relaxation=rel)
-                res[rel].append((r.wall_s, timer["t"], load, r))
+                res[rel].append((r.wall_s, timer["t"], load, r, dict(phases)))
         for rel in rels:
             w = [x[0] for x in res[rel]]
             r = res[rel][-1][3]
@@ -71,6 +86,12 @@ def main():
                   f"{max(w):.2f}); relaxation {thr / 1e6:.1f} M bead-iterations/s, "
                   f"{100 * statistics.median(x[1] / x[0] for x in res[rel]):.0f} % of the run; load "
                   f"{statistics.mean(x[2] for x in res[rel]):.1f}", flush=True)
+            ph = res[rel][-1][4]
+            wall = res[rel][-1][0]
+            print(f"    last run: {len(r.timeseries['tau']) - 1} relaxed steps; relaxation in steps "
+                  f"{ph['relax'] - ph['relax_breaks']:.2f} s, after bond breaks {ph['relax_breaks']:.2f} s, "
+                  f"exposure {ph['exposure']:.2f} s, transport solve {ph['transport']:.2f} s, rest "
+                  f"{wall - ph['relax'] - ph['exposure'] - ph['transport']:.2f} s", flush=True)
         if len(rels) > 1:
             ratio = statistics.median(x[0] for x in res[rels[0]]) / statistics.median(x[0] for x in res[rels[1]])
             print(f"M={M}: {rels[0]} / {rels[1]} wall ratio {ratio:.2f}", flush=True)

@@ -113,8 +113,9 @@ def simulate(S, Bi, delta_wet, *, M=187, F_fr=0.0, H=1.0, polydispersity=0.0, se
         open at the end, docs/physics.md 17) or the paper's literal rule; both are
         in the summary (``regime_closure``, ``regime_paper``).
     relaxation : {"fire", "fast"}
-        FIRE as published, or FIRE started at its largest time step (same
-        equilibria within the tests' tolerances, about 1.25 times faster).
+        FIRE as published, or the fast quasi-static solver (docs/physics.md 21, 24:
+        the same bond breaks in the same order on the Fig. 4 runs tested, about
+        5 times faster).
     progress : callable, optional
         Called with the fraction done, 0 to 1.
 

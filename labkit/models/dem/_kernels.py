@@ -348,3 +348,347 @@ def strain_energy(pos, R, K, pairs, bonds, intact, dij):
         if intact[b] == 1:
             energy -= _hertz_energy(pos, R, K, bonds[b, 0], bonds[b, 1])
     return energy
+
+
+# ------------------------------------------------------------ the fast relaxation (issue 16)
+
+@nb.njit(cache=True)
+def pair_table(R, K, pairs, bonds, intact, dij, bond_pair):
+    """Per Verlet pair, the constants of one relaxation (R and K do not change during it).
+
+    ``bond_pair[b]`` is the row of bond ``b`` in ``pairs`` (-1 if absent). Returns
+    ``(r_sum, c_hertz, f_bond, lone)``: ``R_i + R_j``; ``(4/3) E_bar R_bar^(1/2)``
+    (``eqn:contactforce``, ``eqn:eij``); the capillary force of the pair's intact bond
+    (``eqn:cap``, 0 without one, -1 never); ``lone`` the intact bonds not in ``pairs``.
+    """
+    P = pairs.shape[0]
+    r_sum = np.empty(P)
+    c_hertz = np.empty(P)
+    f_bond = np.zeros(P)
+    for p in range(P):
+        i, j = pairs[p, 0], pairs[p, 1]
+        r_sum[p] = R[i] + R[j]
+        r_bar = R[i] * R[j] / (R[i] + R[j])
+        e_bar = 1.0 / ((1.0 - NU * NU) * (1.0 / K[i] + 1.0 / K[j]))   # eqn:eij
+        c_hertz[p] = 4.0 / 3.0 * e_bar * math.sqrt(r_bar)             # eqn:contactforce
+    n_lone = 0
+    for b in range(bonds.shape[0]):
+        if intact[b] == 1 and bond_pair[b] < 0:
+            n_lone += 1
+    lone = np.empty(n_lone, np.int64)
+    n_lone = 0
+    for b in range(bonds.shape[0]):
+        if intact[b] == 0:
+            continue
+        i, j = bonds[b, 0], bonds[b, 1]
+        f = math.sqrt(dij[b] * (R[i] * R[j] / (R[i] + R[j])))           # eqn:cap, eqn:capbridgeradius
+        if bond_pair[b] >= 0:
+            f_bond[bond_pair[b]] = f
+        else:
+            lone[n_lone] = b
+            n_lone += 1
+    return r_sum, c_hertz, f_bond, lone
+
+
+@nb.njit(cache=True)
+def _forces_fast(pos, R, pairs, r_sum, c_hertz, f_bond, bonds, dij, lone, F):
+    """Net forces (Hertz contacts and intact bonds, one pass over the Verlet pairs); return the largest bond gap."""
+    gmax = -np.inf
+    F[:] = 0.0
+    for p in range(pairs.shape[0]):
+        i, j = pairs[p, 0], pairs[p, 1]
+        dx, dy, dist = _separation(pos, i, j)
+        ov = r_sum[p] - dist
+        f = -f_bond[p]                                                 # eqn:cap (attractive)
+        if f != 0.0 and -ov > gmax:
+            gmax = -ov
+        if ov > 0.0:
+            f += c_hertz[p] * ov * math.sqrt(ov)                        # eqn:contactforce
+        if f != 0.0 and dist > 0.0:
+            fx = f * dx / dist
+            fy = f * dy / dist
+            F[j, 0] += fx
+            F[j, 1] += fy
+            F[i, 0] -= fx
+            F[i, 1] -= fy
+    for b in lone:                                                     # intact bonds outside the list
+        i, j = bonds[b, 0], bonds[b, 1]
+        dx, dy, dist = _separation(pos, i, j)
+        g = dist - R[i] - R[j]
+        if g > gmax:
+            gmax = g
+        f = math.sqrt(dij[b] * (R[i] * R[j] / (R[i] + R[j])))           # eqn:cap
+        F[j, 0] -= f * dx / dist
+        F[j, 1] -= f * dy / dist
+        F[i, 0] += f * dx / dist
+        F[i, 1] += f * dy / dist
+    return gmax
+
+
+@nb.njit(cache=True)
+def fire_relax_fast(pos, R, K, pairs, bond_pair, bonds, intact, dij, F_fr, ftol, gap_tol, max_iter,
+                    dt_max, ref_pos, skin, F_ext, dt0_frac=1.0):
+    """:func:`fire_relax` with the same dynamics and stopping rules, in fewer operations.
+
+    The pair constants are computed once (:func:`pair_table`), contacts and bonds share one
+    pass over the Verlet pairs (``bond_pair`` maps bonds to pairs), ``d^1.5`` is ``d sqrt(d)``,
+    and the strain energy is computed once, at the end. Results agree with
+    :func:`fire_relax` to round-off along the same trajectory. Returns
+    ``(status, iterations, max effective force, strain energy)``.
+    """
+    M = pos.shape[0]
+    r_sum, c_hertz, f_bond, lone = pair_table(R, K, pairs, bonds, intact, dij, bond_pair)
+    F = np.zeros((M, 2))
+    v = np.zeros((M, 2))
+    dt = dt0_frac * dt_max
+    alpha = 0.1
+    n_pos = 0
+    fmax = 0.0
+    half_skin2 = (0.5 * skin) ** 2
+    status = MAX_ITER
+    n_it = max_iter
+    for it in range(max_iter):
+        gmax = _forces_fast(pos, R, pairs, r_sum, c_hertz, f_bond, bonds, dij, lone, F)
+        # friction (as _effective) and FIRE's sums in one pass: F becomes the effective force
+        fmax = 0.0
+        power = 0.0
+        vn = 0.0
+        fn = 0.0
+        for i in range(M):
+            fx = F[i, 0] + F_ext[i, 0]
+            fy = F[i, 1] + F_ext[i, 1]
+            f = math.sqrt(fx * fx + fy * fy)
+            if f <= F_fr:
+                fx = 0.0
+                fy = 0.0
+            else:
+                s = 1.0 - F_fr / f
+                fx *= s
+                fy *= s
+                if f - F_fr > fmax:
+                    fmax = f - F_fr
+            F[i, 0] = fx
+            F[i, 1] = fy
+            power += fx * v[i, 0] + fy * v[i, 1]
+            vn += v[i, 0] ** 2 + v[i, 1] ** 2
+            fn += fx * fx + fy * fy
+        if fmax < ftol:
+            status, n_it = CONVERGED, it
+            break
+        if gmax > gap_tol:
+            status, n_it = OVERSTRETCHED, it
+            break
+        vn = math.sqrt(vn)
+        fn = math.sqrt(fn)
+        if power > 0.0:
+            n_pos += 1
+            if fn > 0.0:
+                a = alpha * vn / fn
+                for i in range(M):
+                    v[i, 0] = (1.0 - alpha) * v[i, 0] + a * F[i, 0]
+                    v[i, 1] = (1.0 - alpha) * v[i, 1] + a * F[i, 1]
+            if n_pos > 5:
+                dt = min(dt * 1.1, dt_max)
+                alpha *= 0.99
+        else:
+            n_pos = 0
+            dt *= 0.5
+            alpha = 0.1
+            v[:] = 0.0
+        moved = False
+        for i in range(M):
+            if F[i, 0] == 0.0 and F[i, 1] == 0.0:
+                v[i, 0] = 0.0       # pinned by friction
+                v[i, 1] = 0.0
+                continue
+            v[i, 0] += dt * F[i, 0]
+            v[i, 1] += dt * F[i, 1]
+            pos[i, 0] += dt * v[i, 0]
+            pos[i, 1] += dt * v[i, 1]
+            ddx = pos[i, 0] - ref_pos[i, 0]
+            ddy = pos[i, 1] - ref_pos[i, 1]
+            if ddx * ddx + ddy * ddy > half_skin2:
+                moved = True
+        if moved:
+            status, n_it = REBUILD, it + 1
+            break
+    energy = net_forces(pos, R, K, pairs, bonds, intact, dij, F)
+    return status, n_it, fmax, energy
+
+
+@nb.njit(cache=True)
+def implicit_transport_cg(v, w, bonds, g, k, v_dry, dtau, rtol, max_iter, x):
+    """Solve the backward-Euler transport step by Jacobi-preconditioned conjugate gradients.
+
+    ``(W + dtau A) x = W v + dtau k v_dry``, ``A`` the bond conductances' graph Laplacian plus
+    ``diag(k)`` (``eqn:volchange``; the system :meth:`.state.DryingState._implicit_step` solves
+    by SuperLU). ``A`` is symmetric positive semi-definite and ``W`` positive diagonal, so CG
+    applies; starting from ``x`` (updated in place, usually ``v``). Stops when the largest
+    residual is below ``rtol`` times the largest entry of the right-hand side. Returns the
+    iterations, or -1 if ``max_iter`` were not enough.
+    """
+    M = v.shape[0]
+    b = w * v + dtau * k * v_dry
+    diag = w + dtau * k
+    for e in range(bonds.shape[0]):
+        diag[bonds[e, 0]] += dtau * g[e]
+        diag[bonds[e, 1]] += dtau * g[e]
+    bmax = np.max(np.abs(b))
+    r = np.empty(M)
+    Ap = np.empty(M)
+
+    def apply(xx, out):
+        for i in range(M):
+            out[i] = (w[i] + dtau * k[i]) * xx[i]
+        for e in range(bonds.shape[0]):
+            i, j = bonds[e, 0], bonds[e, 1]
+            q = dtau * g[e] * (xx[i] - xx[j])
+            out[i] += q
+            out[j] -= q
+
+    apply(x, Ap)
+    r[:] = b - Ap
+    z = r / diag
+    p = z.copy()
+    rz = np.dot(r, z)
+    for it in range(max_iter + 1):
+        if np.max(np.abs(r)) <= rtol * bmax:
+            return it
+        if it == max_iter:
+            break
+        apply(p, Ap)
+        a = rz / np.dot(p, Ap)
+        x += a * p
+        r -= a * Ap
+        z[:] = r / diag
+        rz_new = np.dot(r, z)
+        p[:] = z + (rz_new / rz) * p
+        rz = rz_new
+    return -1
+
+
+@nb.njit(cache=True)
+def exposure_near_fast(pos, R, near_ptr, near_idx, nbr_ptr, nbr_idx, out):
+    """:func:`exposure_near` without allocations per bead: the same angles, the same result.
+
+    The shadows are sorted by insertion into scratch arrays instead of ``np.argsort``; the
+    union of the intervals does not depend on the order of equal starts, so the result is
+    that of :func:`exposure_near` to the last bit.
+    """
+    M = pos.shape[0]
+    near = 2.2 * R.max()
+    n_max = 0
+    for i in range(M):
+        n_max = max(n_max, nbr_ptr[i + 1] - nbr_ptr[i], near_ptr[i + 1] - near_ptr[i])
+    s = np.empty(2 * n_max)
+    e = np.empty(2 * n_max)
+    for i in range(M):
+        if _covered_sorted(pos, R, near_ptr, near_idx, i, near, s, e) >= 2.0 * math.pi:
+            out[i] = 0.0
+        else:
+            out[i] = max(0.0, 1.0 - _covered_sorted(pos, R, nbr_ptr, nbr_idx, i, np.inf, s, e) / (2.0 * math.pi))
+
+
+@nb.njit(cache=True)
+def _covered_sorted(pos, R, nbr_ptr, nbr_idx, i, within, s, e):
+    """:func:`_covered` with the shadows kept sorted by start in the scratch arrays ``s, e``."""
+    two_pi = 2.0 * math.pi
+    m = 0
+    for k in range(nbr_ptr[i], nbr_ptr[i + 1]):
+        j = nbr_idx[k]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        if d > within:
+            continue
+        if d <= R[j]:
+            return two_pi
+        half = math.asin(R[j] / d)
+        st = (math.atan2(dy, dx) - half) % two_pi
+        en = st + 2.0 * half
+        if en > two_pi:
+            m = _insert(s, e, m, st, two_pi)
+            m = _insert(s, e, m, 0.0, en - two_pi)
+        else:
+            m = _insert(s, e, m, st, en)
+    if m == 0:
+        return 0.0
+    covered = 0.0
+    cs = s[0]
+    ce = e[0]
+    for k in range(1, m):
+        st = s[k]
+        en = e[k]
+        if st > ce:
+            covered += ce - cs
+            cs = st
+            ce = en
+        elif en > ce:
+            ce = en
+    covered += ce - cs
+    return min(covered, two_pi)
+
+
+@nb.njit(cache=True, inline="always")
+def _insert(s, e, m, st, en):
+    k = m
+    while k > 0 and s[k - 1] > st:
+        s[k] = s[k - 1]
+        e[k] = e[k - 1]
+        k -= 1
+    s[k] = st
+    e[k] = en
+    return m + 1
+
+
+@nb.njit(cache=True)
+def exposure_update(pos, R, ref_pos, ref_R, last, angle_tol, near_ptr, near_idx, nbr_ptr, nbr_idx, out):
+    """:func:`exposure_near_fast`, the line-of-sight sweep kept from ``last`` where nothing moved.
+
+    Every bead takes the fast path over its contacts (exact). A bead they do not cover keeps its
+    value from ``last`` (computed at ``ref_pos, ref_R``) unless, for a bead ``j`` of its list, an
+    edge of ``j``'s shadow may have turned by more than ``angle_tol`` (radians): the turn of the
+    direction to ``j`` (from the cross product, ``sin`` of the angle) plus a bound on the change
+    of the half-width ``asin(R_j / d)`` (its change in ``R_j / d`` times the slope of ``asin`` at
+    the larger of the two values); then it is swept again. Returns ``(swept, open)``: the beads
+    swept again and the beads the contacts do not cover.
+    """
+    M = pos.shape[0]
+    near = 2.2 * R.max()
+    n_max = 0
+    for i in range(M):
+        n_max = max(n_max, nbr_ptr[i + 1] - nbr_ptr[i], near_ptr[i + 1] - near_ptr[i])
+    s = np.empty(2 * n_max)
+    e = np.empty(2 * n_max)
+    n_swept = 0
+    n_open = 0
+    for i in range(M):
+        if _covered_sorted(pos, R, near_ptr, near_idx, i, near, s, e) >= 2.0 * math.pi:
+            out[i] = 0.0
+            continue
+        n_open += 1
+        stale = False
+        for k in range(nbr_ptr[i], nbr_ptr[i + 1]):
+            j = nbr_idx[k]
+            rx = pos[j, 0] - pos[i, 0]
+            ry = pos[j, 1] - pos[i, 1]
+            qx = ref_pos[j, 0] - ref_pos[i, 0]
+            qy = ref_pos[j, 1] - ref_pos[i, 1]
+            d = math.sqrt(rx * rx + ry * ry)
+            d0 = math.sqrt(qx * qx + qy * qy)
+            s1 = R[j] / d
+            s0 = ref_R[j] / d0
+            big = max(s1, s0)
+            if big >= 1.0:
+                stale = True
+                break
+            turn = abs(rx * qy - ry * qx) / (d * d0)                             # sin of the turn
+            if turn + abs(s1 - s0) / math.sqrt(1.0 - big * big) > angle_tol:
+                stale = True
+                break
+        if stale:
+            n_swept += 1
+            out[i] = max(0.0, 1.0 - _covered_sorted(pos, R, nbr_ptr, nbr_idx, i, np.inf, s, e) / (2.0 * math.pi))
+        else:
+            out[i] = last[i]
+    return n_swept, n_open

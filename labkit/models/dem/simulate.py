@@ -150,9 +150,12 @@ def simulate(
         (``regime_closure``, ``regime_paper``).
     relaxation : {"fire", "fast"}
         Quasi-static solver: ``"fire"`` (FIRE, each relaxation starting at a tenth of its
-        largest time step, as before) or ``"fast"`` (FIRE starting at its largest time step:
-        1.3-1.7 times fewer iterations, the same bond breaks within FIRE's own tolerance,
-        docs/physics.md 21).
+        largest time step, as before) or ``"fast"`` (FIRE from its largest time step with
+        cheaper kernels, one relaxation per two transport steps, each started half the last
+        relaxation's displacement ahead, conjugate-gradient transport solves and the exposure
+        reused where no shadow has turned by 0.005 rad: 5-6 times faster at M = 187-1000, the
+        same bond breaks in the same order on the Fig. 4 runs tested, break times within 3 %
+        and final positions within 0.01 ``R_wet``; docs/physics.md 21 and 24).
 
     Returns
     -------

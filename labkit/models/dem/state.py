@@ -36,6 +36,16 @@ __all__ = ["DryingState"]
 
 _SKIN = 0.3          # Verlet-list skin, in R_wet
 _REACH = 8.0         # beads farther than this are ignored in the line of sight, in R_wet
+# "fast" (docs/physics.md 24): transport steps per relaxation, and the fraction of the last
+# relaxation's displacement a warm start moves ahead (1 gives the lagging state of physics.md 21)
+_FAST_SUBSTEPS = 2
+_WARM_FRAC = 0.5
+# "fast": the line-of-sight sweep of a bead the contacts do not cover is reused while no edge of a
+# shadow on it can have turned by more than _EXPOSURE_ANGLE (radians) since the last full
+# computation: an error in its exposure of at most about 0.005 / (2 pi) = 0.0008 per shadow edge
+# (docs/physics.md 24)
+_EXPOSURE_ANGLE = 0.005
+_CG_RTOL = 1e-14     # residual of the conjugate-gradient transport step over max |rhs| (near round-off)
 #: Quasi-static solvers of :meth:`DryingState.step` (docs/physics.md 21).
 RELAXATIONS = ("fire", "fast")
 _SERIES = ("tau", "packing_radius", "n_broken", "strain_energy", "psi_mean", "psi_min", "psi_max", "water",
@@ -67,13 +77,35 @@ def _exposure(pos, R):
 
 
 class _Sight:
-    """Line-of-sight lists kept while no bead has moved by more than ``margin``."""
+    """Line-of-sight lists kept while no bead has moved by more than ``margin``.
 
-    def __init__(self, margin=0.5):
+    With ``fast``, the line-of-sight sweep of a bead its contacts do not cover is reused while no
+    shadow on it can have turned by more than ``_EXPOSURE_ANGLE`` since the last full computation
+    (:func:`._kernels.exposure_update`; docs/physics.md 24).
+    """
+
+    def __init__(self, margin=0.5, fast=False):
         self.margin = margin
         self.ref = None
+        self.fast = fast
+        self.kernel = kernels.exposure_near_fast if fast else kernels.exposure_near   # same results
+        self.last = None             # fast: (exposure, positions, radii) of the last full computation
 
     def exposure(self, pos, R):
+        if self.fast and self.last is not None and np.max(np.sum((pos - self.ref) ** 2, axis=1)) <= self.margin**2:
+            out = np.empty(len(pos))
+            swept, n_open = kernels.exposure_update(pos, R, self.last[1], self.last[2], self.last[0],
+                                                    _EXPOSURE_ANGLE, self.near_ptr, self.near_idx, self.ptr,
+                                                    self.idx, out)
+            if 2 * swept <= n_open:
+                return out
+            # most open beads swept again: start again from a full computation (no more work than this)
+        out = self._full(pos, R)
+        if self.fast:
+            self.last = (out.copy(), pos.copy(), R.copy())
+        return out
+
+    def _full(self, pos, R):
         if self.ref is None or np.max(np.sum((pos - self.ref) ** 2, axis=1)) > self.margin**2:
             self.ptr, self.idx = _sight_lists(pos, _REACH + 2 * self.margin)
             self.ref = pos.copy()
@@ -85,15 +117,16 @@ class _Sight:
             self.near_idx = self.idx[keep].copy()
             self.near_ptr = np.concatenate([[0], np.cumsum(np.bincount(owner[keep], minlength=len(pos)))])
         out = np.empty(len(pos))
-        kernels.exposure_near(pos, R, self.near_ptr, self.near_idx, self.ptr, self.idx, out)
+        self.kernel(pos, R, self.near_ptr, self.near_idx, self.ptr, self.idx, out)
         return out
 
 
 class _Mechanics:
     """Relaxation with a Verlet list that is rebuilt when beads have moved."""
 
-    def __init__(self, F_fr, ftol_frac, gap_tol, max_iter, dt0_frac=0.1):
+    def __init__(self, F_fr, ftol_frac, gap_tol, max_iter, dt0_frac=0.1, fast_kernel=False):
         self.dt0_frac = dt0_frac             # FIRE's first time step over dt_max (0.1: Bitzek et al.)
+        self.fast_kernel = fast_kernel       # kernels.fire_relax_fast (same dynamics, fewer operations)
         self.F_fr = F_fr
         self.ftol_frac = ftol_frac
         self.gap_tol = gap_tol
@@ -109,9 +142,27 @@ class _Mechanics:
             self._zero = np.zeros((M, 2))
         return self._zero
 
+    def _new_pairs(self, pos, R):
+        pairs = _pairs(pos, R)
+        if self.fast_kernel:                 # in bead order: 5 % faster force passes at M = 5000
+            pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+        return pairs
+
+    def _bond_pair(self, M, bonds):
+        # the row of each bond in the Verlet list (-1 if absent), recomputed when the list is rebuilt
+        if getattr(self, "_bp_for", None) is not self.pairs:
+            keys = self.pairs[:, 0] * M + self.pairs[:, 1]                 # query_pairs gives i < j
+            order = np.argsort(keys)
+            bk = np.minimum(bonds[:, 0], bonds[:, 1]) * M + np.maximum(bonds[:, 0], bonds[:, 1])
+            at = np.minimum(np.searchsorted(keys[order], bk), max(len(keys) - 1, 0))
+            found = (keys[order][at] == bk) if len(keys) else np.zeros(len(bk), bool)
+            self._bp = np.where(found, order[at] if len(keys) else 0, -1).astype(np.int64)
+            self._bp_for = self.pairs
+        return self._bp
+
     def relax(self, pos, R, K, bonds, intact, dij):
         if self.pairs is None or np.max(np.sum((pos - self.ref) ** 2, axis=1)) > (0.5 * _SKIN) ** 2:
-            self.pairs, self.ref = _pairs(pos, R), pos.copy()
+            self.pairs, self.ref = self._new_pairs(pos, R), pos.copy()
         R_bar = R[bonds[:, 0]] * R[bonds[:, 1]] / (R[bonds[:, 0]] + R[bonds[:, 1]])
         f_break = float(np.min(np.sqrt(dij * R_bar)))                      # eqn:cap: the weakest bond
         ftol = self.ftol_frac * f_break                                    # READINGS 3
@@ -122,13 +173,18 @@ class _Mechanics:
         dt_max = 0.35 / math.sqrt(6.0 * k_max)
         left = self.max_iter
         while True:
-            status, it, fmax, energy = kernels.fire_relax(
-                pos, R, K, self.pairs, bonds, intact, dij, self.F_fr, ftol, self.gap_tol,
-                left, dt_max, self.ref, _SKIN, self.F_ext(len(pos)), self.dt0_frac)
+            if self.fast_kernel:
+                status, it, fmax, energy = kernels.fire_relax_fast(
+                    pos, R, K, self.pairs, self._bond_pair(len(pos), bonds), bonds, intact, dij, self.F_fr, ftol,
+                    self.gap_tol, left, dt_max, self.ref, _SKIN, self.F_ext(len(pos)), self.dt0_frac)
+            else:
+                status, it, fmax, energy = kernels.fire_relax(
+                    pos, R, K, self.pairs, bonds, intact, dij, self.F_fr, ftol, self.gap_tol,
+                    left, dt_max, self.ref, _SKIN, self.F_ext(len(pos)), self.dt0_frac)
             self.iterations += it
             left -= it
             if status == kernels.REBUILD and left > 0:
-                self.pairs, self.ref = _pairs(pos, R), pos.copy()
+                self.pairs, self.ref = self._new_pairs(pos, R), pos.copy()
                 continue
             if status == kernels.MAX_ITER:
                 self.not_converged += 1
@@ -174,7 +230,11 @@ class DryingState:
         Number of frames saved over the run (about evenly spaced in ``psi_mean``).
     relaxation : {"fire", "fast"}
         ``"fire"``: FIRE as in Bitzek et al., each relaxation starting at a tenth of its largest
-        time step; ``"fast"``: FIRE starting at its largest time step (docs/physics.md 21).
+        time step; ``"fast"``: FIRE starting at its largest time step (docs/physics.md 21), in
+        :func:`._kernels.fire_relax_fast`, one relaxation per :data:`_FAST_SUBSTEPS` transport
+        steps from a warm start :data:`_WARM_FRAC` of the last displacement ahead, the transport
+        solved by conjugate gradients and the exposure reused while nothing has moved
+        (docs/physics.md 24).
 
     Attributes
     ----------
@@ -234,7 +294,7 @@ class DryingState:
         # "fast": FIRE starts at its largest time step (the previous relaxation ended near
         # equilibrium, so the cautious ramp from 0.1 dt_max is not needed) - docs/physics.md 21
         self.mech = _Mechanics(F_fr, ftol, gap_tol * self.d_w, max_relax_iter,
-                               dt0_frac=1.0 if relaxation == "fast" else 0.1)
+                               dt0_frac=1.0 if relaxation == "fast" else 0.1, fast_kernel=relaxation == "fast")
         self.v = np.ones(M)
         self.R, self.K, self.dij = self._props(self.v)
         self.mech.relax(self.pos, self.R, self.K, bonds, self.intact, self.dij)   # wet equilibrium
@@ -275,9 +335,12 @@ class DryingState:
         self._next_frame = 1.0
         self.dtau = None
         self.stranded = np.zeros(M, bool)
-        self._sight = _Sight()
+        self._sight = _Sight(fast=relaxation == "fast")
         self._n_broken_seen = -1
         self._omega = None
+        self._dry_tol = None
+        self.substeps = _FAST_SUBSTEPS if relaxation == "fast" else 1
+        self._warm_start = None           # (displacement of the last relaxation, its dtau); "fast" only
         self.mech.relax(pos, self.R, self.K, bonds, self.intact, self.dij)
         self.record(frame=True)
 
@@ -306,6 +369,7 @@ class DryingState:
         Beads cut off by broken bonds and hidden from the air cannot dry (no vapour
         transport, ``sec:transport``); they are counted in :attr:`stranded`.
         """
+        self._dry_tol = dry_tol          # "fast": its transport steps stop where this run would end
         psi = self.psi
         if psi.max() < dry_tol:
             return True
@@ -329,6 +393,12 @@ class DryingState:
         from scipy.sparse.linalg import spsolve
 
         M, g, k, w = self.M, self.g, self.k, self.w
+        if self.relaxation == "fast":
+            # the same system by conjugate gradients from the present volumes (diagonally dominant:
+            # dtau sum_j g_ij / w_i was below 0.07 in the runs profiled for issue 16; docs/physics.md 24)
+            x = v.copy()
+            if kernels.implicit_transport_cg(v, w, self.bonds, g, k, self.v_dry, dtau, _CG_RTOL, 2000, x) >= 0:
+                return np.maximum(x, self.v_dry)
         if self._pattern is None:
             # the sparsity pattern (bonds and diagonal) is fixed: find once where each entry goes
             bi, bj = self.bonds[:, 0], self.bonds[:, 1]
@@ -349,10 +419,21 @@ class DryingState:
 
         The step is the largest that changes no radius by more than ``max_radius_change``
         (at most twice the previous one), halved while the relaxation overstretches an
-        intact bond past ``gap_tol * delta_wet`` (``sec:algorithm`` steps 1-3).
+        intact bond past ``gap_tol * delta_wet`` (``sec:algorithm`` steps 1-3). With
+        ``relaxation="fast"``, :data:`_FAST_SUBSTEPS` such transport steps are taken before one
+        relaxation; if it overstretches a bond, the run goes back and takes one step as above
+        (docs/physics.md 24).
         """
+        if self.substeps > 1:
+            dtau = self._step_several(self.substeps)
+            if dtau is not None:
+                return dtau
+        return self._step_one()
+
+    def _transport_step(self, v, dtau_prev):
+        """Coefficients, rates and the step ``dtau`` at ``v`` (positions fixed); ``(dtau, k)``."""
         omega = self._exposure_now()
-        g, k, v = self.g, self.k, self.v
+        g, k = self.g, self.k
         if self.transport == "paper":
             kernels.coefficients_paper(v, self.R, self.bonds, self.intact, omega, self.S, self.d_w, self.Bi,
                                        self.rho, self.e_dry, g, k)
@@ -365,7 +446,55 @@ class DryingState:
         with np.errstate(divide="ignore"):
             # dR/R = dv/(3v): at most max_radius_change per step (sec:algorithm step 1)
             cap = float(np.min(np.where(rate != 0, 3.0 * self.max_radius_change * v / np.abs(rate), np.inf)))
-        dtau = cap if self.dtau is None else min(2.0 * self.dtau, cap)
+        return (cap if dtau_prev is None else min(2.0 * dtau_prev, cap)), k
+
+    def _step_several(self, n):
+        """``n`` transport steps, then one relaxation from a warm start; None (and nothing done) if it overstretches."""
+        start = (self.v, self.R, self.K, self.dij, self.tau, self.dtau, self.evaporated)
+        saved = self.pos.copy()
+        v, dtau_prev, total, evap = self.v, self.dtau, 0.0, 0.0
+        for m in range(n):
+            dtau, k = self._transport_step(v, dtau_prev)
+            v_new = self._implicit_step(v, dtau)
+            evap += dtau * float(np.sum(k * (v_new - self.v_dry)))              # eqn:volchange
+            v, dtau_prev, total = v_new, dtau, total + dtau
+            self.R, self.K, self.dij = self._props(v)                           # the next step's coefficients
+            if m < n - 1 and self._dry_tol is not None and self._dries(v):
+                n = m + 1                # the run ends here: relax now, as one step at a time would
+                break
+        guess = self._warm_start is not None
+        while True:
+            if guess:
+                # warm start: a fraction of the last relaxation's displacement, scaled to this step
+                self.pos += self._warm_start[0] * (_WARM_FRAC * total / self._warm_start[1])
+            status, _fmax, _ = self.mech.relax(self.pos, self.R, self.K, self.bonds, self.intact, self.dij)
+            if status == kernels.OVERSTRETCHED:
+                self.pos[:] = saved
+                if guess:            # the guess itself may overstretch a bond FIRE would not: retry without
+                    guess = False
+                    continue
+                self.v, self.R, self.K, self.dij, self.tau, self.dtau, self.evaporated = start
+                self.counters["rejected_steps"] += 1
+                return None
+            break
+        self._warm_start = (self.pos - saved, total)
+        self.evaporated += evap
+        self.v = v
+        self.tau += total
+        self.dtau = dtau_prev
+        self.counters["steps"] += n
+        self._omega = None
+        return total
+
+    def _dries(self, v):
+        # dried() at volumes v with the stranded beads of its last call (components change only on breaks)
+        psi = (v - self.v_dry) / (1 - self.v_dry)
+        return bool(np.all(psi[~self.stranded] < self._dry_tol))
+
+    def _step_one(self) -> float:
+        """One transport step and a relaxation, the step halved while a bond overstretches."""
+        v = self.v
+        dtau, k = self._transport_step(v, self.dtau)
         saved = self.pos.copy()
         while True:
             v_new = self._implicit_step(v, dtau)
@@ -377,6 +506,8 @@ class DryingState:
                 dtau *= 0.5
                 continue
             break
+        if self.substeps > 1:
+            self._warm_start = None       # a step that needed halving: no smooth continuation either
         self.evaporated += dtau * float(np.sum(k * (v_new - self.v_dry)))   # eqn:volchange
         self.v = v_new
         self.tau += dtau
@@ -406,6 +537,7 @@ class DryingState:
             self.mech.relax(self.pos, self.R, self.K, self.bonds, self.intact, self.dij)
         if n:
             self._omega = None
+            self._warm_start = None       # a break is no smooth continuation of the last step
         return n
 
     def strain_energy(self) -> float:
