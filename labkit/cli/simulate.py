@@ -25,8 +25,8 @@ from labkit.cli._options import out_option, overwrite_option
 @click.option("--classification", type=click.Choice(["closure", "paper"]), default="closure", show_default=True,
               help="closure: IC when clusters or open broken pairs remain at the end; paper: the paper's rule.")
 @click.option("--relaxation", type=click.Choice(["fire", "fast"]), default="fire", show_default=True,
-              help="fire: FIRE as published; fast: the fast solver of docs/physics.md 24 (same breaks on the Fig. 4 runs "
-              "tested, ~5x).")
+              help="fire: FIRE as published; fast: the fast solver of docs/physics.md 24 (same breaks on the "
+              "Fig. 4 runs tested, ~5x).")
 @out_option
 @click.option("--movie", is_flag=True, help="Also write RUN/montage.png and RUN/movie.gif (beads coloured by V_hat).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")

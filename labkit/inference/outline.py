@@ -75,7 +75,7 @@ def dem_outline_correction(S: float, delta_wet: float, log_bi, tau, rho: float |
     """The DEM-surrogate correction of the outline model's shrinkage, wet bead radii (docs/physics.md 23).
 
     ``[O_DEM(tau) - O_DEM(0)] - [O_model(tau) - O_model(0)]`` tabulated from labkit's DEM
-    (hexagonal disks of M = 91, 187 and 397 beads, F_fr = 0.003, FIRE relaxation;
+    (hexagonal disks of M = 91 and 187 beads, F_fr = 0.003, FIRE relaxation;
     ``benchmarks/biot_dem_surrogate.py``), interpolated linearly in the wet packing radius ``rho``,
     bilinearly in ``(S, delta_wet)``, and linearly in ``log Bi`` and in DEM ``tau``, each held at the
     ends of the table.

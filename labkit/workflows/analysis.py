@@ -288,7 +288,8 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     t = np.asarray(ft.time, dtype=float) if dt else np.arange(n, dtype=float)
     um = px if px else np.nan
     col = {k: np.array([getattr(r, k) for r in results], dtype=float) for k in (
-        "center_x_px", "center_y_px", "radius_px", "hull_radius_px", "area_px", "intensity_gradient", "crack_angle_deg", "background",
+        "center_x_px", "center_y_px", "radius_px", "hull_radius_px", "area_px", "intensity_gradient", "crack_angle_deg",
+        "background",
         "bead_radius_px", "bead_scale_px", "outline_area_px", "crack_area_px", "crack_area_fraction", "pore_area_px",
         "mean_cluster_beads", "largest_cluster_fraction", "skeleton_length_px", "ring_crack_angle_deg")}
     ts = pd.DataFrame({

@@ -145,3 +145,15 @@ def test_tracker_frame_by_frame_equals_the_batch_call():
         tr.add(ti, Ri)
     batch = biot_estimates(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM, tau_fit=TAU_EARLY)
     assert tr.estimate()["Bi"] == batch["Bi"]
+
+
+def test_a_packing_far_from_the_surrogates_disk_sizes_is_said():
+    # an outline of 2.5 mm at 67 um beads is a disk of about 1500 beads: the correction is tabulated
+    # for 91 and 187 beads only, so the summary says the designated Bi is an extrapolation there
+    t, R = _model_curve(7.0, O0=2500.0)
+    b = biot_estimates(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    assert b["model"]["M"] > 1000
+    assert any("91 and 187 beads" in n for n in b["notes"])
+    t, R = _model_curve(7.0)                                       # the 187-bead disk: no such note
+    b = biot_estimates(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    assert not any("91 and 187 beads" in n for n in b["notes"])
