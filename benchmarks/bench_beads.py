@@ -14,6 +14,9 @@ prints the ratios and the median radius errors (refined, and of the candidates
 ``detect_beads`` kept: Hough's or the seeds'; on the touching beads also with
 ``gap_model=True``). Report ``uptime`` beside the figures: the machine is shared.
 
+On a frame with at least ``2 * _SPLIT_MIN`` beads it also times ``detect_beads`` with the
+refinement on one thread and on two (``refine_circles`` splits its candidates), alternating.
+
 ``--against FILE`` also times the ``detect_beads`` of another copy of ``labkit/measure/beads.py``
 (e.g. ``git show HEAD:labkit/measure/beads.py > /tmp/beads_head.py``), alternating with this
 one's on the same frames, and prints the ratio: a comparison that the machine's load moves less
@@ -37,6 +40,7 @@ def main():
     import cv2
     from scipy.spatial import cKDTree
 
+    import labkit.measure.beads as beads
     from labkit.measure.beads import detect_beads, hough_candidates, hough_settings, separation_seeds
 
     def timed(fn):
@@ -79,6 +83,8 @@ def main():
                   f"{np.median(np.abs(dg.radius_px[hg] - rad[kg[hg]])):.3f} px")
         if a.against:
             _against(a.against, a.repeat, img, rr, pol, detect_beads)
+        if len(df) >= 2 * beads._SPLIT_MIN:   # the refinement on two threads against one, alternating
+            _one_thread(a.repeat, img, rr, pol, detect_beads, beads)
 
 
 def _against(path, repeat, img, rr, pol, detect_beads):
@@ -99,6 +105,24 @@ def _against(path, repeat, img, rr, pol, detect_beads):
         tb.append(time.perf_counter() - t0)
     ma, mb = statistics.median(ta), statistics.median(tb)
     print(f"  alternating with {path}: {ma * 1e3:.1f} ms against {mb * 1e3:.1f} ms here, ratio here / there "
+          f"{mb / ma:.2f} (fastest {min(tb) / min(ta):.2f})")
+
+
+def _one_thread(repeat, img, rr, pol, detect_beads, beads):
+    """Median times of ``detect_beads`` with the refinement on one thread and on two, alternating, and their ratio."""
+    split = beads._SPLIT_MIN
+    ta, tb = [], []
+    for _ in range(repeat):
+        beads._SPLIT_MIN = 10**9                                        # never split: one thread
+        t0 = time.perf_counter()
+        detect_beads(img, radius_range_px=rr, polarity=pol)
+        ta.append(time.perf_counter() - t0)
+        beads._SPLIT_MIN = split
+        t0 = time.perf_counter()
+        detect_beads(img, radius_range_px=rr, polarity=pol)
+        tb.append(time.perf_counter() - t0)
+    ma, mb = statistics.median(ta), statistics.median(tb)
+    print(f"  refinement on one thread {ma * 1e3:.1f} ms, on two {mb * 1e3:.1f} ms (alternating), ratio two / one "
           f"{mb / ma:.2f} (fastest {min(tb) / min(ta):.2f})")
 
 

@@ -7,7 +7,10 @@
    seen only by a closed rim (phase contrast: the interior at the background's level) are looked
    for in the filled mask of strong gradients (`labkit.measure._beadfill`); where those circles
    too cover under half of their mask (rings, whose filled mask is the packing), the Hough
-   candidates below are used instead.
+   candidates below are used instead, with a minimum centre distance of 0.6 of the smallest
+   radius (a circle across two touching rings lies about one radius from each). A seed's depth is
+   a lower bound of its bead's radius (a dim or shaded bead keeps only its centre in the mask):
+   seeds whose rays find no edge are refined again from 1.6 and 2.5 times their depth.
 1. **Candidates**: OpenCV's circle Hough transform (``HOUGH_GRADIENT``) on the
    frame smoothed by 1 px (clean frames) or an eighth of the smallest radius (noisy ones), with every setting derived
    from the expected radius range or the image: the minimum centre distance 1.6
@@ -31,10 +34,12 @@
    from the distance between the 75 % and 25 % crossings (``1.349 sigma`` for a
    Gaussian edge) and the radius corrected by that amount. Circles that moved by
    more than 1 px or used fewer than 40 rays are refined once more from the
-   refined circle.
+   refined circle. From 400 candidates on, the refinement runs in two batches on two threads
+   (identical rows: every frame-level quantity is computed once).
 3. **Selection**: see `detect_beads` (edge support, edge rms, one bead's interior: the
    rays' interior levels agree; no straddling: a circle covering the centres of two
-   smaller ones is dropped; one circle per bead); `radius_range_warnings` flags a radius
+   smaller ones is dropped; one circle per bead, and on Hough's and the filled rims' circles no two
+   overlapping by more than a fifth of their summed radii); `radius_range_warnings` flags a radius
    range that the sized beads contradict.
 4. **Forward model** (`forward_fit_radii`): beads whose profile has a rim (dye at the
    surface), clear of their neighbours, are sized by fitting a blurred disk with a
@@ -62,6 +67,20 @@ _MIN_COVER = 0.5  # seeds' circles cover at least this fraction of the beads' ma
 #                   0.84-1.0 on the dense bead photos, the sparse fluorescent beads and the benchmark's frames;
 #                   0.03 on the disc video, 0.35 on the microgels of 2024-05-01)
 _MAX_SPREAD = 0.5  # interior spread over the bead level above which a circle is not one bead's interior
+_RING_MIN_DIST = 0.6  # Hough's minimum centre distance over the smallest radius where the seeds and the filled rims
+#                      fail (rings): a circle across two touching rings has its centre about one radius from
+#                      each's, so the default 1.6 removed the rings' own candidates and no rule could prefer them
+_OVERLAP = 0.8  # on Hough's and the filled rims' circles, of two that overlap by more than a fifth of their summed
+#                 radii (centres closer than 0.8 of it; touching beads in a monolayer overlap by a few per cent), the
+#                 one with fewer edge rays is dropped (the seeds give one candidate per bead: 0.5 there, as
+#                 clustered fluorescent beads overlap in projection)
+_SPLIT_MIN = 200  # refine_circles splits its candidates into two threads from twice this many (a choice, not a
+#                   measured optimum: the benchmark's dense frame has 759 candidates, the sparse one 50)
+_RETRY = (1.6, 2.5)  # seeds with no edge are refined again from these multiples of their depth (the scale search's
+#                      step, 1.6, and about its square). Rays span 0.5-1.5 of the trial radius, so a bead's edge is
+#                      within reach for a seed whose depth is 0.67-2 times the bead's radius as is, 0.42-1.25 at 1.6
+#                      and 0.27-0.8 at 2.5; measured on dense_beads_poly.jpg: 1.6 alone 10 circles more, 2.5 alone 4,
+#                      both 12
 
 
 def _u8(img, lo, hi):
@@ -81,10 +100,11 @@ def _row_nanmedian(a):
     return np.where(n > 0, 0.5 * (lo + hi), np.nan)
 
 
-def hough_settings(img, rmin, rmax):
+def hough_settings(img, rmin, rmax, min_dist=1.6):
     """The 8-bit image and the ``cv2.HoughCircles`` keywords that `hough_candidates` uses.
 
-    Every setting comes from the radius range or the image (see the module docstring).
+    Every setting comes from the radius range or the image (see the module docstring);
+    ``min_dist``: the minimum centre distance over the smallest radius.
     """
     import cv2
 
@@ -105,12 +125,13 @@ def hough_settings(img, rmin, rmax):
     t_otsu, _ = cv2.threshold(m8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
     canny_hi = float(np.clip(t_otsu / 255 * mag.max() / 4, 5, 250))  # Sobel scale 4 -> grey levels
     votes = max(8, int(0.1 * 2 * np.pi * rmin))                     # a tenth of the smallest circumference
-    return u8, dict(method=cv2.HOUGH_GRADIENT, dp=1, minDist=max(2.0, 1.6 * rmin), param1=canny_hi,
+    return u8, dict(method=cv2.HOUGH_GRADIENT, dp=1, minDist=max(2.0, min_dist * rmin), param1=canny_hi,
                     param2=votes, minRadius=int(np.floor(rmin)), maxRadius=int(np.ceil(rmax)))
 
 
-def hough_candidates(img, rmin, rmax):
-    """Circle candidates ``(x, y, r)`` (rows) from OpenCV's Hough transform, settings from `hough_settings`."""
+def hough_candidates(img, rmin, rmax, min_dist=1.6):
+    """Circle candidates ``(x, y, r)`` (rows) from OpenCV's Hough transform, settings from `hough_settings`
+    (``min_dist``: the minimum centre distance over the smallest radius)."""
     import cv2
 
     # large beads: Hough on the frame shrunk until the smallest radius is _HOUGH_PX (area averaging: less
@@ -118,7 +139,7 @@ def hough_candidates(img, rmin, rmax):
     fac = rmin / _HOUGH_PX if rmin >= 1.5 * _HOUGH_PX else 1.0       # (a slight shrink only blurs)
     if fac > 1.0:
         img = cv2.resize(np.asarray(img, dtype=np.float32), None, fx=1 / fac, fy=1 / fac, interpolation=cv2.INTER_AREA)
-    u8, kw = hough_settings(img, rmin / fac, rmax / fac)
+    u8, kw = hough_settings(img, rmin / fac, rmax / fac, min_dist)
     c = cv2.HoughCircles(u8, **kw)
     if c is None:
         return np.zeros((0, 3))
@@ -171,7 +192,6 @@ def separation_seeds(img, rmin, rmax, polarity):
 def _seeds(img, rmin, rmax, polarity):
     """`separation_seeds` and the beads' mask (uint8, 255 in beads)."""
     import cv2
-    from skimage.feature import peak_local_max
 
     f = np.asarray(img, dtype=np.float32)
     g = cv2.GaussianBlur(f, (0, 0), max(1.0, rmin / 6))
@@ -194,8 +214,41 @@ def _seeds(img, rmin, rmax, polarity):
     p1, p99 = (float(v) for v in np.percentile(g[::4, ::4], [1, 99]))
     mask = ((g > 0.5 * (lo_f + hi_f)) & (hi_f - lo_f > 0.25 * (p99 - p1))).astype(np.uint8) * 255
     dt = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
-    pk = peak_local_max(dt, min_distance=max(2, int(0.6 * rmin)), threshold_abs=0.5 * rmin, exclude_border=False)
+    pk = _peak_local_max(dt, max(2, int(0.6 * rmin)), 0.5 * rmin)
     return np.column_stack([pk[:, 1], pk[:, 0], dt[pk[:, 0], pk[:, 1]]]).astype(float).reshape(-1, 3), mask
+
+
+def _peak_local_max(a, min_distance, threshold):
+    """``skimage.feature.peak_local_max(a, min_distance=..., threshold_abs=..., exclude_border=False)``, the same
+    rows in the same order, for a float32 image: its maximum filter (a square of side ``2 min_distance + 1``,
+    nearest-edge) by ``cv2.dilate`` with a replicated border (0.1 of the time of ``scipy.ndimage.maximum_filter``
+    on the benchmark's distance map, equal values), then its spacing rule: in order of decreasing value (ties
+    in row-major order), a peak is kept unless an earlier kept one lies within a Chebyshev distance under
+    ``min_distance``."""
+    import cv2
+    from scipy.spatial import cKDTree
+
+    a = np.asarray(a, dtype=np.float32)
+    k = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * int(min_distance) + 1,) * 2)
+    is_max = a == cv2.dilate(a, k, borderType=cv2.BORDER_REPLICATE)
+    if is_max.all():                                                 # a flat image has no peak (as skimage)
+        return np.zeros((0, 2), int)
+    rc = np.argwhere(is_max & (a > threshold))                      # row-major, as np.nonzero
+    rc = rc[np.argsort(-a[rc[:, 0], rc[:, 1]], kind="stable")]
+    n = len(rc)
+    keep = np.ones(n, bool)
+    if n < 2 or min_distance <= 1:
+        return rc
+    # pairs closer than min_distance (integer coordinates: within min_distance - 0.5, Chebyshev)
+    pairs = cKDTree(rc).query_pairs(min_distance - 0.5, p=np.inf, output_type="ndarray")
+    if len(pairs):
+        i, j = pairs.min(axis=1), pairs.max(axis=1)                 # i earlier than j
+        order = np.argsort(j, kind="stable")
+        i, j = i[order], j[order]
+        starts = np.searchsorted(j, np.arange(n + 1))
+        for m in np.unique(j):                                       # in increasing order: earlier ones final
+            keep[m] = not keep[i[starts[m]:starts[m + 1]]].any()
+    return rc[keep]
 
 
 def _ray_profiles(g, x0, y0, r0, ang, t):
@@ -339,105 +392,126 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     # of a 1 px-smoothed profile and the rim-flank vertex need no finer step; 1/3 px moved a ring centre
     # by 0.07 px), 161 samples at most
     t = np.linspace(0.5, 1.5, int(np.clip(np.ceil(4 * float(r0.max())), 32, 160)) + 1)
-    B, T = len(cand), len(t)
-    p = _ray_profiles(g, x0, y0, r0, ang, t)
-    p -= np.float32(bg)                                              # bead above 0, background at 0
-    if sign < 0:
-        np.negative(p, out=p)
-    k07 = int(np.argmax(t > 0.7))
-    inner = np.median(p[:, ::2, :k07:2].reshape(B, -1), axis=1)     # the bead's interior plateau
-    i0, i1 = np.meshgrid(np.arange(B), np.arange(n_rays), indexing="ij")
-    # a bright rim (rings, hollow discs, refraction) peaks beyond 0.7 r above the interior. Rim if the
-    # bead's median ray peak exceeds its plateau by 25 % (noise on a 1 px smoothed profile moves the
-    # peak of a flat interior by far less).
-    peak = np.median(p[:, :, k07:].max(axis=2), axis=1)
-    if edge == "auto":
-        rim = peak > 1.25 * np.maximum(inner, 0)
-    else:
-        rim = np.full(B, edge == "rim")
-    top = np.where(rim, peak, inner)                                 # the level the fractions refer to
-    # the search starts at 0.7 r, or for a rim where the ray first rises above half-way to its peak
-    idx = np.arange(T)[None, None, :]
-    up = (p >= 0.5 * (np.maximum(inner, 0) + peak)[:, None, None]) & (idx >= k07)
-    k_up = np.where(up.any(axis=2), np.argmax(up, axis=2), T - 1)
-    start = np.where(rim[:, None], k_up, k07)
-    after = idx >= start[:, :, None]
+    B = len(cand)
+    contacts = np.broadcast_to(np.asarray(contacts, bool), (B,))
+    norm = max(float(np.percentile(sign * (sample - bg), 99.5)), 1e-12)   # the frame's contrast
 
-    def crossing(fraction):
-        level = fraction * top[:, None, None]
-        below = p < level
-        below &= after
-        k = np.argmax(below, axis=2)
-        hit = below[i0, i1, k]                                       # (argmax is 0 where no sample is below)
-        k = np.clip(np.where(hit, k, 1), 1, T - 1)                   # first sample below
-        pa, pb = p[i0, i1, k - 1], p[i0, i1, k]
-        lv = level[:, :, 0]
-        f = np.clip((pa - lv) / np.where(pa != pb, pa - pb, 1.0), 0, 1)
-        return (t[k - 1] + f * (t[1] - t[0])) * r0[:, None], hit, k
+    def core(x0, y0, r0, contacts):
+        """The refinement of one batch of candidates (rows of ``out``); every frame-level quantity is fixed above."""
+        B, T = len(x0), len(t)
+        p = _ray_profiles(g, x0, y0, r0, ang, t)
+        p -= np.float32(bg)                                              # bead above 0, background at 0
+        if sign < 0:
+            np.negative(p, out=p)
+        k07 = int(np.argmax(t > 0.7))
+        inner = np.median(p[:, ::2, :k07:2].reshape(B, -1), axis=1)     # the bead's interior plateau
+        i0, i1 = np.meshgrid(np.arange(B), np.arange(n_rays), indexing="ij")
+        # a bright rim (rings, hollow discs, refraction) peaks beyond 0.7 r above the interior. Rim if the
+        # bead's median ray peak exceeds its plateau by 25 % (noise on a 1 px smoothed profile moves the
+        # peak of a flat interior by far less).
+        peak = np.median(p[:, :, k07:].max(axis=2), axis=1)
+        if edge == "auto":
+            rim = peak > 1.25 * np.maximum(inner, 0)
+        else:
+            rim = np.full(B, edge == "rim")
+        top = np.where(rim, peak, inner)                                 # the level the fractions refer to
+        # the search starts at 0.7 r, or for a rim where the ray first rises above half-way to its peak
+        idx = np.arange(T)[None, None, :]
+        up = (p >= 0.5 * (np.maximum(inner, 0) + peak)[:, None, None]) & (idx >= k07)
+        k_up = np.where(up.any(axis=2), np.argmax(up, axis=2), T - 1)
+        start = np.where(rim[:, None], k_up, k07)
+        after = idx >= start[:, :, None]
 
-    redge, valid, _ = crossing(0.5)
-    # touching beads: a ray into a contact never falls to the half level (the blurred contact is
-    # shallow); the edge there is the bottom of the dip between the two beads (the contact, by symmetry,
-    # for equal beads; the middle of the gap for a gap), if the ray rises again beyond it by a tenth of
-    # the bead's level (a neighbour) and the dip is below 0.9 of that level (a real contact, not noise)
-    k13 = min(int(np.searchsorted(t, 1.3)), T - 1)
-    r75, h75, _ = crossing(0.75)
-    r25, h25, _ = crossing(0.25)
-    cand_dip = ~valid & ~rim[:, None] & np.broadcast_to(np.asarray(contacts, bool), (B,))[:, None]
-    if k13 - k07 >= 3 and cand_dip.any():
-        bi, ai = np.nonzero(cand_dip)                                # only the rays without a half-level edge
-        q = p[bi, ai]                                                # (n, T)
-        km = k07 + np.argmin(q[:, k07:k13], axis=1)
-        kc = np.clip(km, 1, T - 2)
-        j = np.arange(len(q))
-        pm, pa, pb = q[j, kc], q[j, kc - 1], q[j, kc + 1]
-        beyond = np.max(np.where(idx[0] > km[:, None], q, -np.inf), axis=1)
-        lv = top[bi]
-        dip = (km > k07) & (km < k13 - 1) & (pm > 0.5 * lv) & (pm < 0.9 * lv)
-        dip &= beyond - pm > 0.1 * lv
-        den = pa - 2 * pm + pb
-        off = np.clip(np.where(den > 0, 0.5 * (pa - pb) / np.where(den > 0, den, 1.0), 0.0), -0.5, 0.5)
-        e_dip = (t[kc] + off * (t[1] - t[0])) * r0[bi]               # parabolic vertex of the dip
-        if gap_model:
-            # the dip is the middle of the gap, half the gap outside the bead's edge. A gap of width w between
-            # two plateaus at the bead's level, blurred by sigma, keeps at its middle the level
-            # 1 - erf(w / (2 sqrt 2 sigma)) of theirs, so w = 2 sqrt(2) sigma erfinv(1 - dip / level), with sigma
-            # the bead's blur from its half-level rays (25-75 % crossings, 1.349 sigma), else the frame's
-            # median; the edge is put where a half-level edge would lie (sigma^2 / (2 r) inside the edge: the
-            # curvature term is added back to every ray's circle below)
-            from scipy.special import erfinv
+        def crossing(fraction):
+            level = fraction * top[:, None, None]
+            below = p < level
+            below &= after
+            k = np.argmax(below, axis=2)
+            hit = below[i0, i1, k]                                       # (argmax is 0 where no sample is below)
+            k = np.clip(np.where(hit, k, 1), 1, T - 1)                   # first sample below
+            pa, pb = p[i0, i1, k - 1], p[i0, i1, k]
+            lv = level[:, :, 0]
+            f = np.clip((pa - lv) / np.where(pa != pb, pa - pb, 1.0), 0, 1)
+            return (t[k - 1] + f * (t[1] - t[0])) * r0[:, None], hit, k
 
-            sig_b = _row_nanmedian(np.where(valid & h75 & h25, r25 - r75, np.nan)) / 1.349
-            fin = np.isfinite(sig_b)
-            sig_b = np.where(fin, sig_b, np.median(sig_b[fin]) if fin.any() else 0.0)
-            sg = sig_b[bi]
-            w_gap = 2 * np.sqrt(2) * sg * erfinv(np.clip(1 - pm / lv, 0.0, 0.999))
-            e_dip = e_dip - 0.5 * w_gap - sg**2 / (2 * np.maximum(r0[bi], 1e-6))
-        redge[bi[dip], ai[dip]] = e_dip[dip]
-        valid[bi[dip], ai[dip]] = True
-    width = np.where(valid & h75 & h25, r25 - r75, np.nan)             # 1.349 sigma for a Gaussian edge
-    if rim.any():  # rim beads only: their edges from the outer flank (see _rim_edges)
-        rb = np.flatnonzero(rim)
-        e, ok, w = _rim_edges(p[rb], t, r0[rb], k_up[rb], peak[rb] - np.maximum(inner[rb], 0))
-        redge[rb], valid[rb], width[rb] = e, ok, w
-    valid &= top[:, None] > 0
-    contrast = top / max(float(np.percentile(sign * (sample - bg), 99.5)), 1e-12)
-    cx, cy, R, used, rms = _robust_circle_fits(x0, y0, ang, redge, valid, clip_sigma)
-    n_used = used.sum(axis=1)
-    w = _row_nanmedian(np.where(used, width, np.nan))
-    sigma = np.where(np.isfinite(w), w, 0.0) / 1.349
-    few = n_used < 12
-    with np.errstate(divide="ignore", invalid="ignore"):
-        corr = np.where(R > 0, sigma**2 / (2 * np.where(R > 0, R, 1.0)), 0.0)  # half-level contour of a blurred disk
-    # one bead's interior: the rays' levels at 0.5-0.7 r agree (a circle drawn in the gap between
-    # beads, or across several, has rays in a bead and rays in a gap): their interquartile spread over
-    # the plateau (or rim) level
-    ray_in = np.median(p[:, :, :k07], axis=2)
-    q25, q75 = np.percentile(ray_in, [25, 75], axis=1)
-    spread = (q75 - q25) / np.maximum(np.abs(top), 1e-12)
-    out = np.column_stack([np.where(few, x0, cx), np.where(few, y0, cy), np.where(few, r0, R + corr),
-                           n_used, contrast, rim, rms, spread])
-    return out, polarity
+        redge, valid, _ = crossing(0.5)
+        # touching beads: a ray into a contact never falls to the half level (the blurred contact is
+        # shallow); the edge there is the bottom of the dip between the two beads (the contact, by symmetry,
+        # for equal beads; the middle of the gap for a gap), if the ray rises again beyond it by a tenth of
+        # the bead's level (a neighbour) and the dip is below 0.9 of that level (a real contact, not noise)
+        k13 = min(int(np.searchsorted(t, 1.3)), T - 1)
+        r75, h75, _ = crossing(0.75)
+        r25, h25, _ = crossing(0.25)
+        cand_dip = ~valid & ~rim[:, None] & contacts[:, None]
+        if k13 - k07 >= 3 and cand_dip.any():
+            bi, ai = np.nonzero(cand_dip)                                # only the rays without a half-level edge
+            q = p[bi, ai]                                                # (n, T)
+            km = k07 + np.argmin(q[:, k07:k13], axis=1)
+            kc = np.clip(km, 1, T - 2)
+            j = np.arange(len(q))
+            pm, pa, pb = q[j, kc], q[j, kc - 1], q[j, kc + 1]
+            beyond = np.max(np.where(idx[0] > km[:, None], q, -np.inf), axis=1)
+            lv = top[bi]
+            dip = (km > k07) & (km < k13 - 1) & (pm > 0.5 * lv) & (pm < 0.9 * lv)
+            dip &= beyond - pm > 0.1 * lv
+            den = pa - 2 * pm + pb
+            off = np.clip(np.where(den > 0, 0.5 * (pa - pb) / np.where(den > 0, den, 1.0), 0.0), -0.5, 0.5)
+            e_dip = (t[kc] + off * (t[1] - t[0])) * r0[bi]               # parabolic vertex of the dip
+            if gap_model:
+                # the dip is the middle of the gap, half the gap outside the bead's edge. A gap of width w between
+                # two plateaus at the bead's level, blurred by sigma, keeps at its middle the level
+                # 1 - erf(w / (2 sqrt 2 sigma)) of theirs, so w = 2 sqrt(2) sigma erfinv(1 - dip / level), with sigma
+                # the bead's blur from its half-level rays (25-75 % crossings, 1.349 sigma), else the frame's
+                # median; the edge is put where a half-level edge would lie (sigma^2 / (2 r) inside the edge: the
+                # curvature term is added back to every ray's circle below)
+                from scipy.special import erfinv
+
+                sig_b = _row_nanmedian(np.where(valid & h75 & h25, r25 - r75, np.nan)) / 1.349
+                fin = np.isfinite(sig_b)
+                sig_b = np.where(fin, sig_b, np.median(sig_b[fin]) if fin.any() else 0.0)
+                sg = sig_b[bi]
+                w_gap = 2 * np.sqrt(2) * sg * erfinv(np.clip(1 - pm / lv, 0.0, 0.999))
+                e_dip = e_dip - 0.5 * w_gap - sg**2 / (2 * np.maximum(r0[bi], 1e-6))
+            redge[bi[dip], ai[dip]] = e_dip[dip]
+            valid[bi[dip], ai[dip]] = True
+        width = np.where(valid & h75 & h25, r25 - r75, np.nan)             # 1.349 sigma for a Gaussian edge
+        if rim.any():  # rim beads only: their edges from the outer flank (see _rim_edges)
+            rb = np.flatnonzero(rim)
+            e, ok, w = _rim_edges(p[rb], t, r0[rb], k_up[rb], peak[rb] - np.maximum(inner[rb], 0))
+            redge[rb], valid[rb], width[rb] = e, ok, w
+        valid &= top[:, None] > 0
+        contrast = top / norm
+        cx, cy, R, used, rms = _robust_circle_fits(x0, y0, ang, redge, valid, clip_sigma)
+        n_used = used.sum(axis=1)
+        w = _row_nanmedian(np.where(used, width, np.nan))
+        sigma = np.where(np.isfinite(w), w, 0.0) / 1.349
+        few = n_used < 12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # the half-level contour of a blurred disk
+            corr = np.where(R > 0, sigma**2 / (2 * np.where(R > 0, R, 1.0)), 0.0)
+        # one bead's interior: the rays' levels at 0.5-0.7 r agree (a circle drawn in the gap between
+        # beads, or across several, has rays in a bead and rays in a gap): their interquartile spread over
+        # the plateau (or rim) level
+        ray_in = np.median(p[:, :, :k07], axis=2)
+        q25, q75 = np.percentile(ray_in, [25, 75], axis=1)
+        spread = (q75 - q25) / np.maximum(np.abs(top), 1e-12)
+        out = np.column_stack([np.where(few, x0, cx), np.where(few, y0, cy), np.where(few, r0, R + corr),
+                               n_used, contrast, rim, rms, spread])
+        return out
+
+    if B >= 2 * _SPLIT_MIN and not gap_model:
+        # two batches on two threads (OpenCV's remap and NumPy's reductions release the GIL): measured 0.53-0.75 of
+        # the time of one batch for the 759 seeds of the benchmark's 1280 x 720 frame, the same rows (every
+        # frame-level quantity, the samples ``t`` among them, is fixed above; the gap model's fallback blur is a
+        # median over the batch, so it runs in one)
+        from concurrent.futures import ThreadPoolExecutor
+
+        h = B // 2
+        parts = (slice(0, h), slice(h, B))
+        with ThreadPoolExecutor(2) as ex:
+            outs = list(ex.map(lambda sl: core(x0[sl], y0[sl], r0[sl], contacts[sl]), parts))
+        return np.concatenate(outs), polarity
+    return core(x0, y0, r0, contacts), polarity
 
 
 def _trimmed_mean(p, cut=0.25):
@@ -572,12 +646,53 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     return out
 
 
-def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_model=False):
+def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_model=False, overlap=0.5):
     """Refine the candidates and keep the beads (see `detect_beads`): arrays and the accepted ``idx``."""
     if len(cand) == 0:
         e = np.zeros(0)
         return e, e, e, e, e, e, np.zeros(0, int)
     contacts = np.broadcast_to(np.asarray(contacts, bool), (len(cand),))
+    ref, pol = _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax)
+    n_edge = ref[:, 3]
+    ok = _accept(ref, cand, rmin, rmax)
+    # a seed's depth is a lower bound of its bead's radius: on a dim bead (vignetting) or a shaded sphere
+    # the local threshold keeps only its brighter part, and the rays, from 0.5 to 1.5 of the depth, end
+    # before the bead's edge (dense_beads_poly.jpg: 27 of 145 seeds with an edge on under 12 rays). Such
+    # seeds are refined again from 1.6 and 2.5 times their depth (within the range); the first of these
+    # that passes the checks replaces the seed's circle (the straddling and one-per-bead rules below then
+    # judge it with the others)
+    retry = np.flatnonzero(contacts & ~ok & (n_edge < 12))
+    for f in _RETRY:
+        if len(retry) == 0:
+            break
+        c2 = cand[retry].copy()
+        c2[:, 2] = np.clip(c2[:, 2] * f, rmin, rmax)
+        ref2, _ = _refine_twice(img, c2, pol, edge, contacts[retry], gap_model, rmin, rmax)
+        ok2 = _accept(ref2, c2, rmin, rmax)
+        ref[retry[ok2]] = ref2[ok2]
+        cand = cand.copy()
+        cand[retry[ok2]] = c2[ok2]
+        ok[retry[ok2]] = True
+        retry = retry[~ok2]
+    x, y, r, n_edge, _, rim, rms, _ = ref.T
+    idx = np.flatnonzero(ok)
+    # no straddling: a circle whose disk covers the centres of two smaller accepted circles is drawn
+    # across several beads (their centres within 0.8 of its radius)
+    if len(idx) > 2:
+        xs, ys, rs = x[idx], y[idx], r[idx]
+        dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+        covers = (dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])
+        idx = idx[covers.sum(axis=1) < 2]
+    idx = idx[np.argsort(-n_edge[idx], kind="stable")]
+    # one circle per bead: drop a circle whose centre lies within the half-sum of radii (``overlap`` of the sum)
+    # of a circle with more edge points (greedy, in order of edge support)
+    keep = _greedy_one_per_bead(x[idx], y[idx], r[idx], overlap)
+    idx = idx[keep]
+    return x, y, r, n_edge, rms, rim, idx
+
+
+def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax):
+    """`refine_circles`, and a second pass from the refined circles where it can matter: ``(ref, polarity)``."""
     ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge, contacts=contacts, gap_model=gap_model)
     # a second pass from the refined circles: rays from a centre a few px off (Hough's, on rings and
     # crowded frames) meet the edge obliquely and cross neighbours; from the refined centre they do not
@@ -591,33 +706,24 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
         ref2, _ = refine_circles(img, ref[ok1, :3], polarity=pol, edge=edge, contacts=contacts[ok1],
                                  gap_model=gap_model)
         ref[ok1] = ref2
-    x, y, r, n_edge, contrast, rim, rms, spread = ref.T
-    # keep candidates that are beads: a radius in range, an edge on at least 12 of 64 rays, an
-    # interior (or rim) at least 30 % of the frame's contrast, edge points within a tenth of the
-    # radius of their circle (rms; a circle drawn across several beads scatters more), a refined
-    # centre near the Hough one
+    return ref, pol
+
+
+def _accept(ref, cand, rmin, rmax):
+    """Which refined circles are beads: a radius in range, an edge on at least 12 of 64 rays, an interior (or
+    rim) at least 30 % of the frame's contrast, edge points within a tenth of the radius of their circle (rms; a
+    circle drawn across several beads scatters more), one bead's interior, a refined centre near the candidate's."""
+    x, y, r, n_edge, contrast, _, rms, spread = ref.T
     ok = (r > 0.7 * rmin) & (r < 1.3 * rmax) & (n_edge >= 12) & (contrast > 0.3) & (rms <= 0.1 * r)
     ok &= spread < _MAX_SPREAD
     ok &= np.hypot(x - cand[:, 0], y - cand[:, 1]) < 0.5 * cand[:, 2]
-    idx = np.flatnonzero(ok)
-    # no straddling: a circle whose disk covers the centres of two smaller accepted circles is drawn
-    # across several beads (their centres within 0.8 of its radius)
-    if len(idx) > 2:
-        xs, ys, rs = x[idx], y[idx], r[idx]
-        dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
-        covers = (dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])
-        idx = idx[covers.sum(axis=1) < 2]
-    idx = idx[np.argsort(-n_edge[idx], kind="stable")]
-    # one circle per bead: drop a circle whose centre lies within the half-sum of radii of a
-    # circle with more edge points (greedy, in order of edge support)
-    keep = _greedy_one_per_bead(x[idx], y[idx], r[idx])
-    idx = idx[keep]
-    return x, y, r, n_edge, rms, rim, idx
+    return ok
 
 
-def _greedy_one_per_bead(x, y, r):
-    """Greedy keep mask, in the given order: a circle is dropped when its centre lies within the half-sum
-    of radii of an earlier kept circle (pairs from a k-d tree: a dense frame has ~1000 circles)."""
+def _greedy_one_per_bead(x, y, r, overlap=0.5):
+    """Greedy keep mask, in the given order: a circle is dropped when its centre lies within ``overlap`` times
+    the sum of radii (0.5: the half-sum) of an earlier kept circle (pairs from a k-d tree: a dense frame has ~1000
+    circles)."""
     from scipy.spatial import cKDTree
 
     n = len(x)
@@ -625,11 +731,11 @@ def _greedy_one_per_bead(x, y, r):
     if n < 2:
         return keep
     xy = np.column_stack([x, y])
-    pairs = cKDTree(xy).query_pairs(float(np.max(r)), output_type="ndarray")
+    pairs = cKDTree(xy).query_pairs(2 * overlap * float(np.max(r)), output_type="ndarray")
     if len(pairs) == 0:
         return keep
     i, j = pairs.min(axis=1), pairs.max(axis=1)                     # i earlier than j
-    close = np.hypot(*(xy[i] - xy[j]).T) <= 0.5 * (r[i] + r[j])
+    close = np.hypot(*(xy[i] - xy[j]).T) <= overlap * (r[i] + r[j])
     i, j = i[close], j[close]
     order = np.argsort(j, kind="stable")
     i, j = i[order], j[order]
@@ -650,7 +756,7 @@ def _filled_beads(img, rmin, rmax):
     ff, core = edge_filled_image(img, rmin, rmax, inner=True)
     fc, fmask = _seeds(ff, rmin, rmax, "bright")
     x, y, r, n_edge, rms, rim, idx = _refine_select(ff, fc, rmin, rmax, "bright", "plateau",
-                                                    np.ones(len(fc), bool))
+                                                    np.ones(len(fc), bool), overlap=_OVERLAP)
     cover = _covered(fmask, x[idx], y[idx], r[idx]) if len(idx) else 0.0
     if len(idx):
         # the filled mask's edge is the outer edge of the rim's gradient band; the core's the inner one: the
@@ -690,7 +796,8 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     (with a given polarity, the distance-transform seeds of `separation_seeds`; where the seeds' circles
     cover under half of the beads' mask, the beads outlined by closed rims of strong gradient
     (`labkit.measure._beadfill.edge_filled_image`, phase contrast), if their circles cover at least half of
-    that filled mask, else Hough's circles; with ``polarity="auto"``, Hough's), ``"seeds"``, ``"hough"``,
+    that filled mask, else Hough's circles with a minimum centre distance of 0.6 of the smallest radius; with
+    ``polarity="auto"``, Hough's), ``"seeds"``, ``"hough"``,
     ``"both"`` or ``"filled"`` (the filled rims alone; no forward model, the radius half-way across the
     rim's gradient band); ``hough_radius_px`` is then the candidate's radius. ``gap_model``: size touching
     beads by a model of the blurred gap at each contact instead of the dip's middle (see `refine_circles`;
@@ -761,8 +868,8 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
             cand, x, y, r, n_edge, rms, rim, idx = fcand, fx, fy, fr, fn, frms, frim, fidx
             filled = True
         else:
-            cand = hough_candidates(img, rmin, rmax)
-            x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge)
+            cand = hough_candidates(img, rmin, rmax, _RING_MIN_DIST)
+            x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, overlap=_OVERLAP)
     if len(cand) == 0:
         return pd.DataFrame(columns=cols)
     idx = idx[np.lexsort((x[idx], y[idx]))]

@@ -7,17 +7,47 @@ import numpy as np
 __all__ = ["overlay", "fits_figure"]
 
 
-def overlay(img, det):
-    """RGB frame with the detected circles (green) and particle numbers."""
+def overlay(img, det, *, line_px=None):
+    """RGB frame with the detected circles (green) and particle numbers.
+
+    Parameters
+    ----------
+    img : ndarray, shape (rows, cols)
+        Grey frame.
+    det : pandas.DataFrame
+        Detections with ``x_px, y_px, radius_px`` (px; x the column), and ``particle`` if linked.
+    line_px : int, optional
+        Width of the circles' lines, px of the frame. Default: the frame's longer side over 400 (4 px on a
+        1600 px frame), so that the circles stay visible when the picture is shrunk to 720 px for a page (a
+        1 px line there fades to under half a pixel and the circles vanish), but at most a quarter of the
+        median radius (beads of 5 px keep 1 px lines), and at least 1.
+
+    Returns
+    -------
+    ndarray, shape (rows, cols, 3), uint8
+        The frame stretched from its 0.5th to its 99.5th percentile, with the circles.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> img = np.zeros((40, 60))
+    >>> rgb = overlay(img, pd.DataFrame({"x_px": [30.0], "y_px": [20.0], "radius_px": [10.0]}))
+    >>> rgb.shape, bool(rgb[20, 40, 1] > 100), rgb[20, 30].tolist()   # green on the circle, none inside
+    ((40, 60, 3), True, [0, 0, 0])
+    """
     import cv2
 
     a = np.asarray(img, dtype=np.float32)
     lo, hi = np.percentile(a, [0.5, 99.5])
     grey = np.clip((a - lo) / max(hi - lo, 1e-9) * 255, 0, 255).astype(np.uint8)
     rgb = cv2.cvtColor(grey, cv2.COLOR_GRAY2RGB)
+    if line_px is None:
+        r_med = float(np.median(det["radius_px"])) if len(det) else np.inf
+        line_px = min(max(a.shape) / 400, r_med / 4)
+    lw = max(1, round(line_px))
     for _, d in det.iterrows():
         c = (round(d.x_px * 16), round(d.y_px * 16))
-        cv2.circle(rgb, c, round(d.radius_px * 16), (0, 220, 0), 1, cv2.LINE_AA, shift=4)
+        cv2.circle(rgb, c, round(d.radius_px * 16), (0, 220, 0), lw, cv2.LINE_AA, shift=4)
         if "particle" in d:
             cv2.putText(rgb, str(int(d.particle)), (int(d.x_px) - 6, int(d.y_px) + 4), cv2.FONT_HERSHEY_SIMPLEX,
                         0.35, (255, 80, 80), 1, cv2.LINE_AA)

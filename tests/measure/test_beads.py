@@ -200,3 +200,32 @@ def test_unknown_candidate_source_is_refused():
     # a flat frame: no seed, no Hough circle, an empty table with the columns (not an error)
     flat = detect_beads(np.full((100, 100), 0.5, np.float32), radius_range_px=(12, 26), polarity="dark")
     assert len(flat) == 0 and "radius_px" in flat.columns
+
+
+@pytest.mark.parametrize("rim_px", [6.0, 12.0])
+def test_touching_rings_with_a_known_polarity_all_found(rim_px):
+    # with the polarity given, rings go to Hough's candidates after the seeds and the filled rims (they cover under
+    # half of their masks); there Hough's minimum centre distance is 0.6 of the smallest radius and circles
+    # overlapping by more than a fifth of their summed radii are thinned. Measured: 30 of 30 for both rims, none
+    # off (with the minimum distance 1.6 of the smallest radius, 29 of 30 for the 12 px rim)
+    img, pos, rad = _ring_patch(rim_px, 300)
+    d = detect_beads(img, radius_range_px=(30, 50), polarity="bright")
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    hit = dist < 0.5 * rad[k]                                          # half a radius: on the ring
+    assert len(set(k[hit].tolist())) == len(pos) and hit.all()
+    assert np.median(np.abs(d.radius_px[hit] - rad[k[hit]])) < 0.25    # 0.10-0.16 px measured; 0.25 as for Hough alone
+
+
+def test_refinement_on_two_threads_gives_the_same_rows(monkeypatch):
+    # refine_circles splits its candidates over two threads from 2 * _SPLIT_MIN of them; every frame-level quantity
+    # is computed once, so the rows must be identical (not merely close) to one batch's
+    import labkit.measure.beads as beads
+
+    img, _, _ = _ring_patch(6.0, 300)
+    cand = hough_candidates(img, 30, 50)
+    monkeypatch.setattr(beads, "_SPLIT_MIN", 10**9)
+    one, pol1 = refine_circles(img, cand, contacts=True)
+    monkeypatch.setattr(beads, "_SPLIT_MIN", 5)
+    two, pol2 = refine_circles(img, cand, contacts=True)
+    assert len(cand) >= 10 and pol1 == pol2
+    assert np.array_equal(one, two, equal_nan=True)

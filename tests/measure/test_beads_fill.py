@@ -93,3 +93,86 @@ def test_unknown_candidates_still_refused(bad):
 
     with pytest.raises(ParameterError, match="filled"):
         detect_beads(np.zeros((50, 50)), radius_range_px=(5, 10), candidates=bad)
+
+
+def test_greedy_overlap_rule_matches_the_pairwise_rule():
+    # the same k-d tree against the direct rule with the overlap fraction of the Hough and filled-rim paths (0.8:
+    # centres closer than 0.8 of the summed radii), which needs pairs up to 1.6 of the largest radius
+    rng = np.random.default_rng(1)
+    for n in (2, 50, 400):
+        x, y = rng.uniform(0, 300, (2, n))
+        r = rng.uniform(5, 20, n)
+        close = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) <= 0.8 * (r[:, None] + r[None, :])
+        keep = np.zeros(n, bool)
+        for i in range(n):
+            keep[i] = not (close[i] & keep).any()
+        assert np.array_equal(_greedy_one_per_bead(x, y, r, 0.8), keep)
+
+
+def _shaded_packing():
+    """8 x 8 hexagonal packing of flat bright beads (radius 23-25 px, gaps about 1 px) with 6 dim shaded spheres
+    (peak 0.6 of the flat beads' level, falling as sqrt(1 - rho^2) to the background at the edge), blur 1.5 px."""
+    import cv2
+
+    R = 24.0
+    pitch = 2 * R + 1.0
+    pos = np.array([[40 + pitch * (j + 0.5 * (i % 2)), 40 + pitch * np.sqrt(3) / 2 * i] for i in range(8)
+                    for j in range(8)])
+    rng = np.random.default_rng(3)
+    rad = R + rng.uniform(-1, 1, len(pos))
+    dim = np.zeros(len(pos), bool)
+    dim[[9, 20, 27, 36, 45, 50]] = True
+    yy, xx = np.mgrid[:400, :450].astype(float)
+    img = np.full(yy.shape, 0.05)
+    for (x, y), r, dm in zip(pos, rad, dim, strict=True):
+        rho = np.hypot(xx - x, yy - y) / r
+        inside = rho < 1
+        img[inside] = 0.05 + 0.6 * np.sqrt(1 - rho[inside] ** 2) if dm else 1.0
+    img = cv2.GaussianBlur(img.astype(np.float32), (0, 0), 1.5) + rng.normal(0, 0.01, img.shape).astype(np.float32)
+    return img, pos, rad, dim
+
+
+@pytest.mark.parametrize("retry", [True, False])
+def test_dim_shaded_beads_are_found_from_larger_radii(monkeypatch, retry):
+    # a dim shaded sphere among bright beads keeps only its centre above the local threshold (half-way between gap
+    # and bright beads): its seed's depth is about half its radius and rays from it end before its edge. With the
+    # seeds refined again from larger radii (beads._RETRY), 5 of the 6 dim beads are found (measured; their radii
+    # 2.4-2.6 px short, the half-level of a shaded profile); without, none (measured 0: the test can fail).
+    import labkit.measure.beads as beads
+
+    if not retry:
+        monkeypatch.setattr(beads, "_RETRY", ())
+    img, pos, rad, dim = _shaded_packing()
+    d = detect_beads(img, radius_range_px=(16, 34), polarity="bright")
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    hit = dist < 0.5 * rad[k]                                         # half a radius: on the bead
+    found = set(k[hit].tolist())
+    assert set(np.flatnonzero(~dim).tolist()) <= found               # every bright bead, with or without
+    assert not (~hit).any()                                           # no circle off a bead
+    n_dim = sum(i in found for i in np.flatnonzero(dim))
+    assert (n_dim >= 5) if retry else (n_dim < 5)
+
+
+def test_peak_local_max_matches_scikit_image():
+    # the seeds' local maxima (cv2.dilate and a k-d tree) against skimage.feature.peak_local_max itself: the same
+    # rows in the same order, on smoothed noise rounded to 50 levels (plateaus and ties) and on a distance map of
+    # touching disks
+    import cv2
+    from skimage.feature import peak_local_max
+
+    from labkit.measure.beads import _peak_local_max
+
+    rng = np.random.default_rng(0)
+    for md in (2, 3, 6):
+        im = np.round(cv2.GaussianBlur(rng.random((80, 90)).astype(np.float32), (0, 0), 2) * 50) / 50
+        assert np.array_equal(_peak_local_max(im, md, 0.3),
+                              peak_local_max(im, min_distance=md, threshold_abs=0.3, exclude_border=False))
+    yy, xx = np.mgrid[:120, :200]
+    disks = np.zeros(yy.shape, np.uint8)
+    for x in (40, 80, 120, 160):
+        disks[np.hypot(xx - x, yy - 60) < 20] = 255
+    dt = cv2.distanceTransform(disks, cv2.DIST_L2, 5)
+    got = _peak_local_max(dt, 9, 7.5)
+    assert np.array_equal(got, peak_local_max(dt, min_distance=9, threshold_abs=7.5, exclude_border=False))
+    assert len(got) == 4
+    assert len(_peak_local_max(np.zeros((10, 10), np.float32), 2, -1.0)) == 0   # flat: none, as skimage

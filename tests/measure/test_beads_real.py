@@ -100,13 +100,16 @@ def test_dense_bright_beads_count():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: polydisperse beads, 105 of about 180 circled (many small "
-                   "beads in the gaps have no seed)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: polydisperse beads, 117 of about 180 circled (many small "
+                   "beads in the gaps have no seed; 2 of the 12 added by the seeds' retry are not beads)")
 def test_polydisperse_bright_beads_count():
     # dense_beads_poly.jpg: about 180 beads of radius 15-90 px by eye (many small ones in the gaps).
     # Measured: scale 63 px; range 43-98 px from the trials, 79 circles, about 5 of them across several beads
     # (Hough alone: 45, about 15 across); with the range extended to the seeds' depths (14-98 px), 105 circles,
-    # none holding another's centre (the overlay in docs/beads.md).
+    # none holding another's centre (the overlay in docs/beads.md). With the seeds whose rays found no edge
+    # refined again from 1.6 and 2.5 times their depth: 117, the 12 added checked on crops at full size, 10 on
+    # beads missed before (dim ones at the vignetting's edge, small ones in the gaps), 2 not (one across three
+    # small beads at (730, 204), one off a dim bead at (1323, 363)).
     _, d = _auto(_frame("dense_beads_poly.jpg"))
     assert 0.9 * 180 <= len(d) <= 180 / 0.95
 
@@ -115,7 +118,8 @@ def test_polydisperse_bright_beads_count():
 @pytest.mark.slow
 def test_polydisperse_bright_beads_range_reaches_the_small_ones():
     # what holds on dense_beads_poly.jpg: the smallest beads (radius about 15-20 px by eye) lie inside the
-    # measured range, at least 100 circles (measured 105; 79 before the range reached them), and none across
+    # measured range, at least 100 circles (measured 117; 105 before the seeds' retry; 79 before the range reached
+    # them), and none across
     # several beads: no circle's disk holds another's centre
     s, d = _auto(_frame("dense_beads_poly.jpg"))
     assert s.radius_range_px[0] < 20
@@ -177,12 +181,13 @@ def test_brightfield_microgels_found_by_their_rims():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: phase-contrast microgels, 18 of 19 found but 1 of 19 "
-                   "detections on a diffuse light patch (5.3 %, the target is under 5 %)")
 def test_phase_contrast_microgels_count():
     # microgels_20240130: about 30 phase-contrast microgels (radius about 70 px) on an uneven background; the 19 of
     # MG0130. Measured: 2-3 found before (scale 79 px); with the filled rims 18 of 19, and 1 of the 19 detections
-    # half a radius inside the frame on the light patch at (930, 750). In the whole frame 25 circles.
+    # half a radius inside the frame on the light patch at (930, 750), 25 circles in the frame. Since circles of the
+    # filled rims that overlap a neighbour by more than a fifth of their summed radii are dropped (the one with fewer
+    # edge rays): 18 of 19, none off, 24 in the frame (the light patch's circle, which overlapped the microgel
+    # beside it, is gone).
     img = _frame("microgels_20240130_102159_01.tif")
     _, d = _auto(img)
     found, off, n = _hits(d, MG0130, 0.5 * 75, 40, img.shape)
@@ -192,9 +197,9 @@ def test_phase_contrast_microgels_count():
 @needs_real
 @pytest.mark.slow
 def test_phase_contrast_microgels_found_by_their_rims():
-    # what holds on microgels_20240130 (see the strict xfail above): at least 17 of the 19 listed (measured 18), at
-    # most one detection off them (measured 1, the light patch), radii 60-80 px (a profile across (695, 740): the rim
-    # at 68-71 px from the centre; measured there 69.5)
+    # what holds on microgels_20240130 (see the count above): at least 17 of the 19 listed (measured 18), at
+    # most one detection off them (measured 1, the light patch, before the overlap rule; 0 since), radii 60-80 px
+    # (a profile across (695, 740): the rim at 68-71 px from the centre; measured there 69.5)
     img = _frame("microgels_20240130_102159_01.tif")
     _, d = _auto(img)
     found, off, _ = _hits(d, MG0130, 0.5 * 75, 40, img.shape)
@@ -204,11 +209,16 @@ def test_phase_contrast_microgels_found_by_their_rims():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 58 circles, about 13 off or across two discs")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 57 circles, 3 on the frame's hardware, 2 on a disc but "
+                   "about 10 px too large; about 54 of about 70 discs found")
 def test_disc_video_count_without_a_range():
     # particletracker_discs.mp4 frame 0: about 70 ring-shaped discs (radius about 60 px,
     # partial ones at the left edge included; by eye on frame 0). Measured: scale 62 px, range 46-74 px,
     # 58 circles, about 13 of them off a disc or across two, 3 on the frame's hardware (with the hand
-    # range 40-70 px: 64-70, tests/measure/test_beads.py).
+    # range 40-70 px: 64-70, tests/measure/test_beads.py). With Hough's minimum centre distance 0.6 of the
+    # smallest radius on this path (1.6 before: a circle across two touching discs, its centre about a radius from
+    # each's, removed both discs' own candidates) and circles overlapping by more than a fifth of their summed radii
+    # dropped: 57, none overlapping another by that much; judged on the overlay at 800 px and on crops of the 8
+    # doubtful ones at full size, 3 on the hardware below and left of the tray, 2 on a disc but about 10 px too large.
     _, d = _auto(_frame("particletracker_discs.mp4"))
     assert 0.9 * 70 <= len(d) <= 70 / 0.95
