@@ -1,13 +1,15 @@
-"""Benchmark of labkit's numba FIRE relaxation against LAMMPS's FIRE on the same network.
+"""Benchmark of labkit's numba FIRE relaxations against LAMMPS's FIRE on the same network.
 
     python benchmarks/bench_relax_lammps.py [--sizes 187 1000 5000] [--repeat 5]
-        [--ftol 1e-4] [--fixed-iter 1000] [--lammps-python PATH]
+        [--ftol 1e-4] [--fixed-iter 1000] [--lammps-python PATH] [--pair-orders kdtree sorted]
 
 What it measures: relaxing a bonded Hertz network of identical beads in 2D
 (``delta_wet = 0.22``, a hexagonal disk of M beads, every coordinate displaced by
 N(0, 0.05^2) with a seeded generator and every radius shrunk by 1 %, so the
-network starts out of equilibrium), once with ``labkit.models.dem._kernels.fire_relax``
-and once with LAMMPS (``min_style fire``), in two modes:
+network starts out of equilibrium), with ``labkit.models.dem._kernels.fire_relax``
+(``relaxation="fire"``), with ``fire_relax_fast`` (the kernel of ``relaxation="fast"``,
+docs/physics.md 24: the same dynamics and stopping rules in fewer operations) and with
+LAMMPS (``min_style fire``), in two modes:
 
 * converge: until the largest per-bead force ``max_i |F_i|`` is below ``--ftol``;
 * fixed: exactly ``--fixed-iter`` FIRE iterations (force tolerance 0).
@@ -16,14 +18,27 @@ It prints, per engine and M, the median over ``--repeat`` runs of the wall time 
 the relaxation alone (numba compiled beforehand by a warm-up call; LAMMPS start-up,
 data-file reading and the Python set-up excluded, only the ``minimize`` command timed),
 the iterations and force evaluations, and the throughput in bead-iterations per second,
-``M * iterations / seconds``. Both engines run on one core: the numba kernel is not
+``M * iterations / seconds``. All engines run on one core: the numba kernels are not
 parallel, LAMMPS runs as one MPI rank with ``OMP_NUM_THREADS=1`` and no ``/omp`` styles.
 
-Checks it prints: the LAMMPS forces at the initial configuration against labkit's
-``net_forces`` (the same force field), and the relaxed positions of both engines
-(raw, and after removing the rigid rotation about the centre of mass, which both
-relaxations leave free), at ``--ftol`` for every M and at ``--check-ftol`` for
-each M of ``--check-sizes``.
+labkit's kernels run as labkit's solver runs them: ``fire`` on the candidate pairs in
+cKDTree's order, ``fast`` on the pairs sorted by bead (``state._new_pairs``) with the
+bond-to-pair map ``bond_pair``; ``--pair-orders`` adds ``fire/sorted`` and ``fast/kdtree``,
+which separate the kernel from the pair order. Both start from the time step ``dt_max / 10``
+(the solver's fast relaxation starts from ``dt_max`` after a warm start; here the start is
+far from equilibrium, as in LAMMPS). ``fast``'s time includes its set-up (``pair_table``)
+and its single energy evaluation at the end. The labkit engines are timed interleaved
+(one run of each in turn, the first one rotating), so their ratios see the same load;
+LAMMPS runs afterwards in its own process, so the labkit/LAMMPS ratios can drift with the
+load, which the script prints (``os.getloadavg``) for each M and at the end.
+
+Checks it prints: the LAMMPS forces and the fast kernel's force pass at the initial
+configuration against labkit's ``net_forces`` (the same force field); the positions of
+each labkit variant against ``fire``'s after both modes (the same trajectory: they should
+agree to round-off), and at ``--check-ftol`` for each M of ``--check-sizes``; the relaxed
+positions of LAMMPS against ``fire``'s and ``fast``'s (raw, and after removing the rigid
+rotation about the centre of mass, which the relaxations leave free), at ``--ftol`` for
+every M and at ``--check-ftol`` for each M of ``--check-sizes``.
 
 The LAMMPS model: ``atom_style hybrid sphere bond``, unit masses, ``pair_style granular``
 with ``hertz/material E=K 0 nu=1/3`` (LAMMPS's ``F = 4/3 E_eff sqrt(R_eff) d^(3/2)`` with
@@ -46,7 +61,7 @@ iteration does not depend on that.
 LAMMPS is not a labkit dependency. Install it in its own virtual environment:
 
     python3 -m venv /tmp/lammps_bench/venv
-    /tmp/lammps_bench/venv/bin/pip install "lammps[mpi]" numpy
+    /tmp/lammps_bench/venv/bin/pip install "lammps[mpi]==2025.7.22.4.0" numpy   # the version measured
 
 The script runs the LAMMPS half with that environment's python (``--lammps-python``,
 or ``$LAMMPS_PYTHON``, or ``/tmp/lammps_bench/venv/bin/python``), adding its ``lib/``
@@ -113,8 +128,26 @@ def labkit_forces(prob, pos):
     return F
 
 
-def labkit_relax(prob, pairs, ftol, max_iter):
-    """One FIRE relaxation from the initial positions; returns (positions, status, iterations, fmax, seconds)."""
+def bead_order(pairs):
+    """The candidate pairs sorted by (i, j), the order labkit's solver uses with ``relaxation="fast"``."""
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def bond_rows(pairs, bonds):
+    """Row of each bond in ``pairs`` (-1 if absent): the ``bond_pair`` argument of ``fire_relax_fast``."""
+    row_of = {(int(i), int(j)): p for p, (i, j) in enumerate(pairs)}  # cKDTree gives i < j
+    return np.array([row_of.get((min(int(i), int(j)), max(int(i), int(j))), -1) for i, j in bonds], np.int64)
+
+
+def labkit_relax(prob, pairs, ftol, max_iter, kernel="fire", bond_pair=None):
+    """One FIRE relaxation from the initial positions; returns (positions, status, iterations, fmax, seconds).
+
+    ``kernel`` is ``"fire"`` (``fire_relax``) or ``"fast"`` (``fire_relax_fast``, which needs
+    ``bond_pair``). Both start from the time step ``dt_max / 10`` (``dt0_frac = 0.1``, fire's default
+    and LAMMPS's set-up here; the solver's fast relaxation starts at ``dt_max`` from a warm start),
+    without friction, external force, bond-gap stop (``gap_tol = 1``) or Verlet rebuild (skin 100).
+    ``fire_relax_fast``'s time includes its set-up (``pair_table``) and its one energy evaluation.
+    """
     from labkit.models.dem import _kernels as kernels
 
     pos = prob["pos"].copy()
@@ -123,9 +156,28 @@ def labkit_relax(prob, pairs, ftol, max_iter):
     F_ext = np.zeros((M, 2))
     ref = pos.copy()
     t0 = time.perf_counter()
-    status, it, fmax, _ = kernels.fire_relax(pos, prob["R"], prob["K"], pairs, prob["bonds"], intact, prob["dij"],
-                                             0.0, ftol, 1.0, max_iter, prob["dt_max"], ref, 100.0, F_ext)
+    if kernel == "fire":
+        status, it, fmax, _ = kernels.fire_relax(pos, prob["R"], prob["K"], pairs, prob["bonds"], intact,
+                                                 prob["dij"], 0.0, ftol, 1.0, max_iter, prob["dt_max"], ref, 100.0,
+                                                 F_ext, 0.1)
+    else:
+        status, it, fmax, _ = kernels.fire_relax_fast(pos, prob["R"], prob["K"], pairs, bond_pair, prob["bonds"],
+                                                      intact, prob["dij"], 0.0, ftol, 1.0, max_iter, prob["dt_max"],
+                                                      ref, 100.0, F_ext, 0.1)
     return pos, int(status), int(it), float(fmax), time.perf_counter() - t0
+
+
+def labkit_forces_fast(prob, pos, pairs, bond_pair):
+    """Net forces by the fast kernel's force pass (``pair_table`` + ``_forces_fast``)."""
+    from labkit.models.dem import _kernels as kernels
+
+    B = len(prob["bonds"])
+    intact = np.ones(B, np.uint8)
+    r_sum, c_hertz, f_bond, lone = kernels.pair_table(prob["R"], prob["K"], pairs, prob["bonds"], intact,
+                                                      prob["dij"], bond_pair)
+    F = np.zeros_like(pos)
+    kernels._forces_fast(pos, prob["R"], pairs, r_sum, c_hertz, f_bond, prob["bonds"], prob["dij"], lone, F)
+    return F
 
 
 def rigid_aligned_deviation(a, b):
@@ -293,6 +345,10 @@ def run_lammps(python, env, prob, tasks, workdir, bond_style):
         return {k: d[k] for k in d.files}
 
 
+def load():
+    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
 def cpu_model():
     try:
         with open("/proc/cpuinfo") as f:
@@ -324,6 +380,8 @@ def main():
     ap.add_argument("--lammps-python", default=None, help="python of an environment with the lammps module")
     ap.add_argument("--lammps-bonds", nargs="+", choices=("lepton", "table"), default=["lepton", "table"],
                     help="LAMMPS bond styles for the constant attraction (each is a separate LAMMPS run)")
+    ap.add_argument("--pair-orders", nargs="*", choices=("kdtree", "sorted"), default=["kdtree", "sorted"],
+                    help="also time fire on sorted pairs / fast on cKDTree's order (fire and fast run always)")
     ap.add_argument("--no-lammps", action="store_true", help="labkit only")
     ap.add_argument("--lammps-worker", nargs=2, metavar=("JOB", "OUT"), help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -344,43 +402,82 @@ def main():
     else:
         print(f"LAMMPS not available, skipping the LAMMPS part ({lmp_info}).\n"
               f"  Install it with: python3 -m venv /tmp/lammps_bench/venv && "
-              f"/tmp/lammps_bench/venv/bin/pip install 'lammps[mpi]' numpy")
+              f"/tmp/lammps_bench/venv/bin/pip install 'lammps[mpi]==2025.7.22.4.0' numpy")
     print(f"problem: hexagonal disk, delta_wet = {DELTA_WET}, displacement N(0, {args.perturb}^2) per coordinate "
           f"(seed {args.seed}), radii x {1 - args.shrink:g}; median of {args.repeat} runs; "
           f"rate = M * iterations / s")
 
     # warm-up: compile (or load) the numba kernels outside the timings
     warm = make_problem(7, args.perturb, args.shrink, args.seed)
-    labkit_relax(warm, candidate_pairs(warm["pos"], warm["R"]), args.ftol, 3)
+    wpairs = candidate_pairs(warm["pos"], warm["R"])
+    labkit_relax(warm, wpairs, args.ftol, 3)
+    labkit_relax(warm, wpairs, args.ftol, 3, "fast", bond_rows(wpairs, warm["bonds"]))
     labkit_forces(warm, warm["pos"])
+    labkit_forces_fast(warm, warm["pos"], wpairs, bond_rows(wpairs, warm["bonds"]))
 
     modes = [("converge", args.ftol, args.max_iter)]
     if args.fixed_iter > 0:
         modes.append(("fixed", 0.0, args.fixed_iter))
-    engines = ["labkit"] + ([f"LAMMPS/{b}" for b in args.lammps_bonds] if lmp_py else [])
+    # labkit engines: kernel x order of the candidate pairs; "fire" and "fast" are the solver's own set-ups
+    # (relaxation="fire" keeps cKDTree's order, relaxation="fast" sorts the pairs by bead, state._new_pairs)
+    lab_engines = {"fire": ("fire", "kdtree"), "fire/sorted": ("fire", "sorted"),
+                   "fast/kdtree": ("fast", "kdtree"), "fast": ("fast", "sorted")}
+    lab_engines = {k: v for k, v in lab_engines.items() if v[1] in args.pair_orders or k in ("fire", "fast")}
+    engines = [*lab_engines] + ([f"LAMMPS/{b}" for b in args.lammps_bonds] if lmp_py else [])
     results, checks = {}, []
     with tempfile.TemporaryDirectory(prefix="bench_relax_lammps_") as tmp:
         for M in args.sizes:
             prob = make_problem(M, args.perturb, args.shrink, args.seed)
             t0 = time.perf_counter()
-            pairs = candidate_pairs(prob["pos"], prob["R"])
+            pairs_kd = candidate_pairs(prob["pos"], prob["R"])
             t_pairs = time.perf_counter() - t0
-            print(f"M = {M}: {len(prob['bonds'])} bonds, {len(pairs)} candidate pairs "
-                  f"(cKDTree {t_pairs * 1e3:.1f} ms, not timed)", flush=True)
+            pairs = {"kdtree": pairs_kd, "sorted": bead_order(pairs_kd)}
+            bpair = {k: bond_rows(v, prob["bonds"]) for k, v in pairs.items()}
+            print(f"M = {M}: {len(prob['bonds'])} bonds, {len(pairs_kd)} candidate pairs "
+                  f"(cKDTree {t_pairs * 1e3:.1f} ms, not timed); load average {load()}", flush=True)
             do_check = M in args.check_sizes
             tasks = [(ftol, it, args.repeat) for _, ftol, it in modes]
             if do_check:
                 tasks.append((args.check_ftol, args.max_iter, 1))
+
+            def relax(engine, ftol, max_iter, prob=prob, pairs=pairs, bpair=bpair):
+                kernel, order = lab_engines[engine]
+                return labkit_relax(prob, pairs[order], ftol, max_iter, kernel, bpair[order])
+
             for name, ftol, max_iter in modes:
-                runs = [labkit_relax(prob, pairs, ftol, max_iter) for _ in range(args.repeat)]
-                status = ("converged", "max_iter", "overstretched", "rebuild")[runs[0][1]]
-                results[(name, M, "labkit")] = dict(
-                    time=statistics.median(r[4] for r in runs), tmin=min(r[4] for r in runs), iters=runs[0][2],
-                    evals=runs[0][2],
-                    note=f"{status}, max|F| {runs[0][3]:.2e}", x=runs[0][0])
-            lab_check = labkit_relax(prob, pairs, args.check_ftol, args.max_iter) if do_check else None
+                runs = {e: [] for e in lab_engines}
+                names = list(lab_engines)
+                for r in range(args.repeat):  # the engines interleaved, starting one later each round
+                    for e in names[r % len(names):] + names[:r % len(names)]:
+                        runs[e].append(relax(e, ftol, max_iter))
+                for e, rr in runs.items():
+                    status = ("converged", "max_iter", "overstretched", "rebuild")[rr[0][1]]
+                    vary = sorted({x[2] for x in rr})
+                    results[(name, M, e)] = dict(
+                        time=statistics.median(x[4] for x in rr), tmin=min(x[4] for x in rr), iters=rr[0][2],
+                        evals=rr[0][2], x=rr[0][0],
+                        note=f"{status}, max|F| {rr[0][3]:.2e}" + (f" (iterations vary: {vary})" if len(vary) > 1
+                                                                   else ""))
+            lab_check = {e: relax(e, args.check_ftol, args.max_iter) for e in lab_engines} if do_check else None
             f_lab = labkit_forces(prob, prob["pos"])
-            for engine in engines[1:]:
+            for e, (kernel, order) in lab_engines.items():
+                if e == "fire":
+                    continue
+                tag = f"M = {M}, labkit {e} against labkit fire"
+                if kernel == "fast":
+                    f_fast = labkit_forces_fast(prob, prob["pos"], pairs[order], bpair[order])
+                    checks.append(f"{tag}: initial forces, max |F_fast - F_fire| = "
+                                  f"{np.max(np.abs(f_fast - f_lab)):.1e} (max |F| = {np.max(np.abs(f_lab)):.2f})")
+                for name, ftol, _ in modes:
+                    a, b = results[(name, M, "fire")], results[(name, M, e)]
+                    what = f"max|F| < {ftol:g}" if name == "converge" else f"{args.fixed_iter} iterations"
+                    checks.append(f"{tag}: {what} ({a['iters']} / {b['iters']} iterations): max |x_{e} - x_fire| "
+                                  f"= {np.max(np.hypot(*(a['x'] - b['x']).T)):.1e}")
+                if do_check:
+                    a, b = lab_check["fire"], lab_check[e]
+                    checks.append(f"{tag}: max|F| < {args.check_ftol:g} ({a[2]} / {b[2]} iterations): "
+                                  f"max |x_{e} - x_fire| = {np.max(np.hypot(*(a[0] - b[0]).T)):.1e}")
+            for engine in engines[len(lab_engines):]:
                 bond_style = engine.split("/")[1]
                 workdir = os.path.join(tmp, f"M{M}_{bond_style}")
                 os.makedirs(workdir)
@@ -399,46 +496,51 @@ def main():
                 tag = f"M = {M}, {engine}"
                 checks.append(f"{tag}: initial forces, max |F_LAMMPS - F_labkit| = "
                               f"{np.max(np.abs(lmp['f0'] - f_lab)):.1e} (max |F| = {np.max(np.abs(f_lab)):.2f})")
-                a, b = results[("converge", M, "labkit")]["x"], results[("converge", M, engine)]["x"]
-                dev, th = rigid_aligned_deviation(a, b)
-                checks.append(f"{tag}: both relaxed to max|F| < {args.ftol:g}: max |x_LAMMPS - x_labkit| = "
-                              f"{np.max(np.hypot(*(a - b).T)):.1e} raw, {dev:.1e} less a rigid rotation of "
-                              f"{th:.1e} rad")
+                for e in ("fire", "fast"):
+                    a, b = results[("converge", M, e)]["x"], results[("converge", M, engine)]["x"]
+                    dev, th = rigid_aligned_deviation(a, b)
+                    checks.append(f"{tag}: both relaxed to max|F| < {args.ftol:g}: max |x_LAMMPS - x_{e}| = "
+                                  f"{np.max(np.hypot(*(a - b).T)):.1e} raw, {dev:.1e} less a rigid rotation of "
+                                  f"{th:.1e} rad")
                 if do_check:
                     k = len(modes)
-                    a, b = lab_check[0], lmp[f"x_{k}"]
-                    dev, th = rigid_aligned_deviation(a, b)
+                    b = lmp[f"x_{k}"]
                     f_at_b = np.max(np.hypot(*labkit_forces(prob, b).T))
-                    checks.append(
-                        f"{tag}: both relaxed to max|F| < {args.check_ftol:g} (labkit {lab_check[2]} iterations, "
-                        f"LAMMPS {int(lmp[f'iters_{k}'][0])}): max |x_LAMMPS - x_labkit| = "
-                        f"{np.max(np.hypot(*(a - b).T)):.1e} raw, {dev:.1e} less a rigid rotation of {th:.1e} rad; "
-                        f"labkit's max |F| at LAMMPS's positions = {f_at_b:.1e}")
+                    for e in ("fire", "fast"):
+                        a = lab_check[e][0]
+                        dev, th = rigid_aligned_deviation(a, b)
+                        checks.append(
+                            f"{tag}: both relaxed to max|F| < {args.check_ftol:g} (labkit {e} {lab_check[e][2]} "
+                            f"iterations, LAMMPS {int(lmp[f'iters_{k}'][0])}): max |x_LAMMPS - x_{e}| = "
+                            f"{np.max(np.hypot(*(a - b).T)):.1e} raw, {dev:.1e} less a rigid rotation of {th:.1e} "
+                            f"rad" + (f"; labkit's max |F| at LAMMPS's positions = {f_at_b:.1e}" if e == "fire"
+                                      else ""))
                 results.setdefault("version", str(lmp["version"]))
 
+    print(f"\nload average at the end: {load()}")
     for name, ftol, max_iter in modes:
         what = (f"converge: until max|F| < {ftol:g} (cap {max_iter} iterations)" if name == "converge"
                 else f"fixed: {max_iter} iterations (ftol 0)")
         print(f"\n{what}")
         print(f"{'M':>6s}  {'engine':<14s} {'iters':>7s} {'evals':>7s} {'median ms':>10s} {'min ms':>9s} "
-              f"{'bead-it/s':>10s}  {'labkit x':>8s}  stop")
+              f"{'bead-it/s':>10s}  {'fire x':>6s}  {'fast x':>6s}  stop")
         for M in args.sizes:
-            lab = results.get((name, M, "labkit"))
+            rate = {e: M * r["iters"] / r["time"] for e in engines if (r := results.get((name, M, e)))}
             for engine in engines:
                 r = results.get((name, M, engine))
                 if not r:
                     continue
-                rate = M * r["iters"] / r["time"]
-                speedup = "" if engine == "labkit" else f"{M * lab['iters'] / lab['time'] / rate:.1f}"
+                x_fire = "" if engine == "fire" else f"{rate['fire'] / rate[engine]:.2f}"
+                x_fast = "" if engine == "fast" else f"{rate['fast'] / rate[engine]:.2f}"
                 print(f"{M:>6d}  {engine:<14s} {r['iters']:>7d} {r['evals']:>7d} {r['time'] * 1e3:>10.2f} "
-                      f"{r['tmin'] * 1e3:>9.2f} {rate:>10.3e}  {speedup:>8s}  {r['note']}")
-    print("\n(bead-it/s from the median; 'labkit x' = labkit's bead-it/s over that engine's; "
-          "'evals' = force evaluations)")
+                      f"{r['tmin'] * 1e3:>9.2f} {rate[engine]:>10.3e}  {x_fire:>6s}  {x_fast:>6s}  {r['note']}")
+    print("\n(bead-it/s from the median; 'fire x' / 'fast x' = labkit fire's / fast's bead-it/s over that "
+          "engine's; 'evals' = force evaluations; fire = fire_relax on cKDTree's pair order, fast = "
+          "fire_relax_fast on pairs sorted by bead, as labkit's solver runs them)")
     if checks:
-        print("\nchecks (the same network in both):")
+        print("\nchecks (the same network in all engines):")
         for c in checks:
             print("  " + c)
-
 
 if __name__ == "__main__":
     main()
