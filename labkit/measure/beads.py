@@ -36,11 +36,14 @@
    more than 1 px or used fewer than 40 rays are refined once more from the
    refined circle. From 400 candidates on, the refinement runs in two batches on two threads
    (identical rows: every frame-level quantity is computed once).
-3. **Selection**: see `detect_beads` (edge support, edge rms, one bead's interior: the
-   rays' interior levels agree; no straddling: a circle covering the centres of two
-   smaller ones is dropped; one circle per bead, and on Hough's and the filled rims' circles no two
-   overlapping by more than a fifth of their summed radii); `radius_range_warnings` flags a radius
-   range that the sized beads contradict.
+3. **Selection**: see `detect_beads` (edge support, edge rms, an edge contrast of at least 6
+   standard deviations of its noise in the frame's own noise (`noise_sigma`), one bead's
+   interior: the rays' interior levels agree; no straddling: a circle covering the centres of two
+   smaller ones is dropped; one circle per bead: no centre within half the summed radii of a circle
+   with more edge rays, and within 0.8 of them (an overlap of more than a fifth) on the circles of
+   the fallbacks of ``candidates="auto"`` (the filled rims', and Hough's at 0.6 of the smallest
+   radius) and of ``candidates="filled"``; with ``candidates="hough"`` or ``polarity="auto"``, the
+   half-sum); `radius_range_warnings` flags a radius range that the sized beads contradict.
 4. **Forward model** (`forward_fit_radii`): beads whose profile has a rim (dye at the
    surface), clear of their neighbours, are sized by fitting a blurred disk with a
    blurred rim to their mean radial profile, which puts the edge on the rim's outer
@@ -58,8 +61,8 @@ import numpy as np
 
 from labkit.errors import ParameterError
 
-__all__ = ["detect_beads", "drop_short_tracks", "hough_candidates", "hough_settings", "radius_range_warnings",
-           "refine_circles", "separation_seeds", "track_beads"]
+__all__ = ["detect_beads", "drop_short_tracks", "hough_candidates", "hough_settings", "noise_sigma",
+           "radius_range_warnings", "refine_circles", "separation_seeds", "track_beads"]
 
 
 _HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is this many px
@@ -70,10 +73,20 @@ _MAX_SPREAD = 0.5  # interior spread over the bead level above which a circle is
 _RING_MIN_DIST = 0.6  # Hough's minimum centre distance over the smallest radius where the seeds and the filled rims
 #                      fail (rings): a circle across two touching rings has its centre about one radius from
 #                      each's, so the default 1.6 removed the rings' own candidates and no rule could prefer them
-_OVERLAP = 0.8  # on Hough's and the filled rims' circles, of two that overlap by more than a fifth of their summed
-#                 radii (centres closer than 0.8 of it; touching beads in a monolayer overlap by a few per cent), the
-#                 one with fewer edge rays is dropped (the seeds give one candidate per bead: 0.5 there, as
-#                 clustered fluorescent beads overlap in projection)
+_OVERLAP = 0.8  # on the circles of candidates="auto"'s fallbacks (the filled rims', Hough's at _RING_MIN_DIST) and of
+#                 candidates="filled", of two that overlap by more than a fifth of their summed radii (centres closer
+#                 than 0.8 of it; touching beads in a monolayer overlap by a few per cent), the one with fewer edge
+#                 rays is dropped (elsewhere 0.5: the seeds give one candidate per bead and clustered fluorescent
+#                 beads overlap in projection; candidates="hough" and polarity="auto" use 0.5 too)
+_SNR_PX = 2.0  # the levels inside and outside a bead's edge are sampled this far from it on each ray: past the
+#                1 px smoothing of the rays (white noise 2 px apart keeps a correlation of exp(-1) = 0.37 there)
+_K_SNR = 6.0  # a bead's edge contrast is at least this many of its standard deviations in the frame's noise. In
+#               white Gaussian noise, for a fixed circle, P(z >= 6) = 1e-9; a frame of A px^2 admits about
+#               A (rmax - rmin + 1) distinct circles (1 px steps), 1.9e7 on a 1280 x 720 frame at radii 10-30 px,
+#               so under 0.02 false beads a frame even there (5, P = 2.9e-7, would allow ~6). The search picks
+#               circles that look like edges, so on noise z runs higher than for a fixed circle: 0.9 +- 0.9 refined
+#               from random circles, at most 5.1 over the circles passing every other check on 30 frames of
+#               80 x 90 px noise (docs/beads.md, Pipeline 4)
 _SPLIT_MIN = 200  # refine_circles splits its candidates into two threads from twice this many (a choice, not a
 #                   measured optimum: the benchmark's dense frame has 759 candidates, the sparse one 50)
 _RETRY = (1.6, 2.5)  # seeds with no edge are refined again from these multiples of their depth (the scale search's
@@ -103,8 +116,57 @@ def _row_nanmedian(a):
 def hough_settings(img, rmin, rmax, min_dist=1.6):
     """The 8-bit image and the ``cv2.HoughCircles`` keywords that `hough_candidates` uses.
 
-    Every setting comes from the radius range or the image (see the module docstring);
-    ``min_dist``: the minimum centre distance over the smallest radius.
+    Every setting comes from the radius range or the image, none is a free threshold
+    (module docstring, step 1). The frame is used at its own size: `hough_candidates`
+    shrinks large beads' frames before it calls this.
+
+    Parameters
+    ----------
+    img : (M, N) array_like
+        Grey frame, any real dtype (converted to float32); ``(row, col)``.
+    rmin, rmax : float
+        Expected radius range, px. Not validated here (`detect_beads` checks
+        ``0 < rmin < rmax``).
+    min_dist : float, optional
+        The minimum distance between circle centres over the smallest radius
+        (default 1.6: touching beads; `detect_beads` uses 0.6 for rings).
+
+    Returns
+    -------
+    u8 : (M, N) uint8 ndarray
+        The frame stretched linearly from its 0.5th to its 99.5th percentile onto 0-255
+        (saturating), smoothed by a Gaussian of 1 px on clean frames, or of
+        ``max(1, rmin / 8)`` px on noisy ones: those whose noise (the robust standard
+        deviation of differences of neighbouring pixels over ``sqrt(2)``) exceeds 2 % of
+        the frame's contrast (1st to 99th percentile). The statistics are taken on every
+        8th row and column.
+    kw : dict
+        ``method=cv2.HOUGH_GRADIENT``, ``dp=1``;
+        ``minDist = max(2, min_dist * rmin)``, px;
+        ``param1``, Canny's high threshold: Otsu's split of the gradient magnitudes of
+        ``u8`` (Sobel, on every other row and column) in grey levels, clipped to 5-250;
+        ``param2``, the accumulator threshold: a tenth of the smallest circumference,
+        ``max(8, int(0.2 * pi * rmin))`` votes (touching beads show little of theirs);
+        ``minRadius = floor(rmin)`` and ``maxRadius = ceil(rmax)``, px.
+
+    See Also
+    --------
+    hough_candidates : Runs ``cv2.HoughCircles(u8, **kw)`` and caps the number of circles.
+
+    References
+    ----------
+    docs/beads.md, Pipeline 3 (candidates). Cho et al. (2019), ``sec:matmet`` (beads
+    sized by a circle Hough transform).
+
+    Examples
+    --------
+    >>> img = np.zeros((96, 200))
+    >>> img[np.hypot(*np.mgrid[-48:48, -100:100]) < 25] = 1.0
+    >>> u8, kw = hough_settings(img, 20.5, 30.2)
+    >>> u8.dtype.name, u8.shape
+    ('uint8', (96, 200))
+    >>> round(kw["minDist"], 6), kw["param2"], kw["minRadius"], kw["maxRadius"]   # 1.6 x 20.5; 0.2 pi 20.5 = 12.9
+    (32.8, 12, 20, 31)
     """
     import cv2
 
@@ -130,8 +192,63 @@ def hough_settings(img, rmin, rmax, min_dist=1.6):
 
 
 def hough_candidates(img, rmin, rmax, min_dist=1.6):
-    """Circle candidates ``(x, y, r)`` (rows) from OpenCV's Hough transform, settings from `hough_settings`
-    (``min_dist``: the minimum centre distance over the smallest radius)."""
+    """Circle candidates ``(x, y, r)`` from OpenCV's circle Hough transform.
+
+    ``cv2.HoughCircles`` with the settings of `hough_settings`. Where the smallest radius is
+    at least 1.5 times 27 px (40.5 px), the transform runs on the frame shrunk (area averaging) until
+    the smallest radius is 27 px, which lowers the noise, the spurious candidates and the
+    cost; the circles are mapped back to the full frame (pixel centres at integers), where
+    `refine_circles` refines them. Hough's radii are biased (about -0.4 px on touching
+    disks): use them as starting points, not as sizes.
+
+    Parameters
+    ----------
+    img : (M, N) array_like
+        Grey frame, any real dtype; ``(row, col)``.
+    rmin, rmax : float
+        Expected radius range, px; OpenCV's radius limits are ``floor(rmin)`` and
+        ``ceil(rmax)`` (those of the shrunk frame's range, for large beads). Not validated
+        here (`detect_beads` checks ``0 < rmin < rmax``).
+    min_dist : float, optional
+        The minimum distance between circle centres over the smallest radius (default
+        1.6: touching beads; `detect_beads` uses 0.6 for rings, where a circle across two
+        touching rings lies about one radius from each).
+
+    Returns
+    -------
+    (n, 3) ndarray of float
+        Rows ``(x, y, r)``, px (``x`` the column, ``y`` the row), in OpenCV's order
+        (decreasing accumulator votes), at most ``max(16, 3 M N / (pi rmin^2))`` rows
+        (three times as many beads of the smallest radius as could tile the frame: a
+        grainy frame otherwise gives tens of thousands). ``(0, 3)`` when Hough finds none.
+
+    See Also
+    --------
+    hough_settings : The 8-bit image and the ``cv2.HoughCircles`` keywords.
+    refine_circles : Sub-pixel circles from these candidates.
+    separation_seeds : Candidates for touching beads (one per bead, no circle across two).
+
+    References
+    ----------
+    docs/beads.md, Pipeline 3 (candidates). Cho et al. (2019), ``sec:matmet`` (beads
+    sized by a circle Hough transform).
+
+    Examples
+    --------
+    Three bright disks of radius 12, 15.5 and 18.3 px, at sub-pixel centres, on a
+    non-square noisy frame (300 photons per unit intensity, blur 1.2 px):
+
+    >>> from labkit.synth import render_beads
+    >>> pos = np.array([[40.3, 45.6], [100.7, 50.2], [160.2, 44.9]])
+    >>> rad = np.array([12.0, 15.5, 18.3])
+    >>> img, _ = render_beads(pos, rad, np.ones(3), (96, 200), seed=1)
+    >>> c = hough_candidates(img, 9, 24)
+    >>> d = np.hypot(c[:, None, 0] - pos[:, 0], c[:, None, 1] - pos[:, 1])   # (candidate, bead)
+    >>> best = c[d.argmin(axis=0)]                                         # nearest candidate to each bead
+    >>> # tolerance 1 px: measured at most 0.6 px (centres) and 0.7 px (radii) over noise seeds 0-9
+    >>> bool(np.all(d.min(axis=0) < 1.0) and np.all(np.abs(best[:, 2] - rad) < 1.0))
+    True
+    """
     import cv2
 
     # large beads: Hough on the frame shrunk until the smallest radius is _HOUGH_PX (area averaging: less
@@ -251,6 +368,63 @@ def _peak_local_max(a, min_distance, threshold):
     return rc[keep]
 
 
+def noise_sigma(img):
+    """The frame's per-pixel noise: the robust standard deviation of its finest diagonal Haar detail.
+
+    ``(a - b - c + d) / 2`` over each 2 x 2 block ``[[a, b], [c, d]]`` has the standard deviation
+    of white noise and is blind to constant levels and to linear ramps (edges wider than 2 px), so
+    its median absolute value over 0.6745 is the noise (Donoho and Johnstone's estimate, that of
+    ``skimage.restoration.estimate_sigma`` with the Haar wavelet; PyWavelets is not a dependency).
+    On frames of over 10^5 blocks, every other block row and column (the median's relative error,
+    about 1.1 / sqrt(blocks), stays under 0.5 %). Integer frames: the half-integer steps of the
+    detail bias it up (uint8 noise of 2.0 grey levels reads 2.22), the safe side for a detection
+    threshold. Over half the details exactly 0 (flat, compressed frames): 0.
+
+    Parameters
+    ----------
+    img : (M, N) array_like
+        Grey frame, any real dtype, at least 2 x 2 px.
+
+    Returns
+    -------
+    float
+        The noise's standard deviation, in the frame's grey levels.
+
+    References
+    ----------
+    Donoho, D. L. and Johnstone, I. M. (1994), Biometrika 81, 425 (the median absolute deviation
+    of the finest wavelet coefficients). docs/beads.md, Pipeline 4.
+
+    Examples
+    --------
+    >>> img = 100 + 3.0 * np.random.default_rng(0).normal(size=(200, 300))
+    >>> round(noise_sigma(img), 1)     # 3.0 drawn; the estimate's error is about 1.4 % here
+    3.0
+    """
+    f = np.asarray(img)
+    m, n = (f.shape[0] // 2) * 2, (f.shape[1] // 2) * 2
+    # every other block row and column on frames of over 10^5 blocks (the median's relative error, about
+    # 1.1 / sqrt(blocks), stays under 0.5 %)
+    st = 4 if m * n > 4e5 else 2
+    f = f[:m, :n]
+    hh = 0.5 * (f[0::st, 0::st].astype(np.float32) - f[0::st, 1::st] - f[1::st, 0::st] + f[1::st, 1::st])
+    return float(np.median(np.abs(hh))) / 0.6745    # Gaussian: median |z| = 0.6745 sigma
+
+
+def _ring_var_bound(rho, n_rays, smooth_px):
+    """Upper bound of the variance of the mean of smoothed white noise (unit variance per sample) over any
+    ``n`` of ``n_rays`` equally spaced points at radius ``rho``, times ``n``: the row sum of their correlations.
+
+    Smoothed by a Gaussian of ``s = smooth_px``, white noise has the correlation ``exp(-d^2 / (4 s^2))`` at a
+    distance ``d``; two of the points ``k`` rays apart are ``2 rho sin(pi k / n_rays)`` apart (at least that on
+    radii from ``rho`` on). The mean over ``n`` of them has a variance of at most ``(1 / n)`` times the largest row
+    sum of the correlation matrix, which is at most the full ring's sum.
+    """
+    k = np.arange(n_rays)
+    return np.sum(np.exp(-(np.asarray(rho, float)[:, None] * np.sin(np.pi * k / n_rays)[None, :]) ** 2
+                         / smooth_px**2), axis=1)
+
+
 def _ray_profiles(g, x0, y0, r0, ang, t):
     """``g`` sampled (bilinear) along rays at angles ``ang`` from ``(x0, y0)``, at radii ``r0 t``: ``(B, A, T)``."""
     import cv2
@@ -361,23 +535,125 @@ def _robust_circle_fits(x0, y0, ang, redge, valid, clip_sigma):
 
 
 def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth_px=1.0, clip_sigma=3.0,
-                   contacts=False, gap_model=False):
-    """Sub-pixel circles from Hough candidates (see the module docstring).
+                   contacts=False, gap_model=False, noise_grey=None):
+    """Sub-pixel circles from candidate circles, by edges along rays and a robust circle fit.
 
-    Returns ``(out, polarity)``: ``out`` has rows ``(x, y, r, n_used, contrast, rim, rms, spread)``
-    (``rms``: the edge points' rms distance from the fitted circle, px; ``spread``: the interquartile
-    spread of the rays' interior levels over the bead's level); ``edge`` is
-    ``"plateau"`` (filled beads), ``"rim"`` (a bright rim, e.g. rings) or ``"auto"`` (per bead).
-    ``contacts`` (bool, or one per candidate): where a ray never falls to the half level, take the
-    bottom of the dip between the bead and a touching neighbour as its edge (for candidates from
-    `separation_seeds`, i.e. packings of touching beads). ``gap_model``: move that edge inward by half
-    the gap that a blurred gap between two flat plateaus of the bead's level would leave at the dip's
-    depth (for beads seen as flat disks; on shaded spheres the dip is their limbs, not a gap).
+    Along ``n_rays`` rays from each candidate's centre, from 0.5 to 1.5 of its radius, the edge
+    is the first crossing, outward, of the level half-way between the bead's interior plateau
+    (the median profile at 0.5-0.7 r) and the background, interpolated linearly; a ray that
+    never reaches that level (into a narrow gap between touching beads) is dropped. Rings and
+    beads with a bright rim are edged instead at the steepest descent of the rim's outer
+    flank. A robust circle fit to the edge points drops the outliers, and the radius is
+    corrected for the blur: the half-level contour of a blurred disk lies ``sigma^2 / (2 R)``
+    inside its edge, with ``sigma`` from the distance between the rays' 75 % and 25 %
+    crossings (``1.349 sigma``). The module docstring, step 2, gives the details.
+
+    Parameters
+    ----------
+    img : (M, N) array_like
+        Grey frame, any real dtype; ``(row, col)``.
+    cand : (B, 3) ndarray
+        Candidate circles, rows ``(x, y, r)``, px (``x`` the column), e.g. from
+        `hough_candidates` or `separation_seeds`.
+    polarity : {"auto", "bright", "dark"}, optional
+        Beads brighter or darker than the background. ``"auto"`` (default): ``"bright"``
+        if the smoothed frame's median at the candidates' (rounded) centres exceeds its
+        median over every 8th row and column, else ``"dark"``. The background level is
+        the 2nd percentile of the smoothed frame for bright beads, the 98th for dark ones.
+    edge : {"auto", "plateau", "rim"}, optional
+        ``"plateau"``: the half-level edge (filled beads); ``"rim"``: the outer flank of a
+        bright rim (rings, hollow discs, dye at the surface); ``"auto"`` (default): per
+        bead, ``"rim"`` where its median ray peak beyond 0.7 r exceeds its interior plateau
+        by a quarter.
+    n_rays : int, optional
+        Rays per candidate (default 64). The fewest rays a fit uses, 12, does not scale
+        with it.
+    smooth_px : float, optional
+        Width (sigma) of the Gaussian that smooths the frame before the rays sample it,
+        px (default 1.0; must be > 0).
+    clip_sigma : float, optional
+        The circle fit drops edge points whose distance from the circle differs from the
+        median by more than this many robust standard deviations (taken as at least
+        0.05 px), over up to 4 refits (default 3.0).
+    contacts : bool or (B,) array_like of bool, optional
+        Where a ray never falls to the half level, take the bottom of the dip between the
+        bead and a touching neighbour as its edge (if the dip lies between 0.7 and 1.3 r, at
+        half to 0.9 of the bead's level, and the ray rises again beyond it by a tenth of that
+        level; not on rim beads). For candidates from `separation_seeds`, i.e. packings of
+        touching beads. Default False; one value for all candidates or one per candidate.
+    gap_model : bool, optional
+        Move that dip edge inward by half the gap ``w`` that a blurred gap between two flat
+        plateaus of the bead's level would leave at the dip's depth,
+        ``w = 2 sqrt(2) sigma erfinv(1 - dip / level)`` (``sigma`` the bead's blur from its
+        half-level rays, else the median over the candidates). For beads seen as flat
+        disks; on shaded spheres the dip is their limbs, not a gap. Default False; acts
+        only on the rays that ``contacts`` gives an edge.
+    noise_grey : float or None, optional
+        The frame's noise per pixel, grey levels, for ``snr``; None (default): measured by
+        `noise_sigma`.
+
+    Returns
+    -------
+    out : (B, 9) ndarray
+        One row per candidate, in their order: ``(x, y, r, n_used, contrast, rim, rms,
+        spread, snr)``. ``x, y, r``: the refined circle, px (the candidate's, unchanged, where
+        fewer than 12 rays were used); ``n_used``: rays whose edge the fit used (0 to
+        ``n_rays``); ``contrast``: the bead's interior plateau (or rim peak) above the
+        background, over the frame's contrast (99.5th percentile above the background);
+        ``rim``: 1.0 where the rim-flank edge was used, else 0.0; ``rms``: the edge points'
+        rms distance from the fitted circle, px; ``spread``: the interquartile spread of
+        the rays' interior levels (0.5-0.7 r) over the bead's level; ``snr``: the edge's
+        contrast over its noise, a Gaussian z: on the rays the fit used, the interior level
+        (0.5-0.7 r; a rim bead's level 2 px inside its edge) less the level 2 px outside the
+        edge, averaged, over an upper bound of the standard deviation of that mean in white
+        noise of ``noise_grey`` per pixel smoothed by ``smooth_px`` (the mean over any ``n``
+        of the rays at one radius has at most ``1 / n`` times the sum of a ray's correlations
+        with all the others at the smallest radius sampled; the interior and the outside are
+        positively correlated, so their variances add at most); infinite for a noiseless
+        frame. ``(0, 9)`` for no candidate.
+    polarity : str
+        The polarity used: the one given, or the one measured for ``"auto"`` (``"auto"``
+        is returned as given when ``cand`` is empty).
+
+    See Also
+    --------
+    detect_beads : Candidates, this refinement twice, and the selection of beads.
+    forward_fit_radii : Radii of rimmed beads from a model of the whole radial profile.
+
+    Notes
+    -----
+    The arguments are not validated here (`detect_beads` validates its own): a
+    ``polarity`` other than ``"auto"`` or ``"bright"`` acts as ``"dark"``, an ``edge``
+    other than ``"auto"`` or ``"rim"`` as ``"plateau"``. From 400 candidates on, without
+    ``gap_model``, the refinement runs in two batches on two threads, with identical rows
+    (every frame-level quantity is computed once).
+
+    References
+    ----------
+    docs/beads.md, Pipeline 4 (refinement and checks).
+
+    Examples
+    --------
+    Two bright disks of radius 12 and 15.5 px, refined from candidates 1-2.5 px off:
+
+    >>> from labkit.synth import render_beads
+    >>> pos = np.array([[40.3, 45.6], [100.7, 50.2]])
+    >>> rad = np.array([12.0, 15.5])
+    >>> img, _ = render_beads(pos, rad, np.ones(2), (96, 160), seed=1)
+    >>> out, polarity = refine_circles(img, np.array([[41.5, 44.5, 14.0], [99.0, 51.0, 13.0]]))
+    >>> polarity, bool(np.all(out[:, 3] >= 60))           # rays used: 60-64 of 64 over noise seeds 0-9
+    ('bright', True)
+    >>> # tolerance 0.2 px: measured at most 0.08 px (radii) and 0.06 px (centres) over noise seeds 0-9
+    >>> bool(np.all(np.abs(out[:, 2] - rad) < 0.2) and np.all(np.abs(out[:, :2] - pos) < 0.2))
+    True
     """
     import cv2
 
     if len(cand) == 0:
-        return np.zeros((0, 8)), polarity
+        return np.zeros((0, 9)), polarity
+    # one sample of the smoothed frame: white noise of sigma per pixel, smoothed by a Gaussian of s px, keeps
+    # sigma / (2 sqrt(pi) s)
+    sig_g = (noise_sigma(img) if noise_grey is None else float(noise_grey)) / (2 * np.sqrt(np.pi) * smooth_px)
     g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), smooth_px)
     x0, y0, r0 = cand[:, 0], cand[:, 1], cand[:, 2]
     sample = g[::8, ::8]
@@ -483,6 +759,23 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
         contrast = top / norm
         cx, cy, R, used, rms = _robust_circle_fits(x0, y0, ang, redge, valid, clip_sigma)
         n_used = used.sum(axis=1)
+        # the edge's contrast over its noise: on each ray the fit used, the level inside (the interior, 0.5-0.7
+        # r; a rim bead's rim, _SNR_PX inside its edge) less the level _SNR_PX outside the edge (at most 1.5 r),
+        # averaged over those rays, over an upper bound of that mean's standard deviation in the frame's white
+        # noise (module docstring, step 3)
+        dt = t[1] - t[0]
+        k_out = np.clip(np.ceil(((redge + _SNR_PX) / r0[:, None] - t[0]) / dt).astype(int), 0, T - 1)
+        k_in = np.clip(np.floor(((redge - _SNR_PX) / r0[:, None] - t[0]) / dt).astype(int), 0, T - 1)
+        lv_out = p[i0, i1, k_out]
+        lv_in = np.where(rim[:, None], p[i0, i1, k_in], p[:, :, :k07].mean(axis=2))
+        nu = np.maximum(n_used, 1)
+        d_lv = np.sum(np.where(used, lv_in - lv_out, 0.0), axis=1) / nu
+        rho_out = np.min(np.where(used, t[k_out] * r0[:, None], np.inf), axis=1)
+        rho_in = np.where(rim, np.min(np.where(used, t[k_in] * r0[:, None], np.inf), axis=1), t[0] * r0)
+        rho_out = np.where(np.isfinite(rho_out), rho_out, t[0] * r0)
+        rho_in = np.where(np.isfinite(rho_in), rho_in, t[0] * r0)
+        var = sig_g**2 * (_ring_var_bound(rho_in, n_rays, smooth_px) + _ring_var_bound(rho_out, n_rays, smooth_px))
+        snr = d_lv / np.sqrt(var / nu) if sig_g > 0 else np.full(len(x0), np.inf)   # (no noise: no false alarm)
         w = _row_nanmedian(np.where(used, width, np.nan))
         sigma = np.where(np.isfinite(w), w, 0.0) / 1.349
         few = n_used < 12
@@ -496,7 +789,7 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
         q25, q75 = np.percentile(ray_in, [25, 75], axis=1)
         spread = (q75 - q25) / np.maximum(np.abs(top), 1e-12)
         out = np.column_stack([np.where(few, x0, cx), np.where(few, y0, cy), np.where(few, r0, R + corr),
-                               n_used, contrast, rim, rms, spread])
+                               n_used, contrast, rim, rms, spread, snr])
         return out
 
     if B >= 2 * _SPLIT_MIN and not gap_model:
@@ -646,13 +939,14 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     return out
 
 
-def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_model=False, overlap=0.5):
+def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_model=False, overlap=0.5,
+                   noise=None):
     """Refine the candidates and keep the beads (see `detect_beads`): arrays and the accepted ``idx``."""
     if len(cand) == 0:
         e = np.zeros(0)
         return e, e, e, e, e, e, np.zeros(0, int)
     contacts = np.broadcast_to(np.asarray(contacts, bool), (len(cand),))
-    ref, pol = _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax)
+    ref, pol = _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, noise)
     n_edge = ref[:, 3]
     ok = _accept(ref, cand, rmin, rmax)
     # a seed's depth is a lower bound of its bead's radius: on a dim bead (vignetting) or a shaded sphere
@@ -667,14 +961,14 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
             break
         c2 = cand[retry].copy()
         c2[:, 2] = np.clip(c2[:, 2] * f, rmin, rmax)
-        ref2, _ = _refine_twice(img, c2, pol, edge, contacts[retry], gap_model, rmin, rmax)
+        ref2, _ = _refine_twice(img, c2, pol, edge, contacts[retry], gap_model, rmin, rmax, noise)
         ok2 = _accept(ref2, c2, rmin, rmax)
         ref[retry[ok2]] = ref2[ok2]
         cand = cand.copy()
         cand[retry[ok2]] = c2[ok2]
         ok[retry[ok2]] = True
         retry = retry[~ok2]
-    x, y, r, n_edge, _, rim, rms, _ = ref.T
+    x, y, r, n_edge, _, rim, rms, _, _ = ref.T
     idx = np.flatnonzero(ok)
     # no straddling: a circle whose disk covers the centres of two smaller accepted circles is drawn
     # across several beads (their centres within 0.8 of its radius)
@@ -691,9 +985,12 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
     return x, y, r, n_edge, rms, rim, idx
 
 
-def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax):
+def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, noise=None):
     """`refine_circles`, and a second pass from the refined circles where it can matter: ``(ref, polarity)``."""
-    ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge, contacts=contacts, gap_model=gap_model)
+    if noise is None:
+        noise = noise_sigma(img)
+    ref, pol = refine_circles(img, cand, polarity=polarity, edge=edge, contacts=contacts, gap_model=gap_model,
+                              noise_grey=noise)
     # a second pass from the refined circles: rays from a centre a few px off (Hough's, on rings and
     # crowded frames) meet the edge obliquely and cross neighbours; from the refined centre they do not
     # (only where it can matter: the centre moved by more than 1 px, or under 40 of 64 rays were used)
@@ -704,7 +1001,7 @@ def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax):
     ok1 &= (moved > np.where(contacts, np.maximum(1.0, 0.1 * ref[:, 2]), 1.0)) | (ref[:, 3] < 40)
     if ok1.any():
         ref2, _ = refine_circles(img, ref[ok1, :3], polarity=pol, edge=edge, contacts=contacts[ok1],
-                                 gap_model=gap_model)
+                                 gap_model=gap_model, noise_grey=noise)
         ref[ok1] = ref2
     return ref, pol
 
@@ -712,9 +1009,11 @@ def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax):
 def _accept(ref, cand, rmin, rmax):
     """Which refined circles are beads: a radius in range, an edge on at least 12 of 64 rays, an interior (or
     rim) at least 30 % of the frame's contrast, edge points within a tenth of the radius of their circle (rms; a
-    circle drawn across several beads scatters more), one bead's interior, a refined centre near the candidate's."""
-    x, y, r, n_edge, contrast, _, rms, spread = ref.T
+    circle drawn across several beads scatters more), an edge contrast of at least _K_SNR of its noise, one bead's
+    interior, a refined centre near the candidate's."""
+    x, y, r, n_edge, contrast, _, rms, spread, snr = ref.T
     ok = (r > 0.7 * rmin) & (r < 1.3 * rmax) & (n_edge >= 12) & (contrast > 0.3) & (rms <= 0.1 * r)
+    ok &= snr >= _K_SNR
     ok &= spread < _MAX_SPREAD
     ok &= np.hypot(x - cand[:, 0], y - cand[:, 1]) < 0.5 * cand[:, 2]
     return ok
@@ -745,7 +1044,53 @@ def _greedy_one_per_bead(x, y, r, overlap=0.5):
     return keep
 
 
-def _filled_beads(img, rmin, rmax):
+def _rim_gradient_z(img, x, y, r, smooth_px, sigma):
+    """Rims' gradient over the frame's noise, as a Gaussian z: one per circle ``(x, y, r)``, px.
+
+    ``Q``, the mean squared gradient of the frame smoothed by ``smooth_px`` (Gaussian derivatives)
+    at 64 points on each of the circles of radius ``r - 2``, ``r`` and ``r + 2`` px (the rim's band),
+    is compared with its law in white noise of ``sigma`` per pixel: the gradient components are
+    Gaussian with the covariances ``K(d) (1 / (2 s^2) - dx^2 / (4 s^4))`` (and ``- K dx dy / (4 s^4)``
+    across), ``K(d) = sigma^2 exp(-d^2 / (4 s^2)) / (4 pi s^2)``, which give ``Q``'s mean and variance
+    exactly; ``Q`` is then taken as a scaled chi-square of the same two moments (Satterthwaite), and its
+    upper-tail probability returned as the Gaussian z of the same tail. Infinite where ``sigma`` is 0.
+    """
+    from scipy.ndimage import gaussian_filter
+    from scipy.stats import chi2, norm
+
+    f = np.asarray(img, dtype=np.float64)
+    if sigma <= 0:
+        return np.full(len(x), np.inf)
+    s = float(smooth_px)
+    gx = gaussian_filter(f, s, order=(0, 1))
+    gy = gaussian_filter(f, s, order=(1, 0))
+    ang = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    z = np.empty(len(x))
+    for b in range(len(x)):
+        rr = np.maximum(np.array([r[b] - 2.0, r[b], r[b] + 2.0]), 1.0)
+        px = (x[b] + rr[:, None] * np.cos(ang)[None, :]).ravel()
+        py = (y[b] + rr[:, None] * np.sin(ang)[None, :]).ravel()
+        inside = (px >= 0) & (px <= f.shape[1] - 1) & (py >= 0) & (py <= f.shape[0] - 1)
+        px, py = px[inside], py[inside]
+        if len(px) < 12:
+            z[b] = -np.inf
+            continue
+        xi, yi = np.rint(px).astype(int), np.rint(py).astype(int)
+        q = np.mean(gx[yi, xi] ** 2 + gy[yi, xi] ** 2)
+        dx, dy = xi[:, None] - xi[None, :], yi[:, None] - yi[None, :]   # the points sampled (nearest pixel)
+        k = sigma**2 * np.exp(-(dx**2 + dy**2) / (4 * s**2)) / (4 * np.pi * s**2)
+        cxx = k * (1 / (2 * s**2) - dx**2 / (4 * s**4))
+        cyy = k * (1 / (2 * s**2) - dy**2 / (4 * s**4))
+        cxy = -k * dx * dy / (4 * s**4)
+        n = len(px)
+        mean = (np.trace(cxx) + np.trace(cyy)) / n
+        var = 2 * np.sum(cxx**2 + 2 * cxy**2 + cyy**2) / n**2          # Gaussian fourth moments (Isserlis)
+        nu = 2 * mean**2 / var
+        z[b] = norm.isf(max(float(chi2.sf(nu * q / mean, nu)), 1e-300))
+    return z
+
+
+def _filled_beads(img, rmin, rmax, noise=None):
     """Beads seen by their rim only: seeds and refinement on `edge_filled_image`, and the mask's cover.
 
     Returns the candidates, `_refine_select`'s arrays and the fraction of the filled mask the accepted
@@ -756,7 +1101,15 @@ def _filled_beads(img, rmin, rmax):
     ff, core = edge_filled_image(img, rmin, rmax, inner=True)
     fc, fmask = _seeds(ff, rmin, rmax, "bright")
     x, y, r, n_edge, rms, rim, idx = _refine_select(ff, fc, rmin, rmax, "bright", "plateau",
-                                                    np.ones(len(fc), bool), overlap=_OVERLAP)
+                                                    np.ones(len(fc), bool), overlap=_OVERLAP, noise=0.0)
+    if len(idx):
+        # the filled mask holds no noise: the rim's gradient is judged on the frame, against the frame's noise
+        # (the filled mask's threshold is relative to the frame's own gradients, so pure noise fills blobs too)
+        from labkit.measure._beadfill import _SMOOTH_PX
+
+        zg = _rim_gradient_z(img, x[idx], y[idx], r[idx], min(_SMOOTH_PX, max(1.0, rmin / 6)),
+                             noise_sigma(img) if noise is None else noise)
+        idx = idx[zg >= _K_SNR]
     cover = _covered(fmask, x[idx], y[idx], r[idx]) if len(idx) else 0.0
     if len(idx):
         # the filled mask's edge is the outer edge of the rim's gradient band; the core's the inner one: the
@@ -784,26 +1137,150 @@ def _covered(mask, x, y, r):
 
 def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
                  forward_model="auto", candidates="auto", gap_model=False):
-    """Beads in one frame: a DataFrame with ``x_px, y_px, radius_px``.
+    """Beads in one frame: centres and sub-pixel radii, px, one row per bead.
 
-    Also ``hough_radius_px``, ``n_edge`` (rays used of 64), ``edge_rms_px`` and ``rim`` (the bead
-    was sized by its rim's outer flank). ``edge``: ``"auto"``, ``"plateau"`` or ``"rim"`` (see
-    `refine_circles`). ``flatten_px``: subtract the frame smoothed by a Gaussian of this width
-    (px) first, for uneven illumination (about 1.5 times the largest radius; off by default, as
-    it lowers the interior of dense packings). ``forward_model``: ``"auto"`` sizes beads whose
-    profile has a rim, clear of their neighbours, by `forward_fit_radii` (column ``model``);
-    ``"always"`` every bead clear of its neighbours; ``"never"`` none. ``candidates``: ``"auto"``
-    (with a given polarity, the distance-transform seeds of `separation_seeds`; where the seeds' circles
-    cover under half of the beads' mask, the beads outlined by closed rims of strong gradient
-    (`labkit.measure._beadfill.edge_filled_image`, phase contrast), if their circles cover at least half of
-    that filled mask, else Hough's circles with a minimum centre distance of 0.6 of the smallest radius; with
-    ``polarity="auto"``, Hough's), ``"seeds"``, ``"hough"``,
-    ``"both"`` or ``"filled"`` (the filled rims alone; no forward model, the radius half-way across the
-    rim's gradient band); ``hough_radius_px`` is then the candidate's radius. ``gap_model``: size touching
-    beads by a model of the blurred gap at each contact instead of the dip's middle (see `refine_circles`;
-    for beads seen as flat disks: on the synthetic 1280 x 720 monolayer of the benchmark the median radius
-    error falls from 1.15 to 0.17 px, while on the shaded spheres of ``dense_beads_poly.jpg`` 86 circles are
-    kept instead of 105, hence off by default).
+    Candidates (distance-transform seeds, filled rims or Hough's circles), the ray refinement
+    of `refine_circles` (twice where it can matter), a selection of the circles that are
+    beads, and for rimmed beads clear of their neighbours the forward model of
+    `forward_fit_radii` (module docstring, steps 0-4; docs/beads.md, Pipeline 3-5).
+
+    Parameters
+    ----------
+    frame : (M, N) array_like
+        One grey frame ``(row, col)``, any real dtype (converted to float32), at least
+        3 x 3 px; e.g. ``stack[i]``.
+    radius_range_px : (float, float)
+        The expected radius range ``(rmin, rmax)``, px, ``0 < rmin < rmax``. Candidates
+        are proposed within it; refined circles are kept with radii from 0.7 rmin to
+        1.3 rmax. Keyword-only, as are all the others.
+    polarity : {"auto", "bright", "dark"}, optional
+        Beads brighter or darker than the background. ``"auto"`` (default): measured by
+        `refine_circles` from the candidates, which for ``candidates="auto"`` are then
+        Hough's (the seeds need a known polarity).
+    edge : {"auto", "plateau", "rim"}, optional
+        How `refine_circles` finds the edge: ``"plateau"`` the half-level crossing (filled
+        beads), ``"rim"`` the outer flank of a bright rim (rings), ``"auto"`` (default) per
+        bead.
+    flatten_px : float or None, optional
+        Subtract the frame smoothed by a Gaussian of this width (sigma, px, > 0) first, for
+        uneven illumination (about 1.5 times the largest radius). Default None (off, as it
+        lowers the interior of dense packings); 0 is off too.
+    refine : bool, optional
+        Default True. False: Hough's candidates (`hough_candidates`, minimum centre distance
+        1.6 rmin) as they are, whatever ``candidates``, in OpenCV's order, with
+        ``n_edge = 0``, ``edge_rms_px`` NaN and ``rim``, ``model`` False.
+    forward_model : {"auto", "always", "never"}, optional
+        ``"auto"`` (default): beads whose profile has a rim (dye at the surface, refraction),
+        clear of their neighbours (gap over 0.15 r), are sized by `forward_fit_radii`, where
+        the fitted rim is at least a tenth of the core's contrast, of the same sign;
+        ``"always"``: every bead clear of its neighbours; ``"never"``: none. In all cases a
+        fitted radius is used only if it lies within 0.1 r of the refined one, with a blur
+        under 0.3 r and a rim narrower than r. Never on filled rims (no bead profile).
+    candidates : {"auto", "seeds", "hough", "both", "filled"}, optional
+        Where the candidates come from. ``"auto"`` (default): with a given polarity, the
+        distance-transform seeds of `separation_seeds`; where the seeds' circles cover under
+        half of the beads' mask, the beads outlined by closed rims of strong gradient
+        (`labkit.measure._beadfill.edge_filled_image`, phase contrast) if their circles
+        cover at least half of that filled mask, else Hough's circles with a minimum centre
+        distance of 0.6 of the smallest radius; with ``polarity="auto"``, Hough's.
+        ``"seeds"``: the seeds alone (of both polarities with ``polarity="auto"``);
+        ``"hough"``: Hough's alone; ``"both"``: seeds and Hough's together; ``"filled"``:
+        the filled rims alone (no forward model; the radius half-way across the rim's
+        gradient band).
+    gap_model : bool, optional
+        Size touching beads by a model of the blurred gap at each contact instead of the
+        dip's middle (see `refine_circles`; acts on the seeds' candidates only). For beads
+        seen as flat disks: on the synthetic 1280 x 720 monolayer of the benchmark the
+        median radius error falls from 1.15 to 0.17 px, while on the shaded spheres of
+        ``dense_beads_poly.jpg`` 86 circles are kept instead of 105, hence off by default.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per bead, sorted by ``y_px`` then ``x_px`` (except with ``refine=False``);
+        an empty DataFrame with the same columns when none is found. Columns:
+
+        - ``x_px``, ``y_px`` (float): the centre, px; ``x`` the column, ``y`` the row, pixel
+          centres at integers.
+        - ``radius_px`` (float): the radius, px: the refined edge's, corrected for the blur
+          (``sigma^2 / (2 R)``); the forward model's outer radius where ``model``; for the
+          filled rims, half-way across the rim's gradient band.
+        - ``hough_radius_px`` (float): the candidate's radius, px (Hough's, a seed's depth,
+          or the multiple of it the refinement was retried from).
+        - ``n_edge`` (int): rays whose edge the circle fit used, of 64 (at least 12; 0
+          with ``refine=False``).
+        - ``edge_rms_px`` (float): the edge points' rms distance from the refined circle,
+          px (at most a tenth of its radius).
+        - ``rim`` (bool): the bead was sized by its rim's outer flank.
+        - ``model`` (bool): ``radius_px`` is `forward_fit_radii`'s.
+
+    Raises
+    ------
+    ParameterError
+        ``radius_range_px`` not ``0 < rmin < rmax``; ``frame`` not 2-D or smaller than
+        3 x 3 px; ``polarity``, ``edge``, ``forward_model`` or ``candidates`` not one of
+        the values above.
+
+    See Also
+    --------
+    separation_seeds : The distance-transform seeds.
+    hough_candidates : Hough's candidates.
+    refine_circles : The ray refinement.
+    forward_fit_radii : The forward model of rimmed beads.
+    radius_range_warnings : Flags a radius range that the detections contradict.
+    track_beads : Links the detections of a stack into tracks.
+    labkit.measure.beadscale.estimate_bead_scale : The radius range and polarity, when not known.
+
+    Notes
+    -----
+    A refined circle is a bead when its radius lies in 0.7 rmin to 1.3 rmax, its edge was
+    found on at least 12 of 64 rays, its interior (or rim) is at least 30 % of the frame's
+    contrast, its edge points lie within a tenth of its radius of it (rms; a circle across
+    several beads scatters more), the rays' interior levels agree (interquartile spread
+    under half the bead's level: one bead's interior, not a gap), its edge contrast is at
+    least 6 standard deviations of its noise (``snr`` of `refine_circles`, in the frame's
+    own noise, `noise_sigma`: pure noise gives no bead), and its centre lies
+    within half the candidate's radius of the candidate's. A filled rim's circle (whose
+    mask holds no noise) needs instead a mean squared gradient of the frame on its rim's band
+    (radii r - 2, r and r + 2 px) above that of the frame's noise with the same tail
+    probability as 6 standard deviations (the law of that mean in white noise is computed,
+    taken as a scaled chi-square). Seeds that fail with an edge on
+    under 12 rays are refined again from 1.6 and then 2.5 times their depth, within the
+    range (a seed's depth is a lower bound of its bead's radius). Then no straddling: a
+    circle whose disk covers the centres of two smaller kept ones (within 0.8 of its
+    radius) is dropped; and one circle per bead: in order of edge support, a circle whose
+    centre lies within half the summed radii of a kept one is dropped (within 0.8 of the
+    summed radii, an overlap of a fifth, on the circles of the fallbacks of
+    ``candidates="auto"``, the filled rims' and Hough's at 0.6 rmin, and of
+    ``candidates="filled"``).
+
+    References
+    ----------
+    docs/beads.md, Pipeline 3-5 (candidates, refinement and checks, forward model).
+    Cho et al. (2019), ``sec:matmet`` (beads sized by a circle Hough transform).
+
+    Examples
+    --------
+    Three bright disks of radius 12, 15.5 and 18.3 px, at sub-pixel centres, on a
+    non-square noisy frame (300 photons per unit intensity, blur 1.2 px):
+
+    >>> from labkit.synth import render_beads
+    >>> pos = np.array([[40.3, 45.6], [100.7, 50.2], [160.2, 44.9]])
+    >>> rad = np.array([12.0, 15.5, 18.3])
+    >>> img, _ = render_beads(pos, rad, np.ones(3), (96, 200), seed=1)
+    >>> det = detect_beads(img, radius_range_px=(9, 24), polarity="bright").sort_values("x_px")
+    >>> len(det), bool(det.model.any())                # flat disks: no rim, no forward model
+    (3, False)
+    >>> # tolerance 0.2 px: measured at most 0.07 px (radii) and 0.06 px (centres) over noise seeds 0-9
+    >>> bool(np.all(np.abs(det.radius_px.to_numpy() - rad) < 0.2))
+    True
+    >>> bool(np.all(np.hypot(det.x_px.to_numpy() - pos[:, 0], det.y_px.to_numpy() - pos[:, 1]) < 0.2))
+    True
+
+    A frame with no bead gives an empty table:
+
+    >>> len(detect_beads(np.zeros((50, 60)), radius_range_px=(5, 10)))
+    0
     """
     import pandas as pd
 
@@ -833,8 +1310,9 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     else:
         mode = candidates
     filled = False
+    noise = noise_sigma(img) if refine else 0.0      # the frame's noise, for the edge-contrast rule
     if mode == "filled" and refine:
-        cand, x, y, r, n_edge, rms, rim, idx, _ = _filled_beads(img, rmin, rmax)
+        cand, x, y, r, n_edge, rms, rim, idx, _ = _filled_beads(img, rmin, rmax, noise)
         filled = True
     elif mode == "hough" or not refine:
         cand = hough_candidates(img, rmin, rmax)
@@ -855,7 +1333,8 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
                              "model": False})
     if not filled:
         seeded = np.arange(len(cand)) < (0 if mode == "hough" else n_seed)   # refined with contact edges
-        x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded, gap_model)
+        x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded, gap_model,
+                                                        noise=noise)
     if mode == "auto" and _covered(mask, x[idx], y[idx], r[idx]) < _MIN_COVER:
         # the seeds explain a packing of filled beads; where the circles they give leave most of the beads'
         # mask uncovered, the beads may be seen by their rim only (phase contrast: the interior at the
@@ -863,13 +1342,14 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         # half of it. Otherwise (rings and discs, whose filled mask also fills the gaps between them; irregular
         # blobs) Hough's candidates are used instead, alone (merged, the seeds' off-centre circles on rings
         # competed with Hough's)
-        fcand, fx, fy, fr, fn, frms, frim, fidx, fcover = _filled_beads(img, rmin, rmax)
+        fcand, fx, fy, fr, fn, frms, frim, fidx, fcover = _filled_beads(img, rmin, rmax, noise)
         if len(fidx) and fcover >= _MIN_COVER:
             cand, x, y, r, n_edge, rms, rim, idx = fcand, fx, fy, fr, fn, frms, frim, fidx
             filled = True
         else:
             cand = hough_candidates(img, rmin, rmax, _RING_MIN_DIST)
-            x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, overlap=_OVERLAP)
+            x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, overlap=_OVERLAP,
+                                                            noise=noise)
     if len(cand) == 0:
         return pd.DataFrame(columns=cols)
     idx = idx[np.lexsort((x[idx], y[idx]))]
@@ -1007,12 +1487,65 @@ def drop_short_tracks(tracks, *, min_track):
 def radius_range_warnings(det, radius_range_px):
     """Warnings (strings) when the detections suggest the expected radius range is wrong.
 
-    ``det``: detections with ``x_px, y_px, radius_px`` (and ``frame``). Hough only proposes circles
-    inside the range; the refined radii are free. If the median refined radius lies outside the
-    range, or a third of the radii sit beyond 10 % of either end, the beads are probably bigger or
-    smaller than the range (or the pixel size is wrong). If a third of the circles overlap a
-    neighbour by more than a fifth of their summed radii (touching beads overlap by a few per cent
-    at most), the range is probably too small: Hough is drawing circles inside bigger beads.
+    Hough only proposes circles inside the range; the refined radii are free. If the median
+    refined radius lies outside the range, or a third of the radii sit beyond 10 % of either
+    end, the beads are probably bigger or smaller than the range (or the pixel size is
+    wrong). If a third of the circles overlap a neighbour by more than a fifth of their
+    summed radii (touching beads overlap by a few per cent at most), the range is probably
+    too small: Hough is drawing circles inside bigger beads.
+
+    Parameters
+    ----------
+    det : pandas.DataFrame
+        Detections, as from `detect_beads`: columns ``x_px``, ``y_px``, ``radius_px`` (px),
+        and optionally ``frame`` (the overlap test then compares circles of the same frame
+        only; without it, all rows are one frame).
+    radius_range_px : (float, float)
+        The expected radius range ``(lo, hi)``, px. Not validated.
+
+    Returns
+    -------
+    list of str
+        Empty when nothing is suspicious, or when no radius is finite. At most one of
+
+        - the median radius (NaN ignored) lies outside ``[lo, hi]``;
+        - else, more than a third of the radii lie below ``0.9 lo``, or more than a third
+          above ``1.1 hi``;
+
+        and, independently,
+
+        - more than a third of all circles have a neighbour whose centre is closer than
+          0.8 times their summed radii.
+
+        Each names the range and ends with the hint to check ``--radius-range`` and
+        ``--pixel-size``.
+
+    See Also
+    --------
+    labkit.measure.beadscale.check_radius_range : Checks a range against the scale measured on a frame.
+    detect_beads : Gives ``det``.
+
+    References
+    ----------
+    docs/beads.md, Pipeline 2 (a given range is checked).
+
+    Examples
+    --------
+    Three beads of radius 15-16 px, 40 px apart (clear of each other):
+
+    >>> import pandas as pd
+    >>> det = pd.DataFrame({"x_px": [20.0, 60.0, 100.0], "y_px": [20.0, 20.0, 20.0],
+    ...                     "radius_px": [15.0, 16.0, 15.5]})
+    >>> radius_range_warnings(det, (12, 20))
+    []
+    >>> radius_range_warnings(det, (5, 10))[0].split(":")[0]
+    'the median bead radius, 15.5 px, lies outside the expected range 5.0-10.0 px'
+
+    The same circles 20 px apart: each overlaps its neighbours (20 < 0.8 x 31 px).
+
+    >>> crowded = det.assign(x_px=[20.0, 40.0, 60.0])
+    >>> radius_range_warnings(crowded, (12, 20))[0].split(":")[0]
+    '3 of 3 circles overlap a neighbour by more than a fifth of their radii'
     """
     r = det["radius_px"].to_numpy(dtype=float)
     lo, hi = radius_range_px

@@ -229,3 +229,44 @@ def test_refinement_on_two_threads_gives_the_same_rows(monkeypatch):
     two, pol2 = refine_circles(img, cand, contacts=True)
     assert len(cand) >= 10 and pol1 == pol2
     assert np.array_equal(one, two, equal_nan=True)
+
+
+@pytest.mark.parametrize("polarity", ["bright", "dark", "auto"])
+def test_pure_noise_gives_no_bead(polarity):
+    # a frame of white Gaussian noise holds no bead. Before the edge-contrast rule (edge contrast at least
+    # _K_SNR = 6 of its standard deviations in the frame's noise) seeds 0-2 gave 3, 1 and 11 "beads"
+    # (polarity="bright"; 3, 1, 11 dark; 6, 9, 8 auto), some of radius 3.7 px: through the filled rims
+    # (whose threshold is relative to the frame's own gradients) and through Hough's circles
+    for seed in range(6):
+        img = np.random.default_rng(seed).normal(size=(80, 90))
+        assert len(detect_beads(img, radius_range_px=(5, 10), polarity=polarity)) == 0, seed
+        if polarity != "auto":
+            for cand in ("hough", "filled"):
+                assert len(detect_beads(img, radius_range_px=(5, 10), polarity=polarity, candidates=cand)) == 0
+
+
+@pytest.mark.parametrize("polarity", ["bright", "dark", pytest.param("auto", marks=pytest.mark.xfail(
+    strict=True, reason="polarity='auto' uses Hough's candidates alone: on noise seeds 0 and 1 they give 5 circles of "
+                        "radius 13.5-16.6 px instead of the 8 beads (13 and 10 circles without the edge-contrast "
+                        "rule, the others of radius 5.6-8.1 px); seed 2 gives the 8"))])
+def test_faint_beads_at_three_sigma_per_pixel_are_found(polarity):
+    # 8 beads of radius 10 px (blur 1 px), 3 noise standard deviations above (below) the background per
+    # pixel: faint to the eye, but averaged over the rays their edge contrast is about 26 standard deviations
+    # of its (bounded) noise (3 / sqrt((sum of the two rings' correlations) / 64) / 0.282 with the 1 px
+    # smoothing), far above the threshold of 6
+    rng = np.random.default_rng(7)
+    pos = np.array([[30.0 + 45 * j + rng.uniform(-1, 1), 30.0 + 45 * i + rng.uniform(-1, 1)]
+                    for i in range(2) for j in range(4)])
+    rad = np.full(len(pos), 10.0)
+    clean, _ = render_beads(pos, rad, np.ones(len(pos)), (120, 200), photons=0, read_noise=0, background=0.0,
+                            blur_px=1.0)
+    sign = -1.0 if polarity == "dark" else 1.0
+    for seed in range(3):
+        img = sign * 3.0 * clean + np.random.default_rng(seed).normal(size=clean.shape)
+        det = detect_beads(img, radius_range_px=(7, 14), polarity=polarity)
+        d, _ = cKDTree(pos).query(det[["x_px", "y_px"]].to_numpy())
+        assert len(det) == len(pos), (seed, len(det))
+        # 1 px: the centre's error from 64 edge points at this noise is about 0.2 px (edge rms ~1 px / sqrt(32))
+        assert np.all(d < 1.0)
+        # 1 px: measured +0.3 to +0.6 px at this noise (bright and dark, seeds 0-2), the radius's only check here
+        assert np.all(np.abs(det.radius_px.to_numpy() - 10.0) < 1.0)
