@@ -26,7 +26,7 @@ def main():
     import labkit.models.dem.exposure
     import labkit.models.dem.packing
     import labkit.models.fullcontinuum  # noqa: F401
-    from labkit.inference.biot import BiotTracker, biot_estimates
+    from labkit.inference.biot import TAU_FIT, BiotTracker, biot_estimates
     t_imp = time.perf_counter() - t0
     rho, b, D = 12.78, 67.0, 86.0
     tau = np.arange(300) * 0.01
@@ -45,7 +45,7 @@ def main():
         tr.add(ti, Ri)
         tr.estimate()
     t_track = time.perf_counter() - t3
-    print(f"imports {t_imp:.2f} s; first fit on 300 frames (tau_fit 0.5: {out['fit_quality']['n_frames']} in the "
+    print(f"imports {t_imp:.2f} s; first fit on 300 frames (tau_fit {TAU_FIT}: {out['fit_quality']['n_frames']} in the "
           f"window) {t_first:.3f} s; repeated {t_again:.3f} s; 300 tracker updates {t_track:.2f} s "
           f"({1e3 * t_track / 300:.1f} ms each)")
 

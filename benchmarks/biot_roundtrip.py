@@ -5,7 +5,7 @@
 For S = 1.3, delta_wet = 0.35 and S = 1.4, delta_wet = 0.22 (M = 187, F_fr = 0.003),
 frames every 0.01 DEM tau up to 0.5 rendered with noise, blur, a background gradient and
 vignetting (labkit.inference.roundtrip.LOOK), the outline measured by segment_packing, and
-the designated Bi fitted on tau <= 0.5 and on the early window tau <= 0.1. Also the exact
+the designated Bi fitted on tau <= TAU_FIT (0.15) and on the early window tau <= 0.1. Also the exact
 outline of the rendered disks (no camera) and the continuum model's frames (Bi_c = K Bi).
 Prints one markdown row per case and writes the numbers as JSON.
 """
@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from labkit.inference.biot import biot_estimates
+from labkit.inference.biot import TAU_EARLY, TAU_FIT, biot_estimates
 from labkit.inference.roundtrip import continuum_roundtrip, dem_roundtrip
 from labkit.models.criteria import predict_regime
 from labkit.models.dem.simulate import simulate
@@ -42,8 +42,8 @@ def main():
     a = ap.parse_args()
     f = float(friction_parameter(187, 0.003, 1))
     rows = []
-    print("| source | S | delta_wet | Bi | px/R | DEM regime | Bi (tau<=0.5) | ratio | ci95 | Bi (tau<=0.1) | ratio "
-          "| exact outline (tau<=0.5) | paper formula | regime true/est/early |")
+    print(f"| source | S | delta_wet | Bi | px/R | DEM regime | Bi (tau<={TAU_FIT}) | ratio | ci95 "
+          f"| Bi (tau<={TAU_EARLY}) | ratio | exact outline (tau<={TAU_FIT}) | paper formula | regime true/est/early |")
     print("| --- " * 14 + "|")
     for S, d in CASES:
         for Bi in [float(x) for x in a.bi.split(",")]:
@@ -58,9 +58,9 @@ def main():
                         from labkit.params import biot_dem_to_continuum
                         rt = continuum_roundtrip(S, float(biot_dem_to_continuum(Bi, S, d)), d, px_per_R=px)
                     bi_true = rt["truth"]["Bi"]
-                    full = _fit(rt, rt["radius_um"], S, d, 0.5)
-                    early = _fit(rt, rt["radius_um"], S, d, 0.1)
-                    exact = _fit(rt, rt["radius_truth_um"], S, d, 0.5)
+                    full = _fit(rt, rt["radius_um"], S, d, TAU_FIT)
+                    early = _fit(rt, rt["radius_um"], S, d, TAU_EARLY)
+                    exact = _fit(rt, rt["radius_truth_um"], S, d, TAU_FIT)
                     reg = [predict_regime(S, x, d, f) for x in (bi_true, full["Bi"], early["Bi"])]
                     row = {"source": src, "S": S, "delta_wet": d, "Bi": bi_true, "px_per_R": px,
                            "dem_regime": rt["truth"].get("regime"), "Bi_fit": full["Bi"], "ci95": full["ci95"],

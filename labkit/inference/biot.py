@@ -9,8 +9,10 @@ Biot number ``Bi`` (labkit's public Bi, the paper's, the one of
 :mod:`labkit.models.criteria`) and the wet outline radius. The Fourier number
 is ``tau = D_wet t / R_pack^2`` with the given ``D_wet`` and the area-equivalent
 packing radius from the wet outline and the bead radius. Frames up to
-``tau_fit`` (0.5 by default: the information on Bi is in the early shrinkage,
-and later a cracked packing's outline leaves the crack-free model) are used.
+``tau_fit`` (:data:`TAU_FIT` = 0.15 by default: the information on Bi is in the early
+shrinkage, and once cracks open at the ring, from ``tau ~ 0.18``, the outline depends on
+the packing's crack history, which the model does not know; docs/biot.md compares the
+windows on DEM runs inside and outside the surrogate's table) are used.
 The 95 % interval comes from the Jacobian, with the residual variance
 inflated for the residuals' lag-1 autocorrelation (model error is smooth in
 time, not white); it does not include the uncertainty of ``D_wet`` or of the
@@ -38,9 +40,12 @@ import numpy as np
 from labkit.errors import ParameterError
 from labkit.params import biot_continuum_to_dem, eps_dry
 
-__all__ = ["shrink_velocity", "biot_estimates", "fit_outline", "BiotTracker", "TAU_EARLY"]
+__all__ = ["shrink_velocity", "biot_estimates", "fit_outline", "BiotTracker", "TAU_EARLY", "TAU_FIT"]
 
 TAU_EARLY = 0.1          # the early-prediction window (DEM tau): before the first crack is seen at the ring
+TAU_FIT = 0.15           # the designated fit's window (DEM tau): up to just before cracks are seen at the ring
+#                          (tau ~ 0.18 on sample_data/rc.tif); longer windows fit the crack history of the
+#                          surrogate's own disks (docs/biot.md, "The fit window")
 _DEFAULT_BEAD_UM = 67.0  # sephadex-g50f R_wet, used (and said so) when no bead radius is given
 
 
@@ -111,7 +116,7 @@ def _noise_um(R):
     return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / math.sqrt(6.0))
 
 
-def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um, tau_fit=0.5, t_wet_s=None,
+def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um, tau_fit=TAU_FIT, t_wet_s=None,
                 dem_surrogate=None):
     """Fit the outline model (:mod:`labkit.inference.outline`) to R(t) for the DEM Biot number.
 
@@ -128,7 +133,8 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
     bead_radius_um : float
         Wet bead radius, um.
     tau_fit : float
-        Fit the frames up to this DEM Fourier number ``D_wet t / R_pack^2`` (> 0).
+        Fit the frames up to this DEM Fourier number ``D_wet t / R_pack^2`` (> 0; default
+        :data:`TAU_FIT`).
     t_wet_s : float, optional
         Time of the wet state, s.
     dem_surrogate : bool, optional
@@ -181,7 +187,7 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
     order = np.argsort(t)
     t, R = t[order], R[order]
     if not tau_fit > 0:
-        raise ParameterError(f"tau_fit must be > 0 (a DEM Fourier number), got {tau_fit!r}: 0.5 is the default.")
+        raise ParameterError(f"tau_fit must be > 0 (a DEM Fourier number), got {tau_fit!r}: {TAU_FIT} is the default.")
     b = float(bead_radius_um)
     t0 = float(t[0]) if t_wet_s is None else float(t_wet_s)
     D = float(D_wet_cm2_s) * 1e8                                        # um^2/s
@@ -265,7 +271,7 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
 
 
 def biot_estimates(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um=None, window=None,
-                   tau_fit=0.5, t_wet_s=None, fit=True, dem_surrogate=None):
+                   tau_fit=TAU_FIT, t_wet_s=None, fit=True, dem_surrogate=None):
     """The designated Biot number from the outline R(t), with the paper's formula beside it.
 
     Parameters
@@ -285,8 +291,8 @@ def biot_estimates(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_
     window : (2,) tuple of float, optional
         Time window of the shrink velocity (paper formula), s.
     tau_fit : float
-        Frames up to this DEM Fourier number enter the designated fit (:data:`TAU_EARLY`
-        = 0.1 for an early prediction).
+        Frames up to this DEM Fourier number enter the designated fit (default
+        :data:`TAU_FIT` = 0.15; :data:`TAU_EARLY` = 0.1 for an early prediction).
     t_wet_s : float, optional
         Time of the wet state (default: the first frame).
     fit : bool

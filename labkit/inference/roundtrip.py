@@ -65,7 +65,7 @@ def _render(frames, S, px_per_R, shape, seed, look):
 
 
 def dem_roundtrip(S, Bi, delta_wet, *, M=187, F_fr=0.003, dtau=0.01, tau_end=0.5, R_wet_um=67.0,
-                  D_wet_cm2_s=8.6e-7, px_per_R=8.0, seed=0, look=None, tau_fit=0.5, result=None):
+                  D_wet_cm2_s=8.6e-7, px_per_R=8.0, seed=0, look=None, tau_fit=None, result=None):
     """DEM run -> rendered frames every ``dtau`` up to ``tau_end`` -> measured outline -> Bi.
 
     Parameters
@@ -102,7 +102,7 @@ def dem_roundtrip(S, Bi, delta_wet, *, M=187, F_fr=0.003, dtau=0.01, tau_end=0.5
     >>> round(rt["biot"]["Bi"] / 3.0, 1)                                # doctest: +SKIP
     0.9
     """
-    from labkit.inference.biot import biot_estimates
+    from labkit.inference.biot import TAU_FIT, biot_estimates
     from labkit.models.dem.simulate import simulate
     from labkit.synth import dem_frames_at
 
@@ -118,7 +118,7 @@ def dem_roundtrip(S, Bi, delta_wet, *, M=187, F_fr=0.003, dtau=0.01, tau_end=0.5
     R_um = measure_frames(imgs, px_um)
     t_s = tau * (rho * R_wet_um) ** 2 / (D_wet_cm2_s * 1e8)           # tau = D_wet t / R_pack^2
     est = biot_estimates(t_s, R_um, S=S, delta_wet=delta_wet, D_wet_cm2_s=D_wet_cm2_s, bead_radius_um=R_wet_um,
-                         tau_fit=tau_fit)
+                         tau_fit=TAU_FIT if tau_fit is None else tau_fit)
     return {"truth": {"source": "dem", "S": S, "Bi": Bi, "delta_wet": delta_wet, "M": M, "F_fr": F_fr,
                       "regime": r.regime, "rho": rho, "edge_exposure": r.inputs["edge_exposure"]},
             "biot": est, "time_s": t_s, "radius_um": R_um, "radius_truth_um": truth_px * px_um}
@@ -199,7 +199,7 @@ def continuum_frames(tau_c, *, Bi_continuum, S, delta_wet, M=187):
 
 
 def continuum_roundtrip(S, Bi_continuum, delta_wet, *, M=187, dtau_c=None, tau_end=0.5, R_wet_um=67.0,
-                        D_wet_cm2_s=8.6e-7, px_per_R=8.0, seed=0, look=None, tau_fit=0.5):
+                        D_wet_cm2_s=8.6e-7, px_per_R=8.0, seed=0, look=None, tau_fit=None):
     """Continuum-model frames (Bi in eqn:bc's convention) -> measured outline -> Bi, converted back.
 
     Times: the continuum's ``tau_c`` is ``c_D`` times the DEM's tau (docs/physics.md 10); frames are
@@ -213,7 +213,7 @@ def continuum_roundtrip(S, Bi_continuum, delta_wet, *, M=187, dtau_c=None, tau_e
     >>> rt["biot"]["method"], rt["truth"]["source"]
     ('outline_fit', 'continuum')
     """
-    from labkit.inference.biot import biot_estimates
+    from labkit.inference.biot import TAU_FIT, biot_estimates
     from labkit.inference.outline import wet_geometry
     from labkit.params import biot_continuum_to_dem, dem_diffusivity_factor
 
@@ -226,7 +226,8 @@ def continuum_roundtrip(S, Bi_continuum, delta_wet, *, M=187, dtau_c=None, tau_e
     R_um = measure_frames(imgs, px_um)
     t_s = tau * (rho * R_wet_um) ** 2 / (D_wet_cm2_s * 1e8)
     est = biot_estimates(t_s, R_um, S=S, delta_wet=delta_wet, D_wet_cm2_s=D_wet_cm2_s, bead_radius_um=R_wet_um,
-                         tau_fit=tau_fit, dem_surrogate=False)               # the continuum is the truth here
+                         tau_fit=TAU_FIT if tau_fit is None else tau_fit,
+                         dem_surrogate=False)               # the continuum is the truth here
     om = wet_geometry(truth_px[0] * px_um, R_wet_um, delta_wet)["edge_exposure"]
     return {"truth": {"source": "continuum", "S": S, "Bi_continuum": Bi_continuum, "delta_wet": delta_wet, "M": M,
                       "Bi": float(biot_continuum_to_dem(Bi_continuum, S, delta_wet, edge_exposure=om)), "rho": rho},

@@ -40,11 +40,16 @@ def test_paper_formula_and_continuum_velocity_differ_by_two_over_one_minus_v_dry
 def test_outline_fit_recovers_bi_on_the_models_own_noisy_curves(Bi):
     # 0.5 um noise on an ~860 um outline (0.07 px at 7.4 um/px, a sub-pixel edge fit): the fitted Bi lies
     # in its 95 % interval and within 10 % (the interval is at most +-8 % at these noise levels)
+    # on tau <= 0.5 (these curves never crack, so the long window is the model's own); on the designated
+    # window tau <= 0.15 (14 frames) the interval still holds the truth
     t, R = _model_curve(Bi, noise_um=0.5, seed=int(Bi * 10))
-    f = fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    f = fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM, tau_fit=0.5)
     assert f["ci95"][0] <= Bi <= f["ci95"][1]
     assert f["Bi"] == pytest.approx(Bi, rel=0.10)
     assert f["fit_quality"]["good"]
+    g = fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    assert g["fit_quality"]["tau_window"][1] <= 0.15 + 1e-9
+    assert g["ci95"][0] <= Bi <= g["ci95"][1]
 
 
 def test_outline_fit_is_exact_on_noise_free_model_curves():

@@ -68,7 +68,7 @@ CASES = [(S, d, Bi) for S, d in [(1.3, 0.35), (1.4, 0.22)] for Bi in (1.0, 3.0, 
 def test_dem_round_trip_regime_and_bi(S, d, Bi, px):
     # labkit's DEM (M = 187, F_fr = 0.003), frames every 0.01 tau to 0.5 with noise, blur, gradient and
     # vignetting, the tip outline of segment_packing, the DEM-surrogate outline model (docs/biot.md):
-    # the 25 % on every case (measured 0.91-1.20 of the DEM's Bi; docs/data/biot_roundtrip.json)
+    # the 25 % on every case (measured 0.82-1.19 of the DEM's Bi; docs/data/biot_roundtrip.json)
     rt = dem_roundtrip(S, Bi, d, F_fr=F_FR, px_per_R=px)
     b = rt["biot"]
     assert b["model"]["dem_surrogate"] is True
@@ -106,3 +106,27 @@ def test_continuum_round_trip_regime_and_bi(S, d, Bi, px):
         assert np.ptp(rt["radius_truth_um"]) < 0.5          # the exact outline moves less than 0.5 um
     else:
         assert b["Bi"] == pytest.approx(bi_true, rel=0.25)
+
+
+# Runs the DEM-surrogate table does not hold (docs/biot.md, "The fit window"; benchmarks/biot_windows.py):
+# (S, delta_wet) between its nodes at M = 187, and disks of 127 and 397 beads (the table has 91 and 187).
+HELD_OUT = [(1.35, 0.28, 3.0, 187), (1.35, 0.28, 30.0, 187), (1.25, 0.18, 10.0, 187), (1.45, 0.3, 5.0, 187),
+            (1.4, 0.22, 3.0, 397), (1.4, 0.22, 10.0, 397), (1.3, 0.35, 10.0, 397), (1.3, 0.35, 30.0, 397),
+            (1.4, 0.22, 100.0, 127)]
+# measured 0.61 and 0.65 of the DEM's Bi at 8 px: deep-RC disks of other sizes than the table's, whose cracks
+# open in the window (docs/biot.md); asserted within a factor 2 and the regime, not 25 %
+HELD_OUT_MISSES = [(1.4, 0.22, 30.0, 397), (1.4, 0.22, 30.0, 127)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("S, d, Bi, M", HELD_OUT + HELD_OUT_MISSES)
+def test_dem_round_trip_held_out_of_the_surrogate_table(S, d, Bi, M):
+    rt = dem_roundtrip(S, Bi, d, M=M, F_fr=F_FR, px_per_R=8.0)
+    b = rt["biot"]
+    f = float(friction_parameter(M, F_FR, 1))
+    if _away_from_border(S, Bi, d):
+        assert predict_regime(S, b["Bi"], d, f) == predict_regime(S, Bi, d, f)
+    if (S, d, Bi, M) in HELD_OUT_MISSES:
+        assert 0.5 < b["Bi"] / Bi < 2.0
+    else:
+        assert b["Bi"] == pytest.approx(Bi, rel=0.25)              # the 25 %
