@@ -108,6 +108,43 @@ def _effective(F, F_fr, Fe):
     return fmax
 
 
+@nb.njit(cache=True, inline="always")
+def _fire_adapt(power, n_pos, dt, alpha, dt_max, v):
+    """FIRE's time step and mixing after the velocity mix: grow after 5 downhill steps, else reset."""
+    if power > 0.0:
+        n_pos += 1
+        if n_pos > 5:
+            dt = min(dt * 1.1, dt_max)
+            alpha *= 0.99
+    else:
+        n_pos = 0
+        dt *= 0.5
+        alpha = 0.1
+        v[:] = 0.0
+    return n_pos, dt, alpha
+
+
+@nb.njit(cache=True, inline="always")
+def _euler_move(pos, v, Fe, dt, ref_pos, half_skin2):
+    """FIRE's semi-implicit Euler step on the effective force ``Fe`` (beads with zero ``Fe`` are
+    pinned by friction); True when a bead has moved more than half the Verlet skin."""
+    moved = False
+    for i in range(pos.shape[0]):
+        if Fe[i, 0] == 0.0 and Fe[i, 1] == 0.0:
+            v[i, 0] = 0.0       # pinned by friction
+            v[i, 1] = 0.0
+            continue
+        v[i, 0] += dt * Fe[i, 0]
+        v[i, 1] += dt * Fe[i, 1]
+        pos[i, 0] += dt * v[i, 0]
+        pos[i, 1] += dt * v[i, 1]
+        ddx = pos[i, 0] - ref_pos[i, 0]
+        ddy = pos[i, 1] - ref_pos[i, 1]
+        if ddx * ddx + ddy * ddy > half_skin2:
+            moved = True
+    return moved
+
+
 @nb.njit(cache=True)
 def fire_relax(pos, R, K, pairs, bonds, intact, dij, F_fr, ftol, gap_tol, max_iter,
                dt_max, ref_pos, skin, F_ext, dt0_frac=0.1):
@@ -149,35 +186,12 @@ def fire_relax(pos, R, K, pairs, bonds, intact, dij, F_fr, ftol, gap_tol, max_it
             fn += Fe[i, 0] ** 2 + Fe[i, 1] ** 2
         vn = math.sqrt(vn)
         fn = math.sqrt(fn)
-        if power > 0.0:
-            n_pos += 1
-            if fn > 0.0:
-                for i in range(M):
-                    v[i, 0] = (1.0 - alpha) * v[i, 0] + alpha * vn * Fe[i, 0] / fn
-                    v[i, 1] = (1.0 - alpha) * v[i, 1] + alpha * vn * Fe[i, 1] / fn
-            if n_pos > 5:
-                dt = min(dt * 1.1, dt_max)
-                alpha *= 0.99
-        else:
-            n_pos = 0
-            dt *= 0.5
-            alpha = 0.1
-            v[:] = 0.0
-        moved = False
-        for i in range(M):
-            if Fe[i, 0] == 0.0 and Fe[i, 1] == 0.0:
-                v[i, 0] = 0.0       # pinned by friction
-                v[i, 1] = 0.0
-                continue
-            v[i, 0] += dt * Fe[i, 0]
-            v[i, 1] += dt * Fe[i, 1]
-            pos[i, 0] += dt * v[i, 0]
-            pos[i, 1] += dt * v[i, 1]
-            ddx = pos[i, 0] - ref_pos[i, 0]
-            ddy = pos[i, 1] - ref_pos[i, 1]
-            if ddx * ddx + ddy * ddy > half_skin2:
-                moved = True
-        if moved:
+        if power > 0.0 and fn > 0.0:
+            for i in range(M):
+                v[i, 0] = (1.0 - alpha) * v[i, 0] + alpha * vn * Fe[i, 0] / fn
+                v[i, 1] = (1.0 - alpha) * v[i, 1] + alpha * vn * Fe[i, 1] / fn
+        n_pos, dt, alpha = _fire_adapt(power, n_pos, dt, alpha, dt_max, v)
+        if _euler_move(pos, v, Fe, dt, ref_pos, half_skin2):
             return REBUILD, it + 1, fmax, energy
     return MAX_ITER, max_iter, fmax, energy
 
@@ -249,12 +263,18 @@ def _covered(pos, R, nbr_ptr, nbr_idx, i, within):
     if m == 0:
         return 0.0
     order = np.argsort(s[:m])
+    return _union_length(s[:m][order], e[:m][order], m)
+
+
+@nb.njit(cache=True, inline="always")
+def _union_length(s, e, m):
+    """Total length of the union of the ``m`` arcs ``[s_k, e_k]`` sorted by start, at most 2 pi."""
     covered = 0.0
-    cs = s[order[0]]
-    ce = e[order[0]]
+    cs = s[0]
+    ce = e[0]
     for k in range(1, m):
-        st = s[order[k]]
-        en = e[order[k]]
+        st = s[k]
+        en = e[k]
         if st > ce:
             covered += ce - cs
             cs = st
@@ -262,7 +282,7 @@ def _covered(pos, R, nbr_ptr, nbr_idx, i, within):
         elif en > ce:
             ce = en
     covered += ce - cs
-    return min(covered, two_pi)
+    return min(covered, 2.0 * math.pi)
 
 
 @nb.njit(cache=True)
@@ -480,36 +500,13 @@ def fire_relax_fast(pos, R, K, pairs, bond_pair, bonds, intact, dij, F_fr, ftol,
             break
         vn = math.sqrt(vn)
         fn = math.sqrt(fn)
-        if power > 0.0:
-            n_pos += 1
-            if fn > 0.0:
-                a = alpha * vn / fn
-                for i in range(M):
-                    v[i, 0] = (1.0 - alpha) * v[i, 0] + a * F[i, 0]
-                    v[i, 1] = (1.0 - alpha) * v[i, 1] + a * F[i, 1]
-            if n_pos > 5:
-                dt = min(dt * 1.1, dt_max)
-                alpha *= 0.99
-        else:
-            n_pos = 0
-            dt *= 0.5
-            alpha = 0.1
-            v[:] = 0.0
-        moved = False
-        for i in range(M):
-            if F[i, 0] == 0.0 and F[i, 1] == 0.0:
-                v[i, 0] = 0.0       # pinned by friction
-                v[i, 1] = 0.0
-                continue
-            v[i, 0] += dt * F[i, 0]
-            v[i, 1] += dt * F[i, 1]
-            pos[i, 0] += dt * v[i, 0]
-            pos[i, 1] += dt * v[i, 1]
-            ddx = pos[i, 0] - ref_pos[i, 0]
-            ddy = pos[i, 1] - ref_pos[i, 1]
-            if ddx * ddx + ddy * ddy > half_skin2:
-                moved = True
-        if moved:
+        if power > 0.0 and fn > 0.0:
+            a = alpha * vn / fn
+            for i in range(M):
+                v[i, 0] = (1.0 - alpha) * v[i, 0] + a * F[i, 0]
+                v[i, 1] = (1.0 - alpha) * v[i, 1] + a * F[i, 1]
+        n_pos, dt, alpha = _fire_adapt(power, n_pos, dt, alpha, dt_max, v)
+        if _euler_move(pos, v, F, dt, ref_pos, half_skin2):
             status, n_it = REBUILD, it + 1
             break
     energy = net_forces(pos, R, K, pairs, bonds, intact, dij, F)
@@ -613,20 +610,7 @@ def _covered_sorted(pos, R, nbr_ptr, nbr_idx, i, within, s, e):
             m = _insert(s, e, m, st, en)
     if m == 0:
         return 0.0
-    covered = 0.0
-    cs = s[0]
-    ce = e[0]
-    for k in range(1, m):
-        st = s[k]
-        en = e[k]
-        if st > ce:
-            covered += ce - cs
-            cs = st
-            ce = en
-        elif en > ce:
-            ce = en
-    covered += ce - cs
-    return min(covered, two_pi)
+    return _union_length(s, e, m)
 
 
 @nb.njit(cache=True, inline="always")
