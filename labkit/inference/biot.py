@@ -368,8 +368,8 @@ def biot_estimates(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_
                              "or dem_surrogate=False): the continuum limit, 1.1-2.4 times high at delta_wet = 0.35")
             elif min(abs(f["model"].get("M", 187) / m - 1) for m in (91, 187)) > 0.1:
                 notes.append(f"the DEM-surrogate correction is tabulated for disks of 91 and 187 beads, not this "
-                             f"packing's {f['model']['M']}: on held-out DEM runs of 127 and 397 beads Bi was within "
-                             "25 % at Bi = 2 and 20 but 0.5-1.8 times the DEM's at Bi = 60 (docs/biot.md)")
+                             f"packing's {f['model']['M']}: on held-out DEM disks of 127 and 397 beads Bi was within "
+                             "25 % except in deep RC (Bi = 30: 0.57-0.68 of the DEM's; docs/biot.md)")
     out["notes"] = notes
     return out
 
