@@ -18,6 +18,9 @@ _AXIS_HELP = "a list 1.2,1.4 (grid) or a range LO:HI (with --samples)"
 @click.option("--polydispersity", type=float, default=0.0, show_default=True, help="Relative spread of wet radii.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random radii and of the sampling.")
 @click.option("--transport", type=click.Choice(["paper", "continuum"]), default="paper", show_default=True)
+@click.option("--relaxation", type=click.Choice(["fire", "fast"]), default="fire", show_default=True,
+              help="Quasi-static solver (docs/physics.md 24): fast gave FIRE's regime on 227 of 231 Fig. 4 runs, "
+                   "5 times faster (docs/validation.md, issue 16).")
 @click.option("--samples", type=click.IntRange(1, 1_000_000), default=None, help="Number of points over the ranges.")
 @click.option("--sampling", type=click.Choice(["lhs", "random"]), default="lhs", show_default=True,
               help="Latin hypercube or uniform random sampling of the ranges.")
@@ -26,8 +29,8 @@ _AXIS_HELP = "a list 1.2,1.4 (grid) or a range LO:HI (with --samples)"
 @click.option("--scheduler", default=None, help="Address of an existing Dask scheduler (tcp://host:8786) instead.")
 @click.option("--retry-failed", is_flag=True, help="Run again the runs stored as failed.")
 @click.option("-o", "--out", "out", type=click.Path(file_okay=False), required=True, help="Output folder SWEEP/.")
-def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samples, sampling, workers, scheduler,
-          retry_failed, out):
+def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, relaxation, samples, sampling, workers,
+          scheduler, retry_failed, out):
     """Run a DEM parameter sweep on Dask; resumable (finished runs are skipped).
 
     Writes SWEEP/results.parquet (one row per run), SWEEP/sweep.json (the command's inputs),
@@ -42,8 +45,8 @@ def sweep(S, Bi, delta_wet, f, F_fr, M, H, polydispersity, seed, transport, samp
     check_writable(out)                                              # a read-only place: refused before any run
     agg()
     r = run(out, S=S, Bi=Bi, delta_wet=delta_wet, f=f, F_fr=F_fr, M=M, H=H, polydispersity=polydispersity,
-            seed=seed, transport=transport, samples=samples, sampling=sampling, workers=workers, scheduler=scheduler,
-            retry_failed=retry_failed, command=" ".join(sys.argv))
+            seed=seed, transport=transport, relaxation=relaxation, samples=samples, sampling=sampling,
+            workers=workers, scheduler=scheduler, retry_failed=retry_failed, command=" ".join(sys.argv))
     ag = r.agreement
     far = "n/a" if ag["agree_far"] is None else f"{ag['agree_far']:.0%} of {ag['n_far']}"
     allr = "n/a" if ag["agree"] is None else f"{ag['agree']:.0%} of {ag['n']}"

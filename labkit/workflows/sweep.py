@@ -48,10 +48,14 @@ AXES = ("S", "Bi", "delta_wet", "f", "F_fr", "M", "H")
 #: Axes sampled log-uniformly when given as a range (they span decades).
 LOG_AXES = ("Bi", "f", "F_fr")
 #: DEM options a sweep may set for every run, with their defaults.
-DEM_OPTIONS = {"polydispersity": 0.0, "seed": 0, "transport": "paper", "max_steps": 200_000}
+DEM_OPTIONS = {"polydispersity": 0.0, "seed": 0, "transport": "paper", "max_steps": 200_000, "relaxation": "fire"}
+#: Quasi-static solvers of :func:`labkit.models.dem.simulate.simulate` (docs/physics.md 24).
+RELAXATIONS = ("fire", "fast")
+#: Inputs left out of `run_key` at these values: runs stored before the input existed keep their keys.
+KEY_DEFAULTS = {"relaxation": "fire"}
 #: Columns of ``results.parquet`` (more may follow).
 RESULT_COLUMNS = ["key", "S", "Bi", "delta_wet", "f", "F_fr", "M", "H", "polydispersity", "seed", "transport",
-                  "regime", "predicted", "n_broken", "n_bonds", "tau_end", "status", "error", "wall_s",
+                  "relaxation", "regime", "predicted", "n_broken", "n_bonds", "tau_end", "status", "error", "wall_s",
                   "finished_at", "labkit_version"]
 #: Quantities of the two regime rules stored per run (``DEMResult.classification``).
 CLASS_COLUMNS = ("n_clusters", "largest_cluster_fraction", "n_open_broken", "open_broken_fraction",
@@ -130,6 +134,9 @@ def build_runs(axes: dict, *, samples: int | None = None, seed: int = 0, samplin
             pts.append(p)
     gnames = sorted(grids)
     opts = {**DEM_OPTIONS, **(options or {})}
+    if opts["relaxation"] not in RELAXATIONS:
+        raise ParameterError(f"relaxation (--relaxation) must be one of {', '.join(map(repr, RELAXATIONS))}, got "
+                             f"{opts['relaxation']!r}; use 'fire' (the default) or 'fast'.")
     runs = []
     for combo in itertools.product(*(grids[g] for g in gnames)):
         for p in pts:
@@ -164,8 +171,19 @@ def check_runs(runs: list[dict]) -> list[str]:
 
 
 def run_key(run: dict) -> str:
-    """A hash of a run's inputs (16 hex digits): the same inputs give the same key."""
-    canon = json.dumps({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in sorted(run.items())},
+    """A hash of a run's inputs (16 hex digits): the same inputs give the same key.
+
+    An input at its `KEY_DEFAULTS` value (``relaxation="fire"``) is left out of the hash, so a run
+    keeps the key it was stored under before that input existed, and stored sweeps resume.
+
+    Examples
+    --------
+    >>> run = {"S": 1.4, "Bi": 0.3, "delta_wet": 0.22, "F_fr": 0.003, "M": 37, "H": 1.0}
+    >>> run_key({**run, "relaxation": "fire"}) == run_key(run) != run_key({**run, "relaxation": "fast"})
+    True
+    """
+    hashed = {k: v for k, v in run.items() if not (k in KEY_DEFAULTS and v == KEY_DEFAULTS[k])}
+    canon = json.dumps({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in sorted(hashed.items())},
                        sort_keys=True)
     return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
@@ -178,10 +196,12 @@ def run_one(run: dict) -> dict:
 
     t0 = time.perf_counter()
     f = math.sqrt(run["M"]) * run["F_fr"] / run["H"]                       # eqn:f
-    row = {"key": run_key(run), **run, "f": f, "regime": None, "predicted": None, "n_broken": -1, "n_bonds": -1,
-           "tau_end": float("nan"), "status": "ok", "error": "", "labkit_version": __version__}
+    row = {"key": run_key(run), "relaxation": "fire", **run, "f": f, "regime": None, "predicted": None,
+           "n_broken": -1, "n_bonds": -1, "tau_end": float("nan"), "status": "ok", "error": "",
+           "labkit_version": __version__}
     try:
         kw = {k: run[k] for k in ("M", "F_fr", "H", "polydispersity", "seed", "transport", "max_steps")}
+        kw["relaxation"] = run.get("relaxation", "fire")              # runs built before the option: FIRE
         res = simulate(run["S"], run["Bi"], run["delta_wet"], n_frames=2, **kw)
         row.update(regime=res.regime, n_broken=int(res.n_broken), n_bonds=int(res.n_bonds),
                    tau_end=float(res.tau_end), f=float(res.f))
@@ -214,6 +234,8 @@ class ResultStore:
         if not parts:
             return pd.DataFrame(columns=RESULT_COLUMNS)
         df = pd.concat([self._read_part(p) for p in parts], ignore_index=True)
+        # rows stored before sweeps had the option were all run with FIRE (simulate's only solver then)
+        df["relaxation"] = df["relaxation"].fillna("fire") if "relaxation" in df else "fire"
         return df.sort_values("finished_at", kind="stable").drop_duplicates("key", keep="last").reset_index(drop=True)
 
     @staticmethod
@@ -241,8 +263,8 @@ class ResultStore:
             if c not in df:
                 df[c] = None
         df = df[RESULT_COLUMNS + [c for c in df.columns if c not in RESULT_COLUMNS]]
-        for c in ("regime", "regime_closure", "regime_paper", "predicted", "error", "transport", "status",
-                  "labkit_version", "traceback"):
+        for c in ("regime", "regime_closure", "regime_paper", "predicted", "error", "transport", "relaxation",
+                  "status", "labkit_version", "traceback"):
             if c in df:
                 df[c] = df[c].astype("string")
         self.path.mkdir(parents=True, exist_ok=True)
@@ -446,7 +468,7 @@ class SweepResult:
 
 
 def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersity=0.0, seed=0, transport="paper",
-          samples=None, sampling="lhs", workers=2, scheduler=None, retry_failed=False, progress=None,
+          relaxation="fire", samples=None, sampling="lhs", workers=2, scheduler=None, retry_failed=False, progress=None,
           command="") -> SweepResult:
     """Run a DEM parameter sweep on Dask into the folder ``out``; resumable (finished runs are skipped).
 
@@ -461,6 +483,11 @@ def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersit
         ``samples`` (ranges of Bi, f and F_fr log-uniform). Give f or F_fr.
     polydispersity, seed, transport
         DEM options of every run (see :func:`labkit.simulate`).
+    relaxation : {"fire", "fast"}
+        Quasi-static solver of every run (docs/physics.md 24). ``"fast"`` gave
+        FIRE's regime on 227 of 231 runs of the Fig. 4 sweep, in a fifth of the
+        time (docs/validation.md, issue 16). A ``"fire"`` run keeps the key it
+        had before this option, so sweeps stored earlier resume.
     samples : int, optional
         Number of points over the ranges; ``sampling`` ``"lhs"`` or ``"random"``.
     workers : int
@@ -480,7 +507,7 @@ def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersit
     Raises
     ------
     ParameterError
-        A bad axis, an unreachable scheduler, or another sweep writing to ``out``.
+        A bad axis or ``relaxation``, an unreachable scheduler, or another sweep writing to ``out``.
 
     Examples
     --------
@@ -515,7 +542,8 @@ def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersit
         raise ParameterError(f"the sweep has {n} runs, more than {MAX_RUNS}: at about 1 s per run of 187 beads "
                              f"on one core that is {n / 86400 / max(1, workers or 1):.0f} days; sweep fewer points.")
     runs = build_runs(axes, samples=samples, seed=seed, sampling=sampling,
-                      options={"polydispersity": polydispersity, "seed": seed, "transport": transport})
+                      options={"polydispersity": polydispersity, "seed": seed, "transport": transport,
+                               "relaxation": relaxation})
     check_runs(runs)
     if scheduler is None and not (isinstance(workers, int) and workers >= 1):
         raise ParameterError(f"workers must be a whole number >= 1, got {workers!r}.")
@@ -526,7 +554,7 @@ def sweep(out, *, S, Bi, delta_wet, f=None, F_fr=None, M=187, H=1, polydispersit
         raise ParameterError(f"the sweep folder {str(out)!r} is a file; give a folder path.")
     spec = {"labkit_version": __version__, "axes": {k: list(v) for k, v in axes.items()}, "samples": samples,
             "sampling": sampling, "seed": seed, "polydispersity": polydispersity, "transport": transport,
-            "n_runs": len(runs), "command": command}
+            "relaxation": relaxation, "n_runs": len(runs), "command": command}
 
     def record():                                                # every command run into OUT, in order
         history = []

@@ -220,3 +220,90 @@ def test_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
     finally:
         held.close()
     assert len(run_sweep(_runs()[:1], tmp_path, workers=1, progress=False)) == 1   # free again
+
+
+def _key_before_the_relaxation_option(run):
+    # run_key as sweeps stored their runs before the option (labkit up to issue 16): the sha256 of the
+    # sorted JSON of every input, floats by repr; written out here so a change of the formula fails
+    import hashlib
+
+    canon = json.dumps({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in sorted(run.items())},
+                       sort_keys=True)
+    return hashlib.sha256(canon.encode()).hexdigest()[:16]
+
+
+def test_a_fire_run_keeps_its_stored_key_and_a_fast_run_gets_another():
+    fire = _runs()[0]
+    assert fire["relaxation"] == "fire"                              # the default
+    old = {k: v for k, v in fire.items() if k != "relaxation"}
+    assert run_key(fire) == run_key(old) == _key_before_the_relaxation_option(old)
+    fast = build_runs({"S": [fire["S"]], "Bi": [fire["Bi"]], "F_fr": [fire["F_fr"]], **SMALL},
+                      options={"relaxation": "fast"})[0]
+    assert fast == {**fire, "relaxation": "fast"}
+    assert run_key(fast) != run_key(fire)
+    with pytest.raises(ParameterError, match=r"relaxation \(--relaxation\) must be one of 'fire', 'fast', got 'x'"):
+        build_runs({"S": [1.2], "Bi": [1.0], "delta_wet": [0.22]}, options={"relaxation": "x"})
+
+
+def test_a_sweep_stored_before_the_relaxation_option_resumes_without_running(tmp_path):
+    runs = _runs()
+    # rows as an earlier labkit stored them: keys of the old formula, no relaxation column
+    old_rows = [{"key": _key_before_the_relaxation_option({k: v for k, v in r.items() if k != "relaxation"}),
+                 **{k: v for k, v in r.items() if k != "relaxation"}, "regime": "NC", "status": "ok",
+                 "finished_at": 1.0 + i} for i, r in enumerate(runs)]
+    ResultStore(tmp_path).append(old_rows)
+    df = run_sweep(runs, tmp_path, workers=1, progress=False)       # all stored: no run, no cluster
+    assert sorted(df.finished_at) == [1.0 + i for i in range(len(runs))]
+    assert (df.relaxation == "fire").all()                           # FIRE was the only solver then
+
+
+def test_run_one_passes_the_relaxation_to_simulate(monkeypatch):
+    import labkit.models.dem.simulate as dem
+
+    run = build_runs({"S": [1.4], "Bi": [20.0], "F_fr": [0.003], **SMALL}, options={"relaxation": "fast"})[0]
+    seen = []
+    original = dem.simulate
+
+    def spy(*args, **kw):
+        seen.append(kw.get("relaxation"))
+        return original(*args, **kw)
+
+    monkeypatch.setattr(dem, "simulate", spy)
+    from labkit.workflows.sweep import run_one
+
+    row = run_one(run)
+    assert row["status"] == "ok", row["error"]
+    assert seen == ["fast"] and row["relaxation"] == "fast" and row["key"] == run_key(run)
+    # the run's end time is the fast solver's (FIRE ends at 9.13 here, fast at 11.05: they differ)
+    monkeypatch.setattr(dem, "simulate", original)
+    kw = dict(M=37, F_fr=0.003, n_frames=2)
+    assert row["tau_end"] == original(1.4, 20.0, 0.22, relaxation="fast", **kw).tau_end
+    assert row["tau_end"] != original(1.4, 20.0, 0.22, relaxation="fire", **kw).tau_end
+
+
+def test_sweep_cli_relaxation(tmp_path):
+    out = tmp_path / "SW"
+    r = CliRunner().invoke(main, ["sweep", "--S", "1.4", "--Bi", "20", "--delta-wet", "0.22", "--M", "37",
+                                  "--F-fr", "0.003", "--relaxation", "fast", "--workers", "1", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    df = pd.read_parquet(out / "results.parquet")
+    assert list(df.relaxation) == ["fast"] and list(df.status) == ["ok"]
+    assert json.loads((out / "sweep.json").read_text())["relaxation"] == "fast"
+    bad = CliRunner().invoke(main, ["sweep", "--S", "1.4", "--Bi", "20", "--delta-wet", "0.22",
+                                    "--relaxation", "slow", "-o", str(tmp_path / "X")])
+    assert bad.exit_code == 2 and "'fire', 'fast'" in bad.output and not (tmp_path / "X").exists()
+
+
+def test_the_committed_fig4_sweep_keeps_its_keys():
+    # docs/data/fig4_sweep was stored before the relaxation option: its command, rebuilt from its
+    # sweep.json, must give exactly its 231 stored keys (so it resumes with nothing to run)
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[2] / "docs" / "data" / "fig4_sweep"
+    spec = json.loads((folder / "sweep.json").read_text())
+    assert "relaxation" not in spec                                  # written by the older labkit
+    runs = build_runs(spec["axes"], samples=spec["samples"], seed=spec["seed"], sampling=spec["sampling"],
+                      options={k: spec[k] for k in ("polydispersity", "seed", "transport")})
+    stored = ResultStore(folder).load()
+    assert len(stored) == 231 and {run_key(r) for r in runs} == set(stored.key)
+    assert (stored.relaxation == "fire").all()

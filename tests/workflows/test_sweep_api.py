@@ -30,3 +30,10 @@ def test_a_sweep_too_large_to_finish_is_refused_before_anything_is_written(tmp_p
         labkit.sweep(tmp_path / "big", S=(1.1, 1.6), Bi=(0.1, 100.0), delta_wet=[0.22], F_fr=[0.003],
                      samples=None, M=list(range(7, 2007)), H=list(range(1, 1001)), progress=False)
     assert not (tmp_path / "big").exists()
+
+
+def test_a_bad_relaxation_is_refused_before_anything_is_written(tmp_path):
+    with pytest.raises(ParameterError, match=r"relaxation.*'fire', 'fast'.*'slow'"):
+        labkit.sweep(tmp_path / "sw", S=[1.4], Bi=[0.3], delta_wet=[0.22], F_fr=[0.003], M=[7],
+                     relaxation="slow", progress=False)
+    assert not (tmp_path / "sw").exists()
