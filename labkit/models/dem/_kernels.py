@@ -222,6 +222,26 @@ def exposure_near(pos, R, near_ptr, near_idx, nbr_ptr, nbr_idx, out):
             out[i] = max(0.0, 1.0 - _covered(pos, R, nbr_ptr, nbr_idx, i, np.inf) / (2.0 * math.pi))
 
 
+_FAR, _INSIDE, _ARC = 0, 1, 2     # what bead j is to bead i: beyond reach, covering it, or an arc of shadow
+
+
+@nb.njit(cache=True, inline="always")
+def _shadow(pos, R, i, j, within):
+    """Bead ``j`` seen from bead ``i``: ``(_FAR, 0, 0)`` beyond ``within``, ``(_INSIDE, 0, 0)`` when
+    ``i``'s centre is inside ``j``, else ``(_ARC, start, end)``, the shadow's angles (start in
+    ``[0, 2 pi)``, end possibly past ``2 pi``)."""
+    dx = pos[j, 0] - pos[i, 0]
+    dy = pos[j, 1] - pos[i, 1]
+    d = math.sqrt(dx * dx + dy * dy)
+    if d > within:
+        return _FAR, 0.0, 0.0
+    if d <= R[j]:
+        return _INSIDE, 0.0, 0.0
+    half = math.asin(R[j] / d)
+    st = (math.atan2(dy, dx) - half) % (2.0 * math.pi)
+    return _ARC, st, st + 2.0 * half
+
+
 @nb.njit(cache=True)
 def _covered(pos, R, nbr_ptr, nbr_idx, i, within):
     """Angle hidden from bead ``i`` by its listed neighbours closer than ``within``."""
@@ -235,18 +255,12 @@ def _covered(pos, R, nbr_ptr, nbr_idx, i, within):
     m = 0
     full = False
     for k in range(a, b):
-        j = nbr_idx[k]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        d = math.sqrt(dx * dx + dy * dy)
-        if d > within:
+        kind, st, en = _shadow(pos, R, i, nbr_idx[k], within)
+        if kind == _FAR:
             continue
-        if d <= R[j]:
+        if kind == _INSIDE:
             full = True
             break
-        half = math.asin(R[j] / d)
-        st = (math.atan2(dy, dx) - half) % two_pi
-        en = st + 2.0 * half
         if en > two_pi:
             s[m] = st
             e[m] = two_pi
@@ -564,6 +578,15 @@ def implicit_transport_cg(v, w, bonds, g, k, v_dry, dtau, rtol, max_iter, x):
     return -1
 
 
+@nb.njit(cache=True, inline="always")
+def _shadow_scratch(R, near_ptr, nbr_ptr):
+    """The contact reach ``2.2 max R`` and scratch arrays for the shadows of the longest list."""
+    n_max = 0
+    for i in range(R.shape[0]):
+        n_max = max(n_max, nbr_ptr[i + 1] - nbr_ptr[i], near_ptr[i + 1] - near_ptr[i])
+    return 2.2 * R.max(), np.empty(2 * n_max), np.empty(2 * n_max)
+
+
 @nb.njit(cache=True)
 def exposure_near_fast(pos, R, near_ptr, near_idx, nbr_ptr, nbr_idx, out):
     """:func:`exposure_near` without allocations per bead: the same angles, the same result.
@@ -573,12 +596,7 @@ def exposure_near_fast(pos, R, near_ptr, near_idx, nbr_ptr, nbr_idx, out):
     that of :func:`exposure_near` to the last bit.
     """
     M = pos.shape[0]
-    near = 2.2 * R.max()
-    n_max = 0
-    for i in range(M):
-        n_max = max(n_max, nbr_ptr[i + 1] - nbr_ptr[i], near_ptr[i + 1] - near_ptr[i])
-    s = np.empty(2 * n_max)
-    e = np.empty(2 * n_max)
+    near, s, e = _shadow_scratch(R, near_ptr, nbr_ptr)
     for i in range(M):
         if _covered_sorted(pos, R, near_ptr, near_idx, i, near, s, e) >= 2.0 * math.pi:
             out[i] = 0.0
@@ -592,17 +610,11 @@ def _covered_sorted(pos, R, nbr_ptr, nbr_idx, i, within, s, e):
     two_pi = 2.0 * math.pi
     m = 0
     for k in range(nbr_ptr[i], nbr_ptr[i + 1]):
-        j = nbr_idx[k]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        d = math.sqrt(dx * dx + dy * dy)
-        if d > within:
+        kind, st, en = _shadow(pos, R, i, nbr_idx[k], within)
+        if kind == _FAR:
             continue
-        if d <= R[j]:
+        if kind == _INSIDE:
             return two_pi
-        half = math.asin(R[j] / d)
-        st = (math.atan2(dy, dx) - half) % two_pi
-        en = st + 2.0 * half
         if en > two_pi:
             m = _insert(s, e, m, st, two_pi)
             m = _insert(s, e, m, 0.0, en - two_pi)
@@ -638,12 +650,7 @@ def exposure_update(pos, R, ref_pos, ref_R, last, angle_tol, near_ptr, near_idx,
     swept again and the beads the contacts do not cover.
     """
     M = pos.shape[0]
-    near = 2.2 * R.max()
-    n_max = 0
-    for i in range(M):
-        n_max = max(n_max, nbr_ptr[i + 1] - nbr_ptr[i], near_ptr[i + 1] - near_ptr[i])
-    s = np.empty(2 * n_max)
-    e = np.empty(2 * n_max)
+    near, s, e = _shadow_scratch(R, near_ptr, nbr_ptr)
     n_swept = 0
     n_open = 0
     for i in range(M):
