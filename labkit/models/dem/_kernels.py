@@ -28,6 +28,15 @@ def _separation(pos, i, j):
     return dx, dy, math.sqrt(dx * dx + dy * dy)
 
 
+@nb.njit(cache=True, inline="always")
+def _push_apart(F, i, j, fx, fy):
+    """Add the pair force ``(fx, fy)`` on ``j`` and its reaction on ``i`` (positive: repulsive)."""
+    F[j, 0] += fx
+    F[j, 1] += fy
+    F[i, 0] -= fx
+    F[i, 1] -= fy
+
+
 @nb.njit(cache=True)
 def net_forces(pos, R, K, pairs, bonds, intact, dij, F):
     """Fill ``F`` with the net force per bead; return the Hertz strain energy."""
@@ -49,12 +58,7 @@ def _forces_and_gap(pos, R, K, pairs, bonds, intact, dij, F):
             e_bar = 1.0 / ((1.0 - NU * NU) * (1.0 / K[i] + 1.0 / K[j]))   # eqn:eij
             f = 4.0 / 3.0 * e_bar * math.sqrt(r_bar) * ov**1.5          # eqn:contactforce
             energy += 8.0 / 15.0 * e_bar * math.sqrt(r_bar) * ov**2.5   # integral of f
-            fx = f * dx / dist
-            fy = f * dy / dist
-            F[j, 0] += fx
-            F[j, 1] += fy
-            F[i, 0] -= fx
-            F[i, 1] -= fy
+            _push_apart(F, i, j, f * dx / dist, f * dy / dist)
     for b in range(bonds.shape[0]):
         if intact[b] == 0:
             continue
@@ -65,12 +69,7 @@ def _forces_and_gap(pos, R, K, pairs, bonds, intact, dij, F):
             gmax = g
         r_bar = R[i] * R[j] / (R[i] + R[j])
         f = math.sqrt(dij[b] * r_bar)                                   # eqn:cap, eqn:capbridgeradius
-        fx = f * dx / dist
-        fy = f * dy / dist
-        F[j, 0] -= fx
-        F[j, 1] -= fy
-        F[i, 0] += fx
-        F[i, 1] += fy
+        _push_apart(F, i, j, -(f * dx / dist), -(f * dy / dist))       # attractive
     return energy, gmax
 
 
@@ -439,12 +438,7 @@ def _forces_fast(pos, R, pairs, r_sum, c_hertz, f_bond, bonds, dij, lone, F):
         if ov > 0.0:
             f += c_hertz[p] * ov * math.sqrt(ov)                        # eqn:contactforce
         if f != 0.0 and dist > 0.0:
-            fx = f * dx / dist
-            fy = f * dy / dist
-            F[j, 0] += fx
-            F[j, 1] += fy
-            F[i, 0] -= fx
-            F[i, 1] -= fy
+            _push_apart(F, i, j, f * dx / dist, f * dy / dist)
     for b in lone:                                                     # intact bonds outside the list
         i, j = bonds[b, 0], bonds[b, 1]
         dx, dy, dist = _separation(pos, i, j)
@@ -452,10 +446,7 @@ def _forces_fast(pos, R, pairs, r_sum, c_hertz, f_bond, bonds, dij, lone, F):
         if g > gmax:
             gmax = g
         f = math.sqrt(dij[b] * (R[i] * R[j] / (R[i] + R[j])))           # eqn:cap
-        F[j, 0] -= f * dx / dist
-        F[j, 1] -= f * dy / dist
-        F[i, 0] += f * dx / dist
-        F[i, 1] += f * dy / dist
+        _push_apart(F, i, j, -(f * dx / dist), -(f * dy / dist))       # attractive
     return gmax
 
 
