@@ -152,7 +152,8 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
     Raises
     ------
     ParameterError
-        With fewer than 4 frames in the window, or a non-positive ``tau_fit``.
+        With fewer than 4 measured frames (or 4 in the window), arrays of different shapes or not 1-D,
+        or a non-positive ``tau_fit``.
 
     References
     ----------
@@ -177,17 +178,20 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
     """
     from scipy.optimize import least_squares
 
+    from labkit._validate import frame_series
     from labkit.inference.outline import BI_GRID, correction_covers, outline_table, wet_geometry
 
     use_dem = correction_covers(S, delta_wet) if dem_surrogate is None else bool(dem_surrogate)
-    t = np.asarray(time_s, dtype=float)
-    R = np.asarray(radius_um, dtype=float)
-    ok = np.isfinite(t) & np.isfinite(R)
-    t, R = t[ok], R[ok]
-    order = np.argsort(t)
-    t, R = t[order], R[order]
     if not tau_fit > 0:
         raise ParameterError(f"tau_fit must be > 0 (a DEM Fourier number), got {tau_fit!r}: {TAU_FIT} is the default.")
+    t, R = frame_series(time_s, radius_um)
+    ok = np.isfinite(t) & np.isfinite(R)
+    t, R = t[ok], R[ok]
+    if len(t) == 0:   # fewer than 4 frames are caught by the fit window below
+        raise ParameterError("radius_um needs at least 4 measured frames for the outline fit, got 0: "
+                             "analyse more frames.")
+    order = np.argsort(t)
+    t, R = t[order], R[order]
     b = float(bead_radius_um)
     t0 = float(t[0]) if t_wet_s is None else float(t_wet_s)
     D = float(D_wet_cm2_s) * 1e8                                        # um^2/s
@@ -199,8 +203,8 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
         if sel.sum() < 4:
             raise ParameterError(
                 f"the fit window tau <= {tau_fit} holds {int(sel.sum())} frames (4 needed): with D_wet = "
-                f"{D_wet_cm2_s:g} cm^2/s and R_pack = {geo['rho'] * b:.0f} um tau = 0.1 is "
-                f"{0.1 * (geo['rho'] * b) ** 2 / D:.0f} s; image faster or raise tau_fit.")
+                f"{D_wet_cm2_s:g} cm^2/s and R_pack = {geo['rho'] * b:.0f} um tau = {tau_fit:g} is "
+                f"{tau_fit * (geo['rho'] * b) ** 2 / D:.0f} s; image faster or raise tau_fit.")
         ts, Rs = tau[sel], R[sel]
         if _pass == 0:   # the table's ring width hardly moves with the refined outline: built once
             table = outline_table(float(S), float(delta_wet), geo["rho"], geo["edge_exposure"],
@@ -240,7 +244,7 @@ def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um,
     at_bound = bool(lb <= lo + 1e-6 or lb >= hi - 1e-6)
     ci = [float(math.exp(max(lb - 1.96 * sd, lo))) if math.isfinite(sd) else float(BI_GRID[0]),
           float(math.exp(min(lb + 1.96 * sd, hi))) if math.isfinite(sd) else float(BI_GRID[-1])]
-    noise = _noise_um(R[sel])
+    noise = _noise_um(Rs)
     ss_tot = float(np.sum((Rs - Rs.mean()) ** 2))
     quality = {
         "n_frames": int(n), "tau_window": [float(ts.min()), float(ts.max())],

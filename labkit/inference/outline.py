@@ -62,6 +62,16 @@ def _correction_data():
 def correction_covers(S: float, delta_wet: float) -> bool:
     """Whether the DEM-surrogate correction is tabulated at ``(S, delta_wet)``.
 
+    Parameters
+    ----------
+    S, delta_wet : float
+        Shrink ratio and wet precompression of the beads.
+
+    Returns
+    -------
+    bool
+        True inside the table's range (ends included).
+
     Examples
     --------
     >>> correction_covers(1.3, 0.35), correction_covers(1.8, 0.35)
@@ -171,18 +181,12 @@ def tip_outline(positions, radii, *, n_rays=720):
     True
     """
     from labkit.measure.packing import hull_circle
+    from labkit.synth.disk import envelope_points
 
     pos = np.asarray(positions, dtype=float)
-    rad = np.asarray(radii, dtype=float)
     c = pos.mean(axis=0)
-    ang = np.linspace(0, 2 * np.pi, int(n_rays), endpoint=False)
-    u = np.stack([np.cos(ang), np.sin(ang)], axis=1)
-    q = pos - c
-    pu = u @ q.T
-    disc = rad[None, :] ** 2 - (np.sum(q * q, axis=1)[None, :] - pu**2)
-    far = np.where(disc >= 0, pu + np.sqrt(np.clip(disc, 0, None)), -np.inf).max(axis=1)
-    ok = np.isfinite(far)
-    return hull_circle(c[0] + u[ok, 0] * far[ok], c[1] + u[ok, 1] * far[ok], c, n_rays=n_rays)[2]
+    x, y, hit = envelope_points(pos, np.asarray(radii, dtype=float), c, int(n_rays))
+    return hull_circle(x[hit], y[hit], c, n_rays=n_rays)[2]
 
 
 @lru_cache(maxsize=16)
@@ -316,6 +320,24 @@ def _table(S, delta_wet, rho, edge_exposure, tau_max, dem_correction):
 def outline_table(S: float, delta_wet: float, rho: float, edge_exposure: float, tau_max: float,
                   dem_correction: bool = False) -> OutlineTable:
     """A cached :class:`OutlineTable` (rho rounded to 0.05, tau_max up to the next power of 2).
+
+    Parameters
+    ----------
+    S, delta_wet : float
+        Shrink ratio and wet precompression of the beads (rounded to 1e-4 for the cache).
+    rho : float
+        Wet packing radius over the bead radius (rounded to 0.05).
+    edge_exposure : float
+        The edge beads' exposure of :func:`wet_geometry` (rounded to 1e-3).
+    tau_max : float
+        Largest DEM Fourier number needed (the table reaches the next power of 2, at least 1e-3).
+    dem_correction : bool
+        Add the DEM-surrogate correction (:func:`dem_outline_correction`).
+
+    Returns
+    -------
+    OutlineTable
+        Shared between calls with the same rounded arguments: do not modify it.
 
     Examples
     --------

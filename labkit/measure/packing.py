@@ -67,7 +67,25 @@ def _lsq(A, b):
 
 
 def fit_circle(x, y):
-    """Algebraic least-squares circle (Kasa): returns ``(cx, cy, r)``."""
+    """Algebraic least-squares circle (Kasa) through the points ``(x, y)``.
+
+    Parameters
+    ----------
+    x, y : (N,) ndarray
+        The points (N >= 3), any length unit.
+
+    Returns
+    -------
+    cx, cy, r : float
+        Centre and radius, in the unit of the input.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+    >>> [round(v, 6) for v in fit_circle(1 + 2 * np.cos(a), -3 + 2 * np.sin(a))]
+    [1.0, -3.0, 2.0]
+    """
     A = np.column_stack([x, y, np.ones_like(x)])
     b = x * x + y * y
     sol = _lsq(A, b)
@@ -98,7 +116,7 @@ def hull_circle(x, y, center, *, n_rays=360):
     Raises
     ------
     ParameterError
-        With fewer than 3 points.
+        With fewer than 3 points, or points all on a line.
 
     Examples
     --------
@@ -117,6 +135,9 @@ def hull_circle(x, y, center, *, n_rays=360):
     c = np.asarray(center, dtype=float)
     q = pts - c
     v = q[cv2.convexHull(q.astype(np.float32), returnPoints=False)[:, 0]]   # hull vertices, in order
+    if len(v) < 3:
+        raise ParameterError(f"hull_circle needs edge points that are not all on a line, got {len(pts)} on one "
+                             "line: no outline to fit.")
     if np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]) < 0:
         v = v[::-1]                                                          # counter-clockwise
     phi = np.arctan2(v[:, 1], v[:, 0])
@@ -131,8 +152,7 @@ def hull_circle(x, y, center, *, n_rays=360):
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]) / den
     ok = np.isfinite(t) & (t > 0)
-    ux, uy = ux[:, None], uy[:, None]
-    return fit_circle(c[0] + ux[ok, 0] * t[ok], c[1] + uy[ok, 0] * t[ok])
+    return fit_circle(c[0] + ux[ok] * t[ok], c[1] + uy[ok] * t[ok])
 
 
 def _poly_background(img, mask, step=6):
@@ -221,6 +241,12 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
     clip_sigma : float
         Robust outlier threshold of the circle fit.
 
+    Returns
+    -------
+    PackingMeasurement
+        Centre and radius of the half-level circle (px), the tip outline ``hull_radius_px``
+        (NaN where no tip outline is found), the masks and the per-ray edge.
+
     Raises
     ------
     ParameterError
@@ -228,6 +254,14 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
     InputFileError
         A frame smaller than 3 x 3 px, holding NaN or infinite values, uniform, or
         with nothing above the background.
+
+    Examples
+    --------
+    >>> from labkit.synth import render_disk
+    >>> img, _ = render_disk((200, 200), center=(99.5, 100.2), radius_px=80.0)
+    >>> m = segment_packing(img)
+    >>> abs(m.radius_px - 80.0) < 0.5, abs(m.hull_radius_px - 80.0) < 0.5
+    (True, True)
     """
     import cv2
 
@@ -314,8 +348,6 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
             break
         used = new
         cx, cy, R = fit_circle(ex[used], ey[used])
-    from scipy.spatial import QhullError
-
     # the tips: per ray, the level half-way between the brightest part of the edge bead it crosses
     # (the 90th percentile of the profile within the inner band up to the edge) and the background,
     # so that neither the valleys between edge beads nor their brightening as they dry (1 / V) move it
@@ -333,7 +365,7 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
         okt, tx, ty = used, ex, ey
     try:
         hull_r = hull_circle(tx[okt], ty[okt], (cx, cy), n_rays=n_rays)[2]
-    except (ParameterError, QhullError):   # fewer than 3 points, or all on a line: no tip outline
+    except ParameterError:   # fewer than 3 points, or all on a line: no tip outline
         hull_r = float("nan")
     return PackingMeasurement(cx, cy, R, area, level, polarity, mask, solid, flat, ang,
                               np.hypot(ex - cx, ey - cy), used, _edge_sigma(prof, rr, redge, used), parts, hull_r)

@@ -25,7 +25,7 @@ def plot_biot_fit(biot: dict, *, time_s=None, radius_um=None, ax=None):
 
     Raises
     ------
-    ValueError
+    ParameterError
         If ``biot`` holds no fitted curve (``Bi`` is None).
 
     Examples
@@ -43,7 +43,10 @@ def plot_biot_fit(biot: dict, *, time_s=None, radius_um=None, ax=None):
 
     c = biot.get("curve")
     if not c or biot.get("Bi") is None:
-        raise ValueError("biot holds no fitted curve (Bi is None): nothing to plot; see biot['notes'].")
+        from labkit.errors import ParameterError
+
+        raise ParameterError("biot holds no fitted curve (Bi is None): nothing to plot; see biot['notes'] for why "
+                             "the fit was not made.")
     if ax is None:
         fig, ax = plt.subplots(2, 1, figsize=(5.5, 5.0), sharex=True, gridspec_kw={"height_ratios": [3, 1]},
                                constrained_layout=True)

@@ -242,16 +242,34 @@ def outline_circle(positions, radii, center=None, *, n_rays=720):
     return _outline_circle(pos, rad, c, n_rays=n_rays)
 
 
-def _outline_circle(pos, rad, c, n_rays=720):
+def envelope_points(pos, rad, c, n_rays=720):
+    """The outer envelope of a set of disks seen from ``c``: along ``n_rays`` equally spaced rays,
+    the farthest point of any disk (exact ray-circle intersections).
+
+    Returns ``x, y, hit`` ((n_rays,) each): the points, and whether the ray meets a disk at all
+    (where it does not, the point is ``c``). Used by :func:`outline_circle` and by
+    :func:`labkit.inference.outline.tip_outline`.
+
+    Examples
+    --------
+    >>> x, y, hit = envelope_points(np.array([[0.0, 0.0]]), np.array([2.0]), np.zeros(2), n_rays=4)
+    >>> np.round(np.hypot(x, y), 6).tolist(), hit.tolist()
+    ([2.0, 2.0, 2.0, 2.0], [True, True, True, True])
+    """
     ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
     u = np.stack([np.cos(ang), np.sin(ang)], axis=1)               # (n, 2)
     p = pos - c                                                    # (M, 2)
     pu = u @ p.T                                                   # (n, M)
     disc = rad[None, :] ** 2 - (np.sum(p * p, axis=1)[None, :] - pu**2)
     far = np.where(disc >= 0, pu + np.sqrt(np.clip(disc, 0, None)), -np.inf).max(axis=1)
-    keep = np.isfinite(far)
-    far = np.where(keep, far, 0.0)
-    x, y = c[0] + u[:, 0] * far, c[1] + u[:, 1] * far
+    hit = np.isfinite(far)
+    far = np.where(hit, far, 0.0)
+    return c[0] + u[:, 0] * far, c[1] + u[:, 1] * far, hit
+
+
+def _outline_circle(pos, rad, c, n_rays=720):
+    x, y, hit = envelope_points(pos, rad, c, n_rays)
+    keep = hit
     for _ in range(5):
         A = np.column_stack([x[keep], y[keep], np.ones(keep.sum())])
         sol, *_ = np.linalg.lstsq(A, x[keep] ** 2 + y[keep] ** 2, rcond=None)
@@ -259,7 +277,7 @@ def _outline_circle(pos, rad, c, n_rays=720):
         R = np.sqrt(sol[2] + cx * cx + cy * cy)
         res = np.hypot(x - cx, y - cy) - R
         s = 1.4826 * np.median(np.abs(res[keep] - np.median(res[keep]))) + 1e-6
-        new = np.isfinite(far) & (np.abs(res) < 3 * max(s, 0.1))
+        new = hit & (np.abs(res) < 3 * max(s, 0.1))
         if np.array_equal(new, keep):
             break
         keep = new

@@ -114,6 +114,12 @@ def test_fit_window_with_too_few_frames_is_a_parameter_error():
         fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM, tau_fit=0.1)
 
 
+@pytest.mark.parametrize("t, R", [([], []), ([0.0, 1.0, 2.0, 3.0], [np.nan] * 4), ([0.0, 1.0, 2.0], [1.0, 2.0])])
+def test_too_few_or_mismatched_frames_are_a_parameter_error(t, R):
+    with pytest.raises(ParameterError, match="radius_um"):
+        fit_outline(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+
+
 def test_tau_fit_must_be_positive():
     t, R = _model_curve(10.0)
     with pytest.raises(ParameterError, match="tau_fit must be > 0"):
@@ -162,3 +168,12 @@ def test_a_packing_far_from_the_surrogates_disk_sizes_is_said():
     t, R = _model_curve(7.0)                                       # the 187-bead disk: no such note
     b = biot_estimates(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
     assert not any("91 and 187 beads" in n for n in b["notes"])
+
+
+def test_plot_of_a_block_without_a_fit_is_a_parameter_error():
+    from labkit.plot.biot import plot_biot_fit
+
+    t, R = _model_curve(10.0, n=3, dtau=0.2)                     # too few frames: no designated Bi
+    b = biot_estimates(t, R, S=S, delta_wet=DW, D_wet_cm2_s=D_CM2_S, bead_radius_um=BEAD_UM)
+    with pytest.raises(ParameterError, match="no fitted curve"):
+        plot_biot_fit(b)

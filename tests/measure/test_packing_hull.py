@@ -50,3 +50,9 @@ def test_tip_outline_of_a_smooth_disk_is_its_radius():
 def test_hull_circle_needs_three_points():
     with pytest.raises(ParameterError, match="at least 3"):
         hull_circle([0.0, 1.0], [0.0, 1.0], (0.5, 0.5))
+
+
+def test_hull_circle_of_points_on_a_line_is_a_parameter_error():
+    # a line has no hull to fit a circle to (it used to return a radius of 0)
+    with pytest.raises(ParameterError, match="on a line"):
+        hull_circle([0.0, 1.0, 2.0, 3.0], [0.0, 1.0, 2.0, 3.0], (1.5, 1.5))
