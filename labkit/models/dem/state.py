@@ -272,7 +272,8 @@ class DryingState:
                  max_relax_iter=200_000, hole_radius=0.0, hole_rate=0.0, max_radius_change=1e-3, n_frames=60,
                  relaxation="fire"):
         if relaxation not in RELAXATIONS:
-            raise ParameterError(f"relaxation must be one of {', '.join(map(repr, RELAXATIONS))}, got {relaxation!r}.")
+            raise ParameterError(f"relaxation must be one of {', '.join(map(repr, RELAXATIONS))}, got {relaxation!r}; "
+                                 "use 'fire' (the default) or 'fast'.")
         self.relaxation = relaxation
         if transport not in ("paper", "continuum"):
             raise ParameterError(f"transport must be 'paper' or 'continuum', got {transport!r}.")
@@ -376,8 +377,9 @@ class DryingState:
         omega = self._exposure_now()
         live = self.intact == 1
         bi, bj = self.bonds[:, 0], self.bonds[:, 1]
-        if int(self.M - live.sum()) != self._n_broken_seen:                  # components change only on breaks
-            self._n_broken_seen = int(self.M - live.sum())
+        n_broken = len(self.bonds) - int(live.sum())
+        if n_broken != self._n_broken_seen:                                  # components change only on breaks
+            self._n_broken_seen = n_broken
             graph = sparse.csr_matrix((np.ones(int(live.sum())), (bi[live], bj[live])), shape=(self.M, self.M))
             _, self._comp = connected_components(graph, directed=False)
         comp = self._comp

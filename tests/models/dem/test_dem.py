@@ -63,37 +63,42 @@ def test_transport_kernel_matches_numpy_twin():
 
 # ------------------------------------------------------ mechanics of one bond
 
-def _pull(P, F_fr=0.0):
-    """Two bonded wet beads pulled apart by +-P along x; FIRE from the wet equilibrium."""
+def _pull(P, F_fr=0.0, fast=False):
+    """Two bonded wet beads pulled apart by +-P along x; FIRE (or its fast kernel) from the wet equilibrium."""
     pos = np.array([[0.0, 0.0], [2.0 - DW, 0.0]])
     R = np.ones(2)
     K = np.full(2, k_hat(1.0, DW))
     bonds = np.array([[0, 1]], np.int64)
     F_ext = np.array([[-P, 0.0], [P, 0.0]])
     pairs = bonds.copy()
-    status, _it, _fmax, _ = kernels.fire_relax(pos, R, K, pairs, bonds, np.ones(1, np.uint8), np.array([DW]), F_fr,
-                                             1e-9, 0.01 * DW, 200000, 0.1, pos.copy(), 10.0, F_ext)
+    args = (bonds, np.ones(1, np.uint8), np.array([DW]), F_fr, 1e-9, 0.01 * DW, 200000, 0.1, pos.copy(), 10.0, F_ext)
+    if fast:                                      # the bond is Verlet pair 0
+        status, _it, _fmax, _ = kernels.fire_relax_fast(pos, R, K, pairs, np.array([0]), *args, 0.1)
+    else:
+        status, _it, _fmax, _ = kernels.fire_relax(pos, R, K, pairs, *args)
     return status, pos
 
 
-def test_bond_breaks_at_the_capillary_force():
+@pytest.mark.parametrize("fast", [False, True])
+def test_bond_breaks_at_the_capillary_force(fast):
     # past contact the Hertz force vanishes and only F_cap = a_hat = sqrt(delta R_bar) holds the
     # pair (eqn:cap): a pull just below it is resisted, just above it separates the beads
     f_cap = np.sqrt(DW * 0.5)
-    status, pos = _pull(0.98 * f_cap)
+    status, pos = _pull(0.98 * f_cap, fast=fast)
     assert status == kernels.CONVERGED
     assert np.hypot(*(pos[1] - pos[0])) < 2.0          # still overlapping
-    status, pos = _pull(1.02 * f_cap)
+    status, pos = _pull(1.02 * f_cap, fast=fast)
     assert status == kernels.OVERSTRETCHED
 
 
-def test_friction_pins_a_bead_below_the_threshold():
+@pytest.mark.parametrize("fast", [False, True])
+def test_friction_pins_a_bead_below_the_threshold(fast):
     # both beads feel the pull P plus the bond force; with F_fr above the net force nothing moves
     P = 0.05
-    status, pos = _pull(P, F_fr=0.06)
+    status, pos = _pull(P, F_fr=0.06, fast=fast)
     assert status == kernels.CONVERGED
     np.testing.assert_array_equal(pos, [[0.0, 0.0], [2.0 - DW, 0.0]])
-    status, pos = _pull(P, F_fr=0.04)           # the beads slide until the bond takes up P - F_fr
+    status, pos = _pull(P, F_fr=0.04, fast=fast)           # the beads slide until the bond takes up P - F_fr
     assert status == kernels.CONVERGED
     assert np.hypot(*(pos[1] - pos[0])) > 2.0 - DW
 
@@ -184,11 +189,24 @@ def test_polydisperse_packing_relaxes_and_dries():
     assert r.counters["relax_not_converged"] == 0
 
 
-def test_bad_transport_raises():
-    from labkit.errors import ParameterError
+def test_a_packing_with_one_bond_more_than_beads_dries():
+    # a rhombus of 4 beads has 5 bonds: dried() once took M - n_intact = -1 for "no components yet"
+    # and failed with AttributeError on its first call
+    from labkit.models.dem.packing import from_measured
 
+    corners = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, np.sqrt(3.0)], [3.0, np.sqrt(3.0)]])
+    p = from_measured(0.89 * corners, np.ones(4), delta_wet=DW)
+    assert (p.M, len(p.bonds)) == (4, 5)
+    r = sim.simulate(S, 3.0, DW, packing=p, n_frames=2)
+    assert r.timeseries["psi_max"][-1] < 1e-3                     # simulate's default dry_tol
+    assert r.counters["stranded_beads"] == 0
+
+
+def test_bad_transport_raises():
     with pytest.raises(ParameterError, match="transport must be"):
         sim.simulate(S, 1.0, DW, M=7, transport="fast")
+    with pytest.raises(ParameterError, match=r"relaxation must be one of 'fire', 'fast', got 'slow'; use"):
+        sim.simulate(S, 1.0, DW, M=7, relaxation="slow")
 
 
 def test_hexagonal_disk_count_matches_the_7_spacing_disk():

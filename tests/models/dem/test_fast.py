@@ -1,6 +1,7 @@
 """Tests of the fast relaxation's parts (issue 16): each against the part of ``relaxation="fire"`` it replaces.
 
-The whole runs are compared with FIRE in ``test_dem.py`` (``test_fast_relaxation_matches_fire_*``).
+The whole runs are compared with FIRE in ``test_dem.py`` (``test_fast_relaxation_matches_fire_*``), and so
+are the one-bond tests (breaking at the capillary force, friction), run there on both kernels.
 """
 
 import numpy as np
@@ -88,28 +89,6 @@ def test_fast_fire_kernel_reaches_the_same_state(F_fr):
     assert abs(it_a - it_b) <= 2
     np.testing.assert_allclose(pos_b, pos_a, rtol=0, atol=1e-10)
     assert e_b == pytest.approx(e_a, rel=1e-12, abs=1e-15)          # energies of the same state
-
-
-def _pull_fast(P, F_fr=0.0):
-    pos = np.array([[0.0, 0.0], [2.0 - DW, 0.0]])
-    R = np.ones(2)
-    K = np.full(2, k_hat(1.0, DW))
-    bonds = np.array([[0, 1]], np.int64)
-    F_ext = np.array([[-P, 0.0], [P, 0.0]])
-    status, _it, _fmax, _ = kernels.fire_relax_fast(
-        pos, R, K, bonds.copy(), np.array([0]), bonds, np.ones(1, np.uint8), np.array([DW]), F_fr, 1e-9, 0.01 * DW,
-        200000, 0.1, pos.copy(), 10.0, F_ext, 0.1)
-    return status, pos
-
-
-def test_fast_kernel_breaks_a_bond_at_the_capillary_force_and_pins_below_friction():
-    f_cap = np.sqrt(DW * 0.5)                     # eqn:cap, R_bar = 1/2
-    status, pos = _pull_fast(0.98 * f_cap)
-    assert status == kernels.CONVERGED and np.hypot(*(pos[1] - pos[0])) < 2.0
-    assert _pull_fast(1.02 * f_cap)[0] == kernels.OVERSTRETCHED
-    status, pos = _pull_fast(0.05, F_fr=0.06)
-    assert status == kernels.CONVERGED
-    np.testing.assert_array_equal(pos, [[0.0, 0.0], [2.0 - DW, 0.0]])
 
 
 def test_allocation_free_exposure_is_identical():
