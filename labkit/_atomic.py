@@ -75,6 +75,22 @@ def check_writable(path: str | os.PathLike) -> None:
 
     A folder that exists is itself checked (a sweep writes into it); otherwise its
     nearest existing ancestor, where it would be created.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output file or folder (it need not exist).
+
+    Raises
+    ------
+    InputFileError
+        If that folder cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     check_writable(Path(d) / "new" / "plot.png")
     """
     from labkit.errors import InputFileError
 

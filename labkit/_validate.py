@@ -135,6 +135,25 @@ def scalar_or_array(x: np.ndarray):
 def frame_series(time_s, values, *, name="radius_um"):
     """``(t, v)`` as float arrays, checked to be 1-D and of one length (one value per frame time).
 
+    Parameters
+    ----------
+    time_s : (n,) array_like
+        Frame times, s.
+    values : (n,) array_like
+        One value per frame (e.g. a radius, um).
+    name : str
+        The name of ``values`` in the error message.
+
+    Returns
+    -------
+    t, v : (n,) ndarray
+        The two series as floats.
+
+    Raises
+    ------
+    ParameterError
+        If either is not 1-D or their lengths differ.
+
     Examples
     --------
     >>> t, v = frame_series([0, 1], [5.0, 4.0])

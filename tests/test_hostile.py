@@ -330,12 +330,11 @@ def test_one_inf_pixel_fails_its_frame_only(scratch):
     out = scratch["d"] / "inf_out"
     r = CliRunner().invoke(main, ["analyze", scratch["inf1"], "--pixel-size", "7.44", "--interval", "85",
                                   "--overlays", "0", "--workers", "1", "-o", str(out)])
-    assert r.exit_code in (0, 2), r.output
-    if r.exit_code == 0:
-        summ = json.loads((out / "summary.json").read_text())
-        assert summ["n_frames"] - summ.get("n_failed", 0) >= 2, summ
-    else:
-        assert len(r.output.strip().splitlines()) == 1 and not out.exists(), r.output
+    assert r.exit_code == 0, r.output
+    summ = json.loads((out / "summary.json").read_text())
+    # the inf pixel is in frame 1 only (_one_inf): that frame fails, the other two are measured
+    assert summ["n_frames"] == 3 and list(summ["failed_frames"]) == ["1"], summ
+    assert "NaN or infinite" in summ["failed_frames"]["1"], summ
 
 
 def test_non_utf8_output_folder_name(scratch):

@@ -94,18 +94,24 @@ def main():
 
 
 def _register():
-    from labkit.cli import analyze, beads, calculators, control, predict, report, simulate, sweep, watch
+    from labkit.cli import (
+        analyze,
+        batch,
+        beads,
+        calculators,
+        control,
+        export_rois,
+        predict,
+        report,
+        simulate,
+        sweep,
+        watch,
+    )
 
     for cmd in (predict.predict, simulate.simulate, analyze.analyze, beads.beads, report.report, report.demo,
                 control.control, sweep.sweep, sweep.fit_criteria, calculators.friction, calculators.precompression,
-                watch.watch, *_interop_commands()):
+                watch.watch, export_rois.export_rois, batch.batch):
         main.add_command(cmd)
-
-
-def _interop_commands():
-    from labkit.cli import batch, export_rois
-
-    return (export_rois.export_rois, batch.batch)
 
 
 _register()

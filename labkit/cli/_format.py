@@ -77,7 +77,31 @@ def _describe_solve(r) -> str:
 
 
 def measured(mean, std=None, unit: str = "", digits: int = 4) -> str:
-    """``"65.49 +- 7.2 um"`` with ``digits`` significant digits (2 for the spread); ``"not measured"`` for None."""
+    """``"65.49 +- 7.2 um"`` with ``digits`` significant digits (2 for the spread); ``"not measured"`` for None.
+
+    Parameters
+    ----------
+    mean : float or None
+        The measured value; None or a non-finite float is "not measured".
+    std : float, optional
+        Its spread, left out when None or not finite.
+    unit : str
+        The unit written after the value (none when empty).
+    digits : int
+        Significant digits of ``mean``.
+
+    Returns
+    -------
+    str
+        The value for a one-line CLI message.
+
+    Examples
+    --------
+    >>> measured(65.4912, 7.21, "um")
+    '65.49 +- 7.2 um'
+    >>> measured(None, unit="um")
+    'not measured'
+    """
     if mean is None or (isinstance(mean, float) and not math.isfinite(mean)):
         return "not measured"
     text = f"{mean:.{digits}g}"

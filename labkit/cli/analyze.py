@@ -73,8 +73,8 @@ def analyze(stack, pixel_size_um, interval_s, protocol, beads_dir, channel, fram
     b = s.get("biot") or {}
     if b.get("Bi") is not None:
         lo, hi = (b.get("ci95") or [None, None])[:2]
-        click.echo(f"Biot number Bi = {b['Bi']:.3g}" + (f" [{lo:.3g}, {hi:.3g}] (95 %)" if lo and hi else "")
-                   + f", {b.get('method')}")
+        ci = "" if lo is None or hi is None else f" [{lo:.3g}, {hi:.3g}] (95 %)"
+        click.echo(f"Biot number Bi = {b['Bi']:.3g}{ci}, {b.get('method')}")
     ev = s["crack_events"]
     first = ev["first_opening_frame"]
     click.echo(f"observed regime: {s['observed_regime']} ({s['observed_regime_rule']['rule']}); first crack: "

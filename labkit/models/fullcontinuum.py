@@ -66,6 +66,16 @@ from labkit.params import (
 
 __all__ = ["FullContinuumSolution", "EdgeRingSolution", "solve", "solve_edge_ring", "fig3a_curves"]
 
+def _dem_diffusivity(V, delta_wet):
+    """Continuum limit of the DEM's Darcy law, D(V) over D_wet (``eqn:discretetransportvol``, docs/physics.md 10)."""
+    return V ** (5 / 6) * (2 - delta_wet) / (2 * np.cbrt(V) - delta_wet * V**2.25)  # eqn:discretetransportvol
+
+
+def _dem_evaporative_area(V, delta_wet):
+    """The DEM's evaporative area ``(R - delta/2)^2`` over its wet value (``eqn:discreteboundaryflow``)."""
+    return ((np.cbrt(V) - delta_wet * V**2.25 / 2) / (1 - delta_wet / 2)) ** 2  # eqn:discreteboundaryflow
+
+
 _CHOICES = {
     "diffusivity": ("constant", "scaling", "dem"),
     "evaporation": ("constant", "dem"),
@@ -190,8 +200,8 @@ def solve(
         if diffusivity == "constant":
             return np.ones_like(psi)
         V = np.maximum(V_of(psi), 1e-12 * vd)
-        if diffusivity == "dem":  # continuum limit of eqn:discretetransportvol (docs/physics.md 10)
-            return V ** (5 / 6) * (2 - delta_wet) / (2 * np.cbrt(V) - delta_wet * V**2.25)
+        if diffusivity == "dem":
+            return _dem_diffusivity(V, delta_wet)
         return d_hat(V)  # sec:scaling, D ~ V^(-7/4)
 
     def bi_of(psi):
@@ -199,7 +209,7 @@ def solve(
         if evaporation == "constant":
             return Bi
         V = V_of(psi)
-        return Bi * ((np.cbrt(V) - delta_wet * V**2.25 / 2) / (1 - delta_wet / 2)) ** 2
+        return Bi * _dem_evaporative_area(V, delta_wet)
 
     def strain_of(psi):
         if strain == "linear":
@@ -413,8 +423,7 @@ def solve_edge_ring(
         return vd + psi * (1.0 - vd)
 
     def D_of(psi):  # continuum limit of eqn:discretetransportvol (docs/physics.md 10)
-        V = np.maximum(V_of(psi), 1e-12 * vd)
-        return V ** (5 / 6) * (2 - d) / (2 * np.cbrt(V) - d * V**2.25)
+        return _dem_diffusivity(np.maximum(V_of(psi), 1e-12 * vd), d)
 
     def rhs(_t, y):
         psi = y.reshape(nb, n)
@@ -422,7 +431,7 @@ def solve_edge_ring(
         flux = np.zeros((nb, n + 1))
         flux[:, 1:-1] = -0.5 * (D[:, :-1] + D[:, 1:]) * (psi[:, 1:] - psi[:, :-1]) / dc   # Darcy flux
         Ve = V_of(psi[:, -1:])
-        area_e = ((np.cbrt(Ve) - d * Ve**2.25 / 2) / (1 - d / 2)) ** 2    # eqn:discreteboundaryflow, (R - delta/2)^2
+        area_e = _dem_evaporative_area(Ve, d)                               # eqn:discreteboundaryflow
         flux[:, -1:] = bcol * area_e * psi[:, -1:]                          # eqn:bc from the edge beads' own psi
         return (-(rf[1:] * flux[:, 1:] - rf[:-1] * flux[:, :-1]) / area).ravel()  # eqn:fullcontinuumappendix
 

@@ -157,10 +157,21 @@ def _make_check(key: str):
     return params_doc(check)
 
 
-# one check per entry of RANGES, in its order
-(check_S, check_delta_wet, check_Bi, check_f, check_R_wet_um, check_D_wet_cm2_s, check_F_fr_hat, check_gamma_n_m,
- check_packing_radius_um, check_h_um_s, check_monolayers, check_M, check_V_hat, check_flow_ml_min) = map(
-    _make_check, RANGES)
+# one check per entry of RANGES, each named by its key (not by the order of RANGES)
+check_S = _make_check("S")
+check_delta_wet = _make_check("delta_wet")
+check_Bi = _make_check("Bi")
+check_f = _make_check("f")
+check_R_wet_um = _make_check("R_wet_um")
+check_D_wet_cm2_s = _make_check("D_wet_cm2_s")
+check_F_fr_hat = _make_check("F_fr_hat")
+check_gamma_n_m = _make_check("gamma_n_m")
+check_packing_radius_um = _make_check("packing_radius_um")
+check_h_um_s = _make_check("h_um_s")
+check_monolayers = _make_check("monolayers")
+check_M = _make_check("M")
+check_V_hat = _make_check("V_hat")
+check_flow_ml_min = _make_check("flow_ml_min")
 
 
 @params_doc

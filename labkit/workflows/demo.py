@@ -82,6 +82,7 @@ def demo(out="labkit_demo", *, regime="rc", overwrite=False, progress=None) -> D
     """
     from labkit._atomic import atomic_folder, check_output_folder
     from labkit.errors import ParameterError
+    from labkit.protocol import load_protocol
     from labkit.workflows.analysis import analyze
     from labkit.workflows.beadsizing import size_beads
     from labkit.workflows.dem import simulate
@@ -93,8 +94,6 @@ def demo(out="labkit_demo", *, regime="rc", overwrite=False, progress=None) -> D
     say = progress or (lambda msg: None)
     data = sample_data_dir()
     check_output_folder(out, overwrite=overwrite)
-    from labkit.protocol import load_protocol
-
     proto_file = data / f"protocol_{regime}.yaml"
     base = load_protocol(proto_file)
     # what a lab does: S from its beads, Bi from its time-lapse (the protocol keeps the rest)
