@@ -246,9 +246,11 @@ def analyze(stack, *, protocol=None, pixel_size_um=None, interval_s=None, channe
     # the bead scale: given, else measured on up to 9 evenly spaced frames, else the protocol's R_wet
     r_wet_um = None
     if proto is not None:
+        from labkit.errors import LabkitError
+
         try:
             r_wet_um = proto.material_resolved(beads).R_wet_um
-        except Exception:   # a protocol without a complete material: no R_wet to fall back on
+        except LabkitError:   # a protocol without a complete material: no R_wet to fall back on
             r_wet_um = None
     bead = {"protocol_R_wet_um": r_wet_um}
     if bead_radius_um is not None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -279,18 +278,3 @@ def _load(protocol):
 
         return load_protocol(protocol), (protocol,)
     return protocol, ()
-
-
-def analysis_radius_um(analysis_dir) -> float:
-    """The wet packing radius (um) that ``labkit analyze`` wrote to ``analysis_dir/summary.json``."""
-    from labkit.errors import ParameterError
-
-    p = Path(analysis_dir) / "summary.json"
-    try:
-        R = json.loads(p.read_text())["packing_radius_wet_um"]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ParameterError(f"{p} is not a labkit analyze summary ({exc}); run labkit analyze -o "
-                             f"{analysis_dir} first.") from None
-    if not isinstance(R, int | float) or not R > 0:
-        raise ParameterError(f"{p} holds no measured packing radius; check the analysis.")
-    return float(R)

@@ -52,7 +52,7 @@ DEM_OPTIONS = {"polydispersity": 0.0, "seed": 0, "transport": "paper", "max_step
 #: Quasi-static solvers of :func:`labkit.models.dem.simulate.simulate` (docs/physics.md 24).
 RELAXATIONS = ("fire", "fast")
 #: Inputs left out of `run_key` at these values: runs stored before the input existed keep their keys.
-KEY_DEFAULTS = {"relaxation": "fire"}
+KEY_DEFAULTS = {"relaxation": DEM_OPTIONS["relaxation"]}
 #: Columns of ``results.parquet`` (more may follow).
 RESULT_COLUMNS = ["key", "S", "Bi", "delta_wet", "f", "F_fr", "M", "H", "polydispersity", "seed", "transport",
                   "relaxation", "regime", "predicted", "n_broken", "n_bonds", "tau_end", "status", "error", "wall_s",
