@@ -87,6 +87,17 @@ def main():
             _one_thread(a.repeat, img, rr, pol, detect_beads, beads)
 
 
+def _alternate(repeat, fa, fb):
+    """Times, s, of ``fa`` and of ``fb`` called alternately ``repeat`` times each: two lists."""
+    ta, tb = [], []
+    for _ in range(repeat):
+        for fn, ts in ((fa, ta), (fb, tb)):
+            t0 = time.perf_counter()
+            fn()
+            ts.append(time.perf_counter() - t0)
+    return ta, tb
+
+
 def _against(path, repeat, img, rr, pol, detect_beads):
     """Median times of ``detect_beads`` from ``path`` and from labkit, alternating, and their ratio."""
     import importlib.util
@@ -95,14 +106,8 @@ def _against(path, repeat, img, rr, pol, detect_beads):
     other = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(other)
     other.detect_beads(img, radius_range_px=rr, polarity=pol)              # warm-up
-    ta, tb = [], []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        other.detect_beads(img, radius_range_px=rr, polarity=pol)
-        ta.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        detect_beads(img, radius_range_px=rr, polarity=pol)
-        tb.append(time.perf_counter() - t0)
+    ta, tb = _alternate(repeat, lambda: other.detect_beads(img, radius_range_px=rr, polarity=pol),
+                        lambda: detect_beads(img, radius_range_px=rr, polarity=pol))
     ma, mb = statistics.median(ta), statistics.median(tb)
     print(f"  alternating with {path}: {ma * 1e3:.1f} ms against {mb * 1e3:.1f} ms here, ratio here / there "
           f"{mb / ma:.2f} (fastest {min(tb) / min(ta):.2f})")
@@ -111,16 +116,15 @@ def _against(path, repeat, img, rr, pol, detect_beads):
 def _one_thread(repeat, img, rr, pol, detect_beads, beads):
     """Median times of ``detect_beads`` with the refinement on one thread and on two, alternating, and their ratio."""
     split = beads._SPLIT_MIN
-    ta, tb = [], []
-    for _ in range(repeat):
+
+    def one_thread():
         beads._SPLIT_MIN = 10**9                                        # never split: one thread
-        t0 = time.perf_counter()
-        detect_beads(img, radius_range_px=rr, polarity=pol)
-        ta.append(time.perf_counter() - t0)
-        beads._SPLIT_MIN = split
-        t0 = time.perf_counter()
-        detect_beads(img, radius_range_px=rr, polarity=pol)
-        tb.append(time.perf_counter() - t0)
+        try:
+            detect_beads(img, radius_range_px=rr, polarity=pol)
+        finally:
+            beads._SPLIT_MIN = split
+
+    ta, tb = _alternate(repeat, one_thread, lambda: detect_beads(img, radius_range_px=rr, polarity=pol))
     ma, mb = statistics.median(ta), statistics.median(tb)
     print(f"  refinement on one thread {ma * 1e3:.1f} ms, on two {mb * 1e3:.1f} ms (alternating), ratio two / one "
           f"{mb / ma:.2f} (fastest {min(tb) / min(ta):.2f})")
@@ -143,7 +147,7 @@ def _sparse():
 
 
 def _dense():
-    """About 600 touching dark beads, radius 18 +- 1 px, on a jittered hexagonal lattice, blur 3 px."""
+    """759 touching dark beads, radius 18 +- 1 px, on a hexagonal lattice, blur 3 px."""
     from labkit.synth import render_beads
 
     rng = np.random.default_rng(1)
@@ -151,7 +155,7 @@ def _dense():
     pitch = 2 * R + 0.5
     pos = np.array([[20 + pitch * (j + 0.5 * (i % 2)), 20 + pitch * np.sqrt(3) / 2 * i]
                     for i in range(23) for j in range(35)])
-    pos = pos[(pos[:, 0] < 1280 - 10) & (pos[:, 1] < 720 - 10)] + rng.normal(0, 0.3, (0, 2)).sum()
+    pos = pos[(pos[:, 0] < 1280 - 10) & (pos[:, 1] < 720 - 10)]
     rad = R + rng.uniform(-1.0, 1.0, len(pos))
     rad = np.minimum(rad, 0.5 * pitch - 0.1)
     img, _ = render_beads(pos, rad, np.full(len(pos), 0.6), (720, 1280), polarity="dark", background=1.0,

@@ -295,6 +295,11 @@ def separation_seeds(img, rmin, rmax, polarity):
     ndarray, shape (n, 3)
         Rows ``(x, y, r)``, px (x the column).
 
+    Raises
+    ------
+    ParameterError
+        ``polarity`` not "bright" or "dark".
+
     Examples
     --------
     >>> yy, xx = np.mgrid[:80, :120]
@@ -303,6 +308,9 @@ def separation_seeds(img, rmin, rmax, polarity):
     >>> sorted(np.round(c[:, 0]).astype(int).tolist())    # two touching disks, two seeds
     [40, 80]
     """
+    if polarity not in ("bright", "dark"):
+        raise ParameterError(f"polarity must be 'bright' or 'dark', got {polarity!r}; separation_seeds does not "
+                             "guess it (detect_beads does).")
     return _seeds(img, rmin, rmax, polarity)[0]
 
 
@@ -390,6 +398,11 @@ def noise_sigma(img):
     float
         The noise's standard deviation, in the frame's grey levels.
 
+    Raises
+    ------
+    ParameterError
+        ``img`` not 2-D or smaller than 2 x 2 px.
+
     References
     ----------
     Donoho, D. L. and Johnstone, I. M. (1994), Biometrika 81, 425 (the median absolute deviation
@@ -402,6 +415,8 @@ def noise_sigma(img):
     3.0
     """
     f = np.asarray(img)
+    if f.ndim != 2 or min(f.shape) < 2:
+        raise ParameterError(f"img must be a 2-D frame of at least 2 x 2 px, got shape {f.shape}; give one grey frame.")
     m, n = (f.shape[0] // 2) * 2, (f.shape[1] // 2) * 2
     # every other block row and column on frames of over 10^5 blocks (the median's relative error, about
     # 1.1 / sqrt(blocks), stays under 0.5 %)
@@ -1217,9 +1232,9 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     Raises
     ------
     ParameterError
-        ``radius_range_px`` not ``0 < rmin < rmax``; ``frame`` not 2-D or smaller than
-        3 x 3 px; ``polarity``, ``edge``, ``forward_model`` or ``candidates`` not one of
-        the values above.
+        ``radius_range_px`` not two finite radii ``0 < rmin < rmax``; ``flatten_px``
+        negative or not finite; ``frame`` not 2-D or smaller than 3 x 3 px; ``polarity``,
+        ``edge``, ``forward_model`` or ``candidates`` not one of the values above.
 
     See Also
     --------
@@ -1284,10 +1299,14 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     """
     import pandas as pd
 
-    rmin, rmax = (float(v) for v in radius_range_px)
-    if not 0 < rmin < rmax:
-        raise ParameterError(f"radius range must satisfy 0 < min < max (px), got {radius_range_px}; "
+    rr = np.asarray(radius_range_px, dtype=float).ravel()
+    if rr.size != 2 or not (np.all(np.isfinite(rr)) and 0 < rr[0] < rr[1]):
+        raise ParameterError(f"radius range must be two finite radii 0 < min < max (px), got {radius_range_px}; "
                              "give it with --radius-range in um.")
+    rmin, rmax = float(rr[0]), float(rr[1])
+    if flatten_px is not None and not (np.isfinite(flatten_px) and flatten_px >= 0):
+        raise ParameterError(f"flatten_px must be a finite length >= 0 px, got {flatten_px}; about 1.5 times the "
+                             "largest radius, or None (0) to not flatten.")
     img = np.asarray(frame, dtype=np.float32)
     if img.ndim != 2 or min(img.shape) < 3:
         raise ParameterError(f"frame must be a 2-D image of at least 3 x 3 px, got shape {img.shape}; give one frame "
@@ -1424,8 +1443,6 @@ def track_beads(detections, *, search_range_px, memory=3, radius_weight=1.0):
     """
     import trackpy as tp
 
-    from labkit.errors import ParameterError
-
     if not (np.isfinite(search_range_px) and search_range_px > 0):
         raise ParameterError(f"search_range_px must be a finite number > 0 px, got {search_range_px!r}; "
                              "use about half the smallest bead radius.")
@@ -1472,8 +1489,6 @@ def drop_short_tracks(tracks, *, min_track):
     >>> counts
     {'n_tracks': 2, 'n_kept': 1, 'n_short': 1, 'min_track': 3}
     """
-    from labkit.errors import ParameterError
-
     if not (int(min_track) == min_track and min_track >= 1):
         raise ParameterError(f"min_track must be an integer >= 1 (frames), got {min_track!r}; the default is a "
                              "tenth of the stack, at least 3.")

@@ -201,6 +201,7 @@ def check_radius_range(frame, radius_range_px, *, polarity="auto"):
     radius_range_px : (float, float)
         The expected radii, px.
     polarity : {"auto", "bright", "dark"}
+        Passed to `estimate_bead_scale`: restrict its trials to one polarity, or try both.
 
     Returns
     -------

@@ -70,8 +70,6 @@ def swelling_radius(t, R_dry, R_wet, D, t0, swelling=True):
     return np.cbrt(V)
 
 
-
-
 def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rmse_frac=0.02):
     """Fit one bead's radius history; returns a dict of parameters, uncertainties and a ``good`` flag.
 

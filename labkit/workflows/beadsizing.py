@@ -166,9 +166,6 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
             raise ParameterError(f"radius_range_um must be (min, max) with {px:.3g} <= min < max <= {side_um / 2:.4g} "
                                  f"um (one pixel to half the frame), got {lo:g} {hi:g}; omit it to measure the bead "
                                  "scale from the frames.")
-        if not 0 < lo < hi:
-            raise ParameterError(f"radius_range_um must be (min, max) with 0 < min < max (um), got {lo} {hi}; "
-                                 "omit it to measure the bead scale from the frames.")
         rng_px = (lo / px, hi / px)
         warnings += check_radius_range(st[0], rng_px, polarity=polarity)
         range_source = "given"
@@ -189,8 +186,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     det = track_beads(det, search_range_px=0.5 * rng_px[0])
     det, counts = drop_short_tracks(det, min_track=min_track)
     det = det.copy()
-    det["time_s"] = np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()] if st.interval_s else \
-        det["frame"] * dt
+    det["time_s"] = np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()]
     det["radius_um"] = det["radius_px"] * px
     det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um"]].sort_values(
         ["particle", "frame"])

@@ -8,7 +8,15 @@ import pandas as pd
 import pytest
 from scipy.spatial import cKDTree
 
-from labkit.measure.beads import detect_beads, hough_candidates, radius_range_warnings, refine_circles, track_beads
+from labkit.measure.beads import (
+    detect_beads,
+    hough_candidates,
+    noise_sigma,
+    radius_range_warnings,
+    refine_circles,
+    separation_seeds,
+    track_beads,
+)
 from labkit.synth import render_beads
 
 # ../shared/real_data beside the clone (or $LABKIT_REAL_DATA): not in the repository
@@ -270,3 +278,20 @@ def test_faint_beads_at_three_sigma_per_pixel_are_found(polarity):
         assert np.all(d < 1.0)
         # 1 px: measured +0.3 to +0.6 px at this noise (bright and dark, seeds 0-2), the radius's only check here
         assert np.all(np.abs(det.radius_px.to_numpy() - 10.0) < 1.0)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda img: detect_beads(img, radius_range_px=(5, np.inf)), "radius range"),
+    (lambda img: detect_beads(img, radius_range_px=(5, 10, 20)), "radius range"),
+    (lambda img: detect_beads(img, radius_range_px=(5, 10), flatten_px=-3.0), "flatten_px"),
+    (lambda img: detect_beads(img, radius_range_px=(5, 10), flatten_px=np.nan), "flatten_px"),
+    (lambda img: separation_seeds(img, 5, 10, "auto"), "polarity"),
+    (lambda img: noise_sigma(img[0]), "2-D"),
+])
+def test_bad_input_is_one_parameter_error(call, match):
+    # each of these raised a bare OpenCV error, OverflowError, ValueError or IndexError, or (the polarity)
+    # silently sized the frame as bright beads
+    from labkit.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=match):
+        call(np.zeros((50, 50)))

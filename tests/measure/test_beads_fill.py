@@ -73,18 +73,21 @@ def test_filled_candidates_can_be_forced_and_do_not_take_over_filled_beads():
     assert np.median(np.abs(hit.radius_px.to_numpy() - rr[k])) < 0.3
 
 
-def test_greedy_one_circle_per_bead_matches_the_pairwise_rule():
+@pytest.mark.parametrize("overlap, seed, sizes", [(0.5, 0, (0, 1, 2, 50, 400)), (0.8, 1, (2, 50, 400))])
+def test_greedy_one_circle_per_bead_matches_the_pairwise_rule(overlap, seed, sizes):
     # the k-d tree version against the direct rule: in the given order, a circle is dropped when its centre lies
-    # within the half-sum of radii of an earlier kept one
-    rng = np.random.default_rng(0)
-    for n in (0, 1, 2, 50, 400):
+    # within ``overlap`` of the summed radii of an earlier kept one (0.5, the default: the half-sum; 0.8, the
+    # Hough and filled-rim paths, which needs pairs up to 1.6 of the largest radius)
+    rng = np.random.default_rng(seed)
+    for n in sizes:
         x, y = rng.uniform(0, 300, (2, n))
         r = rng.uniform(5, 20, n)
-        close = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) <= 0.5 * (r[:, None] + r[None, :])
+        close = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) <= overlap * (r[:, None] + r[None, :])
         keep = np.zeros(n, bool)
         for i in range(n):
             keep[i] = not (close[i] & keep).any()
-        assert np.array_equal(_greedy_one_per_bead(x, y, r), keep)
+        got = _greedy_one_per_bead(x, y, r) if overlap == 0.5 else _greedy_one_per_bead(x, y, r, overlap)
+        assert np.array_equal(got, keep)
 
 
 @pytest.mark.parametrize("bad", ["watershed", "fill"])
@@ -93,20 +96,6 @@ def test_unknown_candidates_still_refused(bad):
 
     with pytest.raises(ParameterError, match="filled"):
         detect_beads(np.zeros((50, 50)), radius_range_px=(5, 10), candidates=bad)
-
-
-def test_greedy_overlap_rule_matches_the_pairwise_rule():
-    # the same k-d tree against the direct rule with the overlap fraction of the Hough and filled-rim paths (0.8:
-    # centres closer than 0.8 of the summed radii), which needs pairs up to 1.6 of the largest radius
-    rng = np.random.default_rng(1)
-    for n in (2, 50, 400):
-        x, y = rng.uniform(0, 300, (2, n))
-        r = rng.uniform(5, 20, n)
-        close = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) <= 0.8 * (r[:, None] + r[None, :])
-        keep = np.zeros(n, bool)
-        for i in range(n):
-            keep[i] = not (close[i] & keep).any()
-        assert np.array_equal(_greedy_one_per_bead(x, y, r, 0.8), keep)
 
 
 def _shaded_packing():

@@ -28,6 +28,13 @@ def _frame(name, i=0):
     return open_stack(REAL / name, pixel_size_um=1.0, interval_s=1.0)[i]
 
 
+def _a_disk_holds_another_centre(d):
+    """True where some detected circle's disk holds another detection's centre (a circle across two beads)."""
+    xy, r = d[["x_px", "y_px"]].to_numpy(), d.radius_px.to_numpy()
+    dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) + np.diag(np.full(len(d), np.inf))
+    return bool(np.any(dist < r[:, None]))
+
+
 def _auto(img):
     s = estimate_bead_scale(img)
     return s, detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
@@ -80,9 +87,7 @@ def test_dense_bright_beads_in_the_lit_centre():
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     assert 0.9 * 61 <= len(d) <= 61 / 0.95 + 2                     # + 2: the half-lit ones
     # no circle across two beads: no circle's disk holds another's centre
-    xy, r = d[["x_px", "y_px"]].to_numpy(), d.radius_px.to_numpy()
-    dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) + np.diag(np.full(len(d), np.inf))
-    assert not np.any(dist < r[:, None])
+    assert not _a_disk_holds_another_centre(d)
 
 
 @needs_real
@@ -124,9 +129,7 @@ def test_polydisperse_bright_beads_range_reaches_the_small_ones():
     s, d = _auto(_frame("dense_beads_poly.jpg"))
     assert s.radius_range_px[0] < 20
     assert len(d) >= 100
-    xy, r = d[["x_px", "y_px"]].to_numpy(), d.radius_px.to_numpy()
-    dist = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) + np.diag(np.full(len(d), np.inf))
-    assert not np.any(dist < r[:, None])
+    assert not _a_disk_holds_another_centre(d)
 
 
 def _hits(d, eye_xy, tol_px, margin_px, shape):
