@@ -91,7 +91,7 @@ def _image(summary, scale):
              "image")]
 
 
-def _analysis_layers(folder, summary, scale):
+def _analysis_layers(folder, scale):
     layers = []
     outlines = read_outlines(folder)
     if outlines:
@@ -185,7 +185,7 @@ def read_folder(path):
     scale = _scale(summary)
     layers = _image(summary, scale)
     if kind == "analysis":
-        layers += _analysis_layers(path, summary, scale)
+        layers += _analysis_layers(path, scale)
     else:
         layers += _beads_layers(path, scale)
     return layers

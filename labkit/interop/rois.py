@@ -33,12 +33,44 @@ CRACK_COLOR = b"\xff\xff\x00\x00"
 
 
 def to_imagej_xy(xy):
-    """labkit's ``(K, 2)`` x, y (pixel centres at integers) in ImageJ's coordinates (pixel corners at integers)."""
+    """labkit's ``(K, 2)`` x, y (pixel centres at integers) in ImageJ's coordinates (pixel corners at integers).
+
+    Parameters
+    ----------
+    xy : (K, 2) array_like
+        x, y (px) in labkit's convention.
+
+    Returns
+    -------
+    (K, 2) ndarray of float
+        ``xy`` plus :data:`IMAGEJ_OFFSET_PX` (px).
+
+    Examples
+    --------
+    >>> to_imagej_xy([[0.0, 2.0]])
+    array([[0.5, 2.5]])
+    """
     return np.asarray(xy, dtype=float) + IMAGEJ_OFFSET_PX
 
 
 def from_imagej_xy(xy):
-    """ImageJ's ``(K, 2)`` x, y in labkit's coordinates: the inverse of :func:`to_imagej_xy`."""
+    """ImageJ's ``(K, 2)`` x, y in labkit's coordinates: the inverse of :func:`to_imagej_xy`.
+
+    Parameters
+    ----------
+    xy : (K, 2) array_like
+        x, y (px) in ImageJ's convention (pixel corners at integers).
+
+    Returns
+    -------
+    (K, 2) ndarray of float
+        ``xy`` minus :data:`IMAGEJ_OFFSET_PX` (px).
+
+    Examples
+    --------
+    >>> from_imagej_xy(to_imagej_xy([[3.0, 4.0]]))
+    array([[3., 4.]])
+    """
     return np.asarray(xy, dtype=float) - IMAGEJ_OFFSET_PX
 
 

@@ -168,14 +168,6 @@ def _close_filled(mask, r):
     return _fill_holes(pad[p:-p, p:-p] > 0)
 
 
-def _orientation(yx):
-    """Direction of the major axis of ``(row, col)`` pixels: degrees in [0, 180) from +x, y up."""
-    if len(yx) < 2:
-        return float("nan")
-    _, evec = np.linalg.eigh(np.cov(yx[:, 1].astype(float), -yx[:, 0].astype(float)))
-    return float(np.degrees(np.arctan2(evec[1, 1], evec[0, 1])) % 180.0)
-
-
 def measure_cracks(flat, solid, center_x, center_y, bead_radius_px, *, radius_px=None, level=None, parts=None,
                    blur_sigma_px=None, thresholds=CrackThresholds(), network=True, sensitivity=()) -> CrackFrame:
     """Cracks, pores and clusters inside a packing's outline in one frame.
@@ -642,7 +634,9 @@ def segment_crack_image(image, *, width_px=None):
 
     a = np.asarray(image, dtype=np.float32)
     if a.ndim == 3:
-        a = a[..., :3] @ np.array([0.299, 0.587, 0.114], np.float32)
+        from labkit.io._frames import LUMA
+
+        a = a[..., :3] @ LUMA                                          # ITU-R BT.601 luma, as labkit.io reads colour
     if a.ndim != 2:
         raise ParameterError(f"image must be (M, N) or (M, N, 3), got shape {np.shape(image)}.")
     w = float(width_px) if width_px is not None else max(a.shape) / 100
@@ -858,6 +852,11 @@ def crack_events(time_s, total_angle_deg, *, crack_area_fraction=None, n_cluster
         and ``first_opening_frame``, ``first_opening_time_s``, ``max_frame``, ``closure_frame``,
         ``max_crack_area_fraction``, ``n_cracked_frames``; None where there is no such event.
 
+    Raises
+    ------
+    ParameterError
+        A series whose shape differs from ``total_angle_deg``'s.
+
     Examples
     --------
     >>> ev = crack_events([0, 1, 2, 3, 4], [0, 3, 8, 0.5, 0])
@@ -869,6 +868,10 @@ def crack_events(time_s, total_angle_deg, *, crack_area_fraction=None, n_cluster
     n = len(a)
     area = np.asarray(crack_area_fraction, float) if crack_area_fraction is not None else np.full(n, np.nan)
     ncl = np.asarray(n_clusters, float) if n_clusters is not None else np.full(n, np.nan)
+    for name, v in (("time_s", t), ("crack_area_fraction", area), ("n_clusters", ncl)):
+        if v.shape != a.shape:
+            raise ParameterError(f"{name} must have one value per frame, shape {a.shape} like total_angle_deg, got "
+                                 f"{v.shape}; pass the series of the same frames.")
     with np.errstate(invalid="ignore"):
         cracked = (a > 0) | (area > 0) | (ncl > 1)
     amax = float(np.nanmax(a)) if np.isfinite(a).any() else 0.0

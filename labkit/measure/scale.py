@@ -80,7 +80,7 @@ def bead_scale(image, center_x, center_y, radius_px, *, max_half_px=128, min_con
     Raises
     ------
     ParameterError
-        ``radius_px`` not a positive finite number.
+        ``radius_px`` not a positive finite number, or ``center_x`` / ``center_y`` not finite.
 
     Examples
     --------
@@ -98,6 +98,10 @@ def bead_scale(image, center_x, center_y, radius_px, *, max_half_px=128, min_con
 
     if not (np.isfinite(radius_px) and radius_px > 0):
         raise ParameterError(f"radius_px must be a finite number > 0 (the packing radius in px), got {radius_px!r}.")
+    for name, v in (("center_x", center_x), ("center_y", center_y)):
+        if not np.isfinite(v):
+            raise ParameterError(f"{name} must be a finite number (the packing's centre in px), got {v!r}; pass "
+                                 "the centre of a segmented outline.")
     img = np.asarray(image, dtype=np.float32)
     h = int(min(max_half_px, 0.7 * radius_px / np.sqrt(2)))
     r0, c0 = round(center_y), round(center_x)

@@ -4,18 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from labkit.plot.report_figures import nice_length
+
 __all__ = ["annotate", "contact_sheet"]
 
 #: Distinct colours (RGB) for the outlines of the clusters, cycled.
 CLUSTER_COLOURS = [(0, 200, 255), (255, 200, 0), (200, 80, 255), (80, 255, 120), (255, 120, 200), (120, 160, 255)]
-
-
-def _nice_length(x):
-    """The largest of 1, 2, 5 x 10^k not above ``x``."""
-    if not (np.isfinite(x) and x > 0):
-        return 0.0
-    k = 10 ** np.floor(np.log10(x))
-    return float(max(m * k for m in (1, 2, 5) if m * k <= x))
 
 
 def annotate(img, result, *, segmentation=None, time_s=None, pixel_size_um=None, label="", ring=None):
@@ -98,7 +92,8 @@ def annotate(img, result, *, segmentation=None, time_s=None, pixel_size_um=None,
     # scale bar: a round length near a fifth of the width, bottom left
     px = pixel_size_um if pixel_size_um else 1.0
     unit = "um" if pixel_size_um else "px"
-    length = _nice_length(0.2 * w * px)
+    target = 0.2 * w * px
+    length = nice_length(target) if np.isfinite(target) and target > 0 else 0.0
     if length > 0:
         bar = round(length / px)
         yb = h - max(8, round(h * 0.04))

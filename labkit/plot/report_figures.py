@@ -240,7 +240,7 @@ def fig_radius(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
 
 
 @_fig_doc
-def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
+def fig_cracks(ts, summary, D_wet_cm2_s, dem=None, *, fig=None):
     """Crack angle and fluorescence gradient against time (cf. Fig. 2), over the experiment's span.
 
     Two panels sharing the time axis, 6.4 x 5.2 in when it makes its own figure.
@@ -251,8 +251,6 @@ def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
         ``time_s``, ``crack_angle_deg``, ``intensity_gradient``.
     summary : dict
         ``packing_radius_wet_um``.
-    state : labkit.params.StateVariables
-        Unused but for symmetry with `fig_radius` (the DEM already ran at it).
     D_wet_cm2_s : float
         Wet diffusivity, cm^2/s (DEM tau to time).
     dem : dict, optional
@@ -263,8 +261,8 @@ def fig_cracks(ts, summary, state, D_wet_cm2_s, dem=None, *, fig=None):
 
     Examples
     --------
-    >>> ts, st = _example_series()      # 100 min of an experiment in the rim-closing regime
-    >>> f = fig_cracks(ts, {"packing_radius_wet_um": 860.0}, st, 8.6e-7)
+    >>> ts, _ = _example_series()       # 100 min of an experiment in the rim-closing regime
+    >>> f = fig_cracks(ts, {"packing_radius_wet_um": 860.0}, 8.6e-7)
     >>> [round(float(x), 6) for x in f.axes[1].get_xlim()]      # the experiment's 100 min and 2 %
     [0.0, 102.0]
     """

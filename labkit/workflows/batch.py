@@ -101,7 +101,25 @@ def _is_image_folder(p: Path) -> bool:
 
 
 def experiment_name(stack) -> str:
-    """The output folder name of a stack: its file name without the extension(s) ``.tif``, ``.ome.tif``, ..."""
+    """The output folder name of a stack: its file name without the extension(s) ``.tif``, ``.ome.tif``, ...
+
+    Parameters
+    ----------
+    stack : str or Path
+        The stack's path (a file, or a folder of images).
+
+    Returns
+    -------
+    str
+        The file name without its stack extension (the whole name if stripping would leave nothing).
+
+    Examples
+    --------
+    >>> experiment_name("/data/run_03.ome.tif")
+    'run_03'
+    >>> experiment_name("/data/frames")
+    'frames'
+    """
     name = Path(stack).name
     for suf in (".ome.tiff", ".ome.tif", *STACK_SUFFIXES):
         if name.lower().endswith(suf):
@@ -199,10 +217,11 @@ def _write_table(path: Path, rows: list[dict]) -> None:
     import pandas as pd
 
     from labkit._atomic import atomic_path
+    from labkit.workflows._base import write_csv
 
     df = pd.DataFrame(rows, columns=RESULT_COLUMNS)
     with atomic_path(path) as tmp:
-        df.to_csv(tmp, index=False, float_format="%.7g")            # 7 significant digits (issue 17, item 2)
+        write_csv(tmp, df)                                          # 7 significant digits (issue 17, item 2)
 
 
 def _protocol_for(protocol, name):

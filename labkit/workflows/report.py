@@ -48,6 +48,26 @@ PACKAGES = ("numpy", "scipy", "pandas", "matplotlib", "opencv-python-headless", 
 
 
 def sha256(path) -> str:
+    """The SHA-256 of a file's bytes, read in 1 MiB chunks.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "empty"
+    >>> _ = p.write_bytes(b"")
+    >>> sha256(p)[:16]                  # the published SHA-256 of the empty string
+    'e3b0c44298fc1c14'
+    """
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for chunk in iter(lambda: fh.read(1 << 20), b""):
@@ -255,6 +275,8 @@ def _check_dem_run(dem_dir):
             for k in ("tau", "positions", "radii", "psi"):
                 if not np.isfinite(np.asarray(tr[k], float)).all():
                     raise InputFileError(f"{d / 'trajectory.npz'}: {k} holds NaN or inf; {fix}.")
+    except InputFileError:
+        raise                                   # an OSError itself: not to be wrapped again below
     except (OSError, ValueError, KeyError) as exc:
         raise InputFileError(f"{d / 'trajectory.npz'} cannot be read ({exc}); {fix}.") from None
 
@@ -609,7 +631,7 @@ def build_report(analysis_dir, protocol_path, out, *, beads_dir=None, dem: bool 
                     f"({eq('eqn:analyticalur')}), the numerical continuum model ({eq('eqn:fullcontinuumappendix')})"
                     + (" and the DEM run" if dem_res is not None else "") + " (cf. Fig. 3a). Legend below the plot."},
         {"id": "cracks", "size": (7.0, 5.6), "kind": "svg",
-         "draw": lambda f: rf.fig_cracks(ts, summary, state, D, dem_res, fig=f),
+         "draw": lambda f: rf.fig_cracks(ts, summary, D, dem_res, fig=f),
          "caption": f"Total crack angle at the analysis ring and fluorescence gradient against time in {tu[1]} over "
                     "the experiment's span (0 to " + _time(t_end, tu) + "), tau on the top axis"
                     + ("; the DEM's frames are rendered and measured with the same code" if dem_res is not None

@@ -106,6 +106,8 @@ def test_a_real_analysis_exports_one_outline_per_frame(tmp_path):
     for f in range(3):
         xy = rois[f"outline_t{f:04d}"].coordinates() - 0.5
         ts = a.timeseries.iloc[f]
+        # atol: the circle is read back from timeseries.csv (7 significant digits, ~1e-5 px here) and stored
+        # as float32 vertices; 1e-3 px is a loose bound above both
         assert np.allclose(np.hypot(xy[:, 0] - ts.center_x_px, xy[:, 1] - ts.center_y_px), ts.radius_px, atol=1e-3)
         assert abs(ts.radius_px - (60 - f)) < 1.5                       # the rendered radius, within the blur
 

@@ -155,6 +155,23 @@ def test_bead_scale_of_a_hexagonal_patch():
         assert s.radius_px == pytest.approx(R, rel=0.05)
 
 
+@pytest.mark.parametrize("centre", [(float("nan"), 50.0), (50.0, float("inf"))])
+def test_bead_scale_refuses_a_centre_that_is_not_finite(centre):
+    from labkit.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=r"center_[xy] must be a finite number"):
+        bead_scale(np.zeros((100, 100)), *centre, 40.0)
+
+
+@pytest.mark.parametrize("kw", [{"time_s": [0, 1]}, {"crack_area_fraction": [0.0, 0.1]}, {"n_clusters": [1, 2]}])
+def test_crack_events_refuses_series_of_other_lengths(kw):
+    from labkit.errors import ParameterError
+
+    args = {"time_s": [0, 1, 2], "total_angle_deg": [0.0, 3.0, 8.0], **kw}
+    with pytest.raises(ParameterError, match=next(iter(kw))):
+        crack_events(args.pop("time_s"), args.pop("total_angle_deg"), **args)
+
+
 def test_no_packing_and_all_cracks_are_flagged():
     r = measure_frame(np.zeros((80, 80), np.float32), 3, AnalysisOptions())
     assert r.status == "no packing" and r.error

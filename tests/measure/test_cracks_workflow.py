@@ -52,7 +52,7 @@ def test_tables_and_summary(rc_analysis):
     per = a.cracks.groupby("frame")["width_deg"].sum()
     ok = ts["status"] == "ok"
     np.testing.assert_allclose(ts.loc[ok, "crack_angle_deg"], per.reindex(ts.loc[ok, "frame"]).fillna(0).values,
-                               atol=1e-9)
+                               atol=1e-9)   # the same widths summed in another order: float round-off only
     # physical units alongside the pixels
     np.testing.assert_allclose(ts["crack_area_um2"], ts["crack_area_px"] * 8.4**2)
     np.testing.assert_allclose(a.cracks["length_um"], a.cracks["length_px"] * 8.4)

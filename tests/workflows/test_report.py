@@ -225,14 +225,15 @@ def test_radius_figure_starts_at_zero_in_physical_units_with_measured_points_on_
     assert top, "no tau axis"
     t_shown = 2.0                                                       # 2 of the axis' units
     tau = top[0]._functions[0](t_shown)
+    # rel: float round-off of the same product (the axis computes the formula itself)
     assert tau == pytest.approx(t_shown * sec * D * 1e8 / summary["packing_radius_wet_um"] ** 2, rel=1e-12)
 
 
 def test_crack_figure_spans_the_experiment_only(fig_inputs, analysed):
-    ts, summary, state, D = fig_inputs
+    ts, summary, _, D = fig_inputs
     dem = {"frame_tau": np.array([0.0, 5.0, 50.0]), "crack_angle_deg": np.zeros(3), "intensity_gradient": np.zeros(3),
            "regime": "RC"}                                             # a DEM running far past the experiment
-    fig = rf.fig_cracks(ts, summary, state, D, dem)
+    fig = rf.fig_cracks(ts, summary, D, dem)
     a_top, a_bottom = fig.axes[:2]
     label = _units(analysed)[0]
     t_end = ts["time_s"].max() / {"time (s)": 1.0, "time (min)": 60.0, "time (h)": 3600.0}[label]
@@ -386,6 +387,7 @@ def test_dem_run_with_nan_is_one_line_and_writes_nothing(analysed, small_dem, tm
     assert len(r.output.strip().splitlines()) == 1 and "Traceback" not in r.output, r.output
     for w in (*words, "labkit simulate"):
         assert w in r.output, (w, r.output)
+    assert r.output.count("run labkit simulate") == 1, r.output       # the fix said once, not wrapped twice
     assert not (tmp_path / "OUT").exists()
 
 
