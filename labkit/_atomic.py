@@ -102,6 +102,37 @@ def check_writable(path: str | os.PathLike) -> None:
         raise InputFileError(f"cannot write into {str(parent)!r} (permission denied); choose another output folder.")
 
 
+_INTERRUPTED = [False]   # set by the CLI's SIGINT handler (labkit.cli): a Ctrl-C that arrived
+
+
+def note_interrupt() -> None:
+    """Record a Ctrl-C, so that :func:`raise_if_interrupted` can act on it later.
+
+    The CLI's SIGINT handler calls it before raising KeyboardInterrupt: that exception is lost
+    when the signal lands in a C callback (llvmlite's object-cache callback while numba
+    compiles on a first run prints "Exception ignored" and goes on), and the command would
+    then finish and write its outputs after Ctrl-C.
+
+    Examples
+    --------
+    >>> note_interrupt(); _INTERRUPTED[0]
+    True
+    >>> _INTERRUPTED[0] = False
+    """
+    _INTERRUPTED[0] = True
+
+
+def raise_if_interrupted() -> None:
+    """Raise KeyboardInterrupt if a Ctrl-C was recorded (:func:`note_interrupt`); else nothing.
+
+    Examples
+    --------
+    >>> raise_if_interrupted()            # no Ctrl-C recorded
+    """
+    if _INTERRUPTED[0]:
+        raise KeyboardInterrupt
+
+
 @contextlib.contextmanager
 def atomic_folder(out: str | os.PathLike, *, overwrite: bool = False, inputs: tuple = ()):
     """Yield a temporary sibling folder; on success it replaces ``out`` as a whole, else it is removed.
@@ -120,6 +151,7 @@ def atomic_folder(out: str | os.PathLike, *, overwrite: bool = False, inputs: tu
     os.chmod(tmp, 0o777 & ~umask)
     try:
         yield tmp
+        raise_if_interrupted()          # a Ctrl-C that was swallowed on the way: keep the earlier out
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))
             os.replace(out, old / "x")

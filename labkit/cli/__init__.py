@@ -22,9 +22,11 @@ class _Group(click.Group):
     """Every LabkitError (and a usage error) becomes one line on stderr and exit status 2."""
 
     def main(self, *args, **kwargs):
+        import signal
         import warnings
 
         warnings.showwarning = _one_line_warning
+        signal.signal(signal.SIGINT, _on_sigint)
         kwargs.setdefault("standalone_mode", True)
         try:
             return super().main(*args, standalone_mode=False, **{k: v for k, v in kwargs.items()
@@ -64,6 +66,14 @@ class _Group(click.Group):
         except LabkitError as exc:
             exc.labkit_command = self.get_command(ctx, ctx.invoked_subcommand) if ctx.invoked_subcommand else None
             raise
+
+
+def _on_sigint(signum, frame):
+    """Ctrl-C: recorded (labkit._atomic.note_interrupt, in case the exception is lost in a C callback), then raised."""
+    from labkit._atomic import note_interrupt
+
+    note_interrupt()
+    raise KeyboardInterrupt
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):

@@ -43,7 +43,7 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
     """
     import json
 
-    from labkit._atomic import check_output_folder
+    from labkit._atomic import check_output_folder, raise_if_interrupted
     from labkit._json import json_clean
     from labkit.cli._options import agg, progress_bar
     from labkit.workflows.dem import simulate as run
@@ -53,6 +53,7 @@ def simulate(S, Bi, delta_wet, M, F_fr, H, polydispersity, seed, transport, n_fr
     done = [0]
 
     def progress(frac):
+        raise_if_interrupted()                       # a Ctrl-C lost while numba compiled: stop now
         n = int(1000 * min(max(frac, 0.0), 1.0))
         if n > done[0]:
             bar.update(n - done[0])
