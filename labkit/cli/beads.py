@@ -52,7 +52,9 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     b.write(out, overwrite=overwrite)
     s = b.summary
     lo, hi = s["radius_range_um"]
-    click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({s['radius_range_source']}), polarity {s['polarity']}")
+    how = s["radius_range_source"] + (", widened to the first frame's refined radii" if s.get("radius_range_widened")
+                                      else "")
+    click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({how}), polarity {s['polarity']}")
     click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept, {s['n_short']} shorter than {s['min_track']} frames; "
                f"{s['n_good']} good fits: bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "
                f"S = {measured(s['S']['mean'], s['S']['std'])}, "

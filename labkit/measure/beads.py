@@ -6,11 +6,20 @@
    between the two beads as their edge. When their circles cover under half of the mask, beads
    seen only by a closed rim (phase contrast: the interior at the background's level) are looked
    for in the filled mask of strong gradients (`labkit.measure._beadfill`); where those circles
-   too cover under half of their mask (rings, whose filled mask is the packing), the Hough
-   candidates below are used instead, with a minimum centre distance of 0.6 of the smallest
-   radius (a circle across two touching rings lies about one radius from each). A seed's depth is
+   too cover under half of their mask (rings, whose filled mask is the packing), the rings' own
+   seeds are used (`_ring_beads`): the peaks of the distance to the nearest rim pixel (the rims:
+   a top-hat of the frame split by Otsu's threshold), one per ring's interior however tightly the
+   rings touch, none across two; then the Hough candidates below, with a minimum centre distance
+   of 0.6 of the smallest radius (a circle across two touching rings lies about one radius from
+   each), only where no ring seed's circle is (rings cut by the frame or a wall); ring seeds'
+   circles need a Hough candidate within half their radius, and circles that touch no other (the
+   hardware around a tray) are dropped. A seed's depth is
    a lower bound of its bead's radius (a dim or shaded bead keeps only its centre in the mask):
-   seeds whose rays find no edge are refined again from 1.6 and 2.5 times their depth.
+   seeds whose rays find no edge are refined again from 1.6 and 2.5 times their depth. Where more
+   than a fifth of the seeds' circles overlap a neighbour by more than a fifth of their summed
+   radii, the mask is not one filled region per bead (a dark bead with a bright lensing core is a
+   ring in it) and Hough's candidates are used instead. A filled rim's bead with an intensity edge
+   of its own inside the rim (a colloid's dark ring around a bright core) is sized by that edge.
 1. **Candidates**: OpenCV's circle Hough transform (``HOUGH_GRADIENT``) on the
    frame smoothed by 1 px (clean frames) or an eighth of the smallest radius (noisy ones), with every setting derived
    from the expected radius range or the image: the minimum centre distance 1.6
@@ -36,13 +45,18 @@
    more than 1 px or used fewer than 40 rays are refined once more from the
    refined circle. From 400 candidates on, the refinement runs in two batches on two threads
    (identical rows: every frame-level quantity is computed once).
-3. **Selection**: see `detect_beads` (edge support, edge rms, an edge contrast of at least 6
+3. **Partly seen beads** (`_arc_circles`): a seed that fails every check, whose sharp edge (the
+   steepest descent of each ray) is a circle over at least a third of its circumference on at
+   least 20 rays (a consensus fit), with a radius like the wholly seen beads', is kept and flagged
+   ``partial``: beads at the soft edge of a vignetted field, shaded spheres.
+   **Selection**: see `detect_beads` (edge support, edge rms, an edge contrast of at least 6
    standard deviations of its noise in the frame's own noise (`noise_sigma`), one bead's
    interior: the rays' interior levels agree; no straddling: a circle covering the centres of two
    smaller ones is dropped; one circle per bead: no centre within half the summed radii of a circle
-   with more edge rays, and within 0.8 of them (an overlap of more than a fifth) on the circles of
+   with more edge rays, nor inside its disk, and within 0.8 of them (an overlap of more than a fifth) on the circles of
    the fallbacks of ``candidates="auto"`` (the filled rims', and Hough's at 0.6 of the smallest
-   radius) and of ``candidates="filled"``; with ``candidates="hough"`` or ``polarity="auto"``, the
+   radius; not the ring seeds', one per ring's interior) and of ``candidates="filled"``; with
+   ``candidates="hough"`` or ``polarity="auto"``, the
    half-sum); `radius_range_warnings` flags a radius range that the sized beads contradict.
 4. **Forward model** (`forward_fit_radii`): beads whose profile has a rim (dye at the
    surface), clear of their neighbours, are sized by fitting a blurred disk with a
@@ -78,6 +92,12 @@ _OVERLAP = 0.8  # on the circles of candidates="auto"'s fallbacks (the filled ri
 #                 than 0.8 of it; touching beads in a monolayer overlap by a few per cent), the one with fewer edge
 #                 rays is dropped (elsewhere 0.5: the seeds give one candidate per bead and clustered fluorescent
 #                 beads overlap in projection; candidates="hough" and polarity="auto" use 0.5 too)
+_RING_TOUCH = 0.05  # on the rings' fallback, a circle touching no other (centres closer than 1.05 times the summed
+#                    radii: a gap under a twentieth of it, as the rim-flank radii err by a few px) is not part of a
+#                    packing and is dropped. Measured on frame 0 of the disc video: every disc's circle has a neighbour
+#                    within 0.96 of the summed radii (6 pairs closer than 0.8: rings in contact overlap in projection,
+#                    and their rim-flank radii run large), Hough's circles on the hardware beside the tray none within
+#                    1.15
 _SNR_PX = 2.0  # the levels inside and outside a bead's edge are sampled this far from it on each ray: past the
 #                1 px smoothing of the rays (white noise 2 px apart keeps a correlation of exp(-1) = 0.37 there)
 _K_SNR = 6.0  # a bead's edge contrast is at least this many of its standard deviations in the frame's noise. In
@@ -94,6 +114,16 @@ _RETRY = (1.6, 2.5)  # seeds with no edge are refined again from these multiples
 #                      within reach for a seed whose depth is 0.67-2 times the bead's radius as is, 0.42-1.25 at 1.6
 #                      and 0.27-0.8 at 2.5; measured on dense_beads_poly.jpg: 1.6 alone 10 circles more, 2.5 alone 4,
 #                      both 12
+_SEED_OVERLAP = 0.2  # where more than this fraction of the seeds' circles overlap a neighbour by more than a fifth
+#                      of their summed radii, the seeds failed and Hough's circles are used (measured: 0-0.13 on the
+#                      real images and the benchmark's frames; 0.26-0.33 on packed dark beads with bright lensing
+#                      cores and gaps of 0.5-5.5 px, 0.75-0.80 on touching ones)
+_ARC_MIN_DEG = 120.0  # a partly seen bead (its edge found on part of its circumference only: the vignetting's edge,
+#                       a shaded side) is kept when its edge is a circle over at least this arc (a third of it) ...
+_ARC_MIN_RAYS = 20  # ... on at least this many of 64 rays (an arc of 112 degrees at one ray per 5.6 degrees), and
+#                     its radius lies within 0.8 of the 5th to 1.25 of the 95th percentile of the wholly seen
+#                     beads' radii. Measured on dense_beads_mono.jpg: 3 circles added, each on a dim bead at the
+#                     vignetting's edge; at 110 degrees and 16 rays 2 more, one a small circle inside a dim bead
 
 
 def _u8(img, lo, hi):
@@ -955,15 +985,18 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
 
 
 def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_model=False, overlap=0.5,
-                   noise=None):
-    """Refine the candidates and keep the beads (see `detect_beads`): arrays and the accepted ``idx``."""
+                   noise=None, partial=False, depth=None, prior=None):
+    """Refine the candidates and keep the beads (see `detect_beads`): arrays, the accepted ``idx`` and which circles
+    are partly seen beads' (`_arc_circles`, tried on the failed seeds with ``partial``). ``depth``: the candidates
+    are `_ring_seeds`' (see `_accept`). ``prior``: circles ``(x, y, r)`` kept already (the ring seeds'): a circle
+    whose centre lies within ``overlap`` of the summed radii of one of them is dropped before the other rules."""
     if len(cand) == 0:
         e = np.zeros(0)
-        return e, e, e, e, e, e, np.zeros(0, int)
+        return e, e, e, e, e, e, np.zeros(0, int), np.zeros(0, bool)
     contacts = np.broadcast_to(np.asarray(contacts, bool), (len(cand),))
     ref, pol = _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, noise)
     n_edge = ref[:, 3]
-    ok = _accept(ref, cand, rmin, rmax)
+    ok = _accept(ref, cand, rmin, rmax, depth)
     # a seed's depth is a lower bound of its bead's radius: on a dim bead (vignetting) or a shaded sphere
     # the local threshold keeps only its brighter part, and the rays, from 0.5 to 1.5 of the depth, end
     # before the bead's edge (dense_beads_poly.jpg: 27 of 145 seeds with an edge on under 12 rays). Such
@@ -985,6 +1018,10 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
         retry = retry[~ok2]
     x, y, r, n_edge, _, rim, rms, _, _ = ref.T
     idx = np.flatnonzero(ok)
+    if prior is not None and len(prior) and len(idx):
+        pr = np.asarray(prior, float).reshape(-1, 3)
+        dd = np.hypot(x[idx, None] - pr[None, :, 0], y[idx, None] - pr[None, :, 1])
+        idx = idx[~np.any(dd <= overlap * (r[idx, None] + pr[None, :, 2]), axis=1)]
     # no straddling: a circle whose disk covers the centres of two smaller accepted circles is drawn
     # across several beads (their centres within 0.8 of its radius)
     if len(idx) > 2:
@@ -997,7 +1034,28 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
     # of a circle with more edge points (greedy, in order of edge support)
     keep = _greedy_one_per_bead(x[idx], y[idx], r[idx], overlap)
     idx = idx[keep]
-    return x, y, r, n_edge, rms, rim, idx
+    # partly seen beads (`_arc_circles`): seeds that failed every check, whose sharp edge is a circle over a third of
+    # their circumference, with a radius like the wholly seen beads', clear of every kept circle (by _OVERLAP)
+    fail = np.flatnonzero(contacts & ~ok) if partial else np.zeros(0, int)
+    if len(fail) and len(idx) >= 10:
+        arc = _arc_circles(img, cand[fail], pol)
+        lo, hi = 0.8 * np.percentile(r[idx], 5), 1.25 * np.percentile(r[idx], 95)
+        good = (arc[:, 4] >= _ARC_MIN_DEG) & (arc[:, 3] >= _ARC_MIN_RAYS) & (arc[:, 2] >= lo) & (arc[:, 2] <= hi)
+        good &= (arc[:, 0] >= 0) & (arc[:, 0] <= img.shape[1] - 1) & (arc[:, 1] >= 0) & (arc[:, 1] <= img.shape[0] - 1)
+        if good.any():
+            sel = fail[good]
+            order = np.argsort(-arc[good, 3], kind="stable")
+            sel, a = sel[order], arc[good][order]
+            x, y, r, n_edge, rms = x.copy(), y.copy(), r.copy(), n_edge.copy(), rms.copy()
+            part = np.zeros(len(x), bool)
+            x[sel], y[sel], r[sel], n_edge[sel], rms[sel] = a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 5]
+            both = np.concatenate([idx, sel])
+            keep = _greedy_one_per_bead(x[both], y[both], r[both], _OVERLAP)
+            keep[:len(idx)] = True                                   # the wholly seen beads stay
+            idx = both[keep]
+            part[sel] = True
+            return x, y, r, n_edge, rms, rim, idx, part
+    return x, y, r, n_edge, rms, rim, idx, np.zeros(len(x), bool)
 
 
 def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, noise=None):
@@ -1021,23 +1079,109 @@ def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, no
     return ref, pol
 
 
-def _accept(ref, cand, rmin, rmax):
+def _accept(ref, cand, rmin, rmax, depth=None):
     """Which refined circles are beads: a radius in range, an edge on at least 12 of 64 rays, an interior (or
     rim) at least 30 % of the frame's contrast, edge points within a tenth of the radius of their circle (rms; a
     circle drawn across several beads scatters more), an edge contrast of at least _K_SNR of its noise, one bead's
-    interior, a refined centre near the candidate's."""
+    interior, a refined centre near the candidate's: within half the candidate's radius, or for a ring seed
+    (``depth``, `_ring_seeds`: a point of a ring's interior at ``depth`` px from the nearest rim pixel) such that the
+    seed's empty disk lies inside the refined circle (its centre within ``r - depth`` of the refined one; a seed
+    pushed off-centre by a glint in the interior moves by more than half its radius, and still lies inside)."""
     x, y, r, n_edge, contrast, _, rms, spread, snr = ref.T
     ok = (r > 0.7 * rmin) & (r < 1.3 * rmax) & (n_edge >= 12) & (contrast > 0.3) & (rms <= 0.1 * r)
     ok &= snr >= _K_SNR
     ok &= spread < _MAX_SPREAD
-    ok &= np.hypot(x - cand[:, 0], y - cand[:, 1]) < 0.5 * cand[:, 2]
+    moved = np.hypot(x - cand[:, 0], y - cand[:, 1])
+    ok &= moved < 0.5 * cand[:, 2] if depth is None else moved + np.asarray(depth, float) <= r
     return ok
+
+
+def _arc_circles(img, cand, polarity, n_rays=64):
+    """Circles through the part of a bead's edge that is seen: ``(x, y, r, n_inliers, arc_deg, rms)`` per candidate.
+
+    A bead at the edge of a vignetted field, or a sphere shaded on one side, shows a sharp edge on part of its
+    circumference only; on the rest its level fades into the background, so the half-level rays of
+    `refine_circles` scatter and the circle fails its checks. Here each of ``n_rays`` rays from the candidate's
+    centre, from 0.4 to 2.2 of its radius (a seed's depth is a lower bound of its bead's radius), takes its
+    steepest descent (of the frame smoothed by 1.5 px, turned so that beads are bright) as its edge; rays whose
+    slope is under half the 75th percentile of the bead's are dropped (the fade), and a circle is fitted to the
+    rest by consensus (`_consensus_circle`, residual threshold ``max(1.5, 0.03 r)`` px). ``arc_deg`` is the arc
+    the inliers span (360 less the largest angular gap between them, about the fitted centre). NaN rows where fewer
+    than 12 rays remain or no circle is found.
+    """
+    import cv2
+
+    out = np.full((len(cand), 6), np.nan)
+    if len(cand) == 0:
+        return out
+    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), 1.5)
+    if polarity == "dark":
+        g = -g
+    ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
+    for b, (x0, y0, r0) in enumerate(np.asarray(cand, dtype=float)):
+        t = np.linspace(0.4, 2.2, int(np.clip(7 * r0, 32, 700)) + 1)   # about a quarter of a pixel apart
+        prof = _ray_profiles(g, np.array([x0]), np.array([y0]), np.array([r0]), ang, t)[0]
+        d = np.diff(prof, axis=1)
+        k = np.argmin(d, axis=1)                                     # the steepest descent of each ray
+        slope = -d[np.arange(n_rays), k]
+        redge = (t[k] + 0.5 * (t[1] - t[0])) * r0
+        strong = slope >= 0.5 * np.percentile(slope, 75)
+        pts = np.column_stack([x0 + np.cos(ang) * redge, y0 + np.sin(ang) * redge])[strong]
+        if len(pts) < 12:
+            continue
+        fit = _consensus_circle(pts, max(1.5, 0.03 * r0))
+        if fit is None:
+            continue
+        xc, yc, rc, inl = fit
+        a = np.sort(np.arctan2(pts[inl, 1] - yc, pts[inl, 0] - xc))
+        gap = np.max(np.diff(np.concatenate([a, a[:1] + 2 * np.pi])))
+        res = np.hypot(pts[inl, 0] - xc, pts[inl, 1] - yc) - rc
+        out[b] = xc, yc, rc, inl.sum(), np.degrees(2 * np.pi - gap), np.sqrt(np.mean(res**2))
+    return out
+
+
+def _consensus_circle(pts, thr):
+    """A RANSAC circle fit with deterministic samples: ``(xc, yc, r, inliers)`` or None.
+
+    The points are edge points in angular order around a bead. The circles through every triple ``(i, i + s,
+    i + 2 s)`` (indices modulo their number ``m``, for ``s = m // 6`` and ``m // 4``: points spread over a third
+    to a half of the circumference, where a circle through three of them is well conditioned) are scored by
+    their inliers (points within ``thr`` px of the circle), and the best one refitted (algebraic fit) to its
+    inliers, twice. ``skimage.measure.ransac`` with ``CircleModel`` does the same with random samples; at 200
+    trials it took 35-40 ms a bead here (Python-level fits), this 2m vectorized circles under 1 ms.
+    """
+    m = len(pts)
+    if m < 12:
+        return None
+    i = np.arange(m)
+    tri = np.concatenate([np.stack([i, (i + s) % m, (i + 2 * s) % m], 1) for s in {max(1, m // 6), max(1, m // 4)}])
+    (ax, ay), (bx, by), (qx, qy) = (pts[tri[:, c]].T for c in range(3))
+    d = 2 * (ax * (by - qy) + bx * (qy - ay) + qx * (ay - by))
+    ok = np.abs(d) > 1e-9
+    if not ok.any():
+        return None
+    a2, b2, q2 = ax**2 + ay**2, bx**2 + by**2, qx**2 + qy**2
+    dd = np.where(ok, d, 1.0)
+    ux = (a2 * (by - qy) + b2 * (qy - ay) + q2 * (ay - by)) / dd
+    uy = (a2 * (qx - bx) + b2 * (ax - qx) + q2 * (bx - ax)) / dd
+    rr = np.hypot(ax - ux, ay - uy)
+    res = np.abs(np.hypot(pts[None, :, 0] - ux[:, None], pts[None, :, 1] - uy[:, None]) - rr[:, None])
+    score = np.where(ok, np.sum(res < thr, axis=1), -1)
+    best = int(np.argmax(score))
+    inl = res[best] < thr
+    for _ in range(2):                                               # refit to the inliers
+        if inl.sum() < 3:
+            return None
+        cx, cy, R = _batched_circles(pts[None, :, 0], pts[None, :, 1], inl[None, :])
+        cx, cy, R = float(cx[0]), float(cy[0]), float(R[0])
+        inl = np.abs(np.hypot(pts[:, 0] - cx, pts[:, 1] - cy) - R) < thr
+    return cx, cy, R, inl
 
 
 def _greedy_one_per_bead(x, y, r, overlap=0.5):
     """Greedy keep mask, in the given order: a circle is dropped when its centre lies within ``overlap`` times
-    the sum of radii (0.5: the half-sum) of an earlier kept circle (pairs from a k-d tree: a dense frame has ~1000
-    circles)."""
+    the sum of radii (0.5: the half-sum) of an earlier kept circle, or inside its disk (pairs from a k-d tree: a
+    dense frame has ~1000 circles)."""
     from scipy.spatial import cKDTree
 
     n = len(x)
@@ -1045,11 +1189,13 @@ def _greedy_one_per_bead(x, y, r, overlap=0.5):
     if n < 2:
         return keep
     xy = np.column_stack([x, y])
-    pairs = cKDTree(xy).query_pairs(2 * overlap * float(np.max(r)), output_type="ndarray")
+    pairs = cKDTree(xy).query_pairs(max(2 * overlap, 1.0) * float(np.max(r)), output_type="ndarray")
     if len(pairs) == 0:
         return keep
     i, j = pairs.min(axis=1), pairs.max(axis=1)                     # i earlier than j
-    close = np.hypot(*(xy[i] - xy[j]).T) <= overlap * (r[i] + r[j])
+    # (and in any case a centre inside the other's disk: of two beads that far apart in a monolayer, the smaller
+    # would be hidden; on dense_beads_poly.jpg a circle of 13 px in the gap beside one of 73 px)
+    close = np.hypot(*(xy[i] - xy[j]).T) <= np.maximum(overlap * (r[i] + r[j]), np.maximum(r[i], r[j]))
     i, j = i[close], j[close]
     order = np.argsort(j, kind="stable")
     i, j = i[order], j[order]
@@ -1105,6 +1251,91 @@ def _rim_gradient_z(img, x, y, r, smooth_px, sigma):
     return z
 
 
+def _ring_seeds(img, rmin, rmax, polarity):
+    """Candidates for touching rings: peaks of the distance to the nearest rim pixel. ``(cand, depth, rim_mask)``.
+
+    The rims are the thin bright (``polarity="dark"``: dark) structures of the frame smoothed by 1 px: its white
+    (black) top-hat (``cv2.morphologyEx``) with a disk of diameter about half the smallest radius, wider than a rim
+    and far narrower than a ring's interior, split by Otsu's threshold; pieces of that mask whose bounding box is under
+    the smallest radius on both sides (glints, scratches and specks inside the rings) are removed
+    (``cv2.connectedComponentsWithStats``): a ring's rim spans twice its radius. A ring's interior is then an empty
+    region bounded by its rim, however tightly the rings touch (their rims separate them), so the Euclidean distance
+    to the nearest rim pixel (``cv2.distanceTransform``) peaks in each ring's interior, at about its inner radius; the
+    gaps between touching rings are far shallower (0.15 of the radius between three). Peaks at least 0.6 of the
+    smallest radius apart and between half of it and the largest radius deep (deeper: the empty background) are the
+    candidates, with the radius ``clip(depth, rmin, rmax)`` to refine from (the rim lies beyond the depth; rays
+    from 0.5 to 1.5 of it). As with `separation_seeds`, no candidate spans two rings.
+    """
+    import cv2
+
+    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), 1.0)
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * int(0.25 * rmin) + 1,) * 2)
+    th = cv2.morphologyEx(g, cv2.MORPH_TOPHAT if polarity == "bright" else cv2.MORPH_BLACKHAT, k)
+    lo, hi = (float(v) for v in np.percentile(th[::4, ::4], [0, 100]))
+    _, m = cv2.threshold(_u8(th, lo, hi), 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    _, lab, st, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+    small = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) < rmin
+    small[0] = False                                                 # (the label of the unmasked pixels)
+    m[small[lab]] = 0
+    dt = cv2.distanceTransform(255 - m, cv2.DIST_L2, 5)
+    pk = _peak_local_max(dt, max(2, int(0.6 * rmin)), 0.5 * rmin)
+    depth = dt[pk[:, 0], pk[:, 1]].astype(float)
+    sel = depth <= rmax
+    pk, depth = pk[sel], depth[sel]
+    cand = np.column_stack([pk[:, 1], pk[:, 0], np.clip(depth, rmin, rmax)]).astype(float).reshape(-1, 3)
+    return cand, depth, m
+
+
+def _touching(x, y, r):
+    """Which circles touch another (centres closer than ``1 + _RING_TOUCH`` times the summed radii); all where none
+    does (no packing to judge by)."""
+    out = _near_another(x, y, r, 1 + _RING_TOUCH)
+    return out if out.any() else np.ones(len(out), bool)
+
+
+def _ring_beads(img, rmin, rmax, polarity, edge, noise):
+    """Touching rings, for `detect_beads`' last fallback: ``(cand, x, y, r, n_edge, rms, rim, idx, partial)``.
+
+    The peaks of the distance to the rims first (`_ring_seeds`: one per ring's interior, none across two, so the
+    half-sum rule of one circle per bead), where Hough's transform agrees (one of its candidates within half the
+    radius: a square packing's gap between four rings with interiors at the gaps' level is an empty region bounded
+    by rims too, but by four arcs; on the square lattice of `tests/measure/test_beads.py` this drops its 12 gaps'
+    circles and none of the 20 rings', on frame 0 of the disc video 1 of 64 discs' circles and the 2 on the
+    hardware). Then Hough's circles (at ``_RING_MIN_DIST`` of the smallest radius) where no ring seed's circle is
+    (none within ``_OVERLAP`` of the summed radii: rings cut by the frame or hidden in part, rims too faint for the rim
+    mask). Last, circles that touch no other (`_touching`: in a frame of touching rings each touches one; the
+    hardware around a tray) are dropped. A ring is seen by its rim, and whether the rim is brighter or darker than
+    what surrounds it is not what the frame's polarity says (a ring's interior lies between its rim and the gaps:
+    the scale search called bright-rimmed discs dark on frames 15, 30 and 59 of the disc video), so the seeds are
+    tried with both polarities and the one with more circles is used (the given one on a tie).
+    """
+    hcand = hough_candidates(img, rmin, rmax, _RING_MIN_DIST)
+    best = None
+    for pol in (polarity, "dark" if polarity == "bright" else "bright"):
+        scand, depth, _ = _ring_seeds(img, rmin, rmax, pol)
+        sel = _refine_select(img, scand, rmin, rmax, pol, edge, noise=noise, depth=depth)
+        sx, sy, sr, sidx = sel[0], sel[1], sel[2], sel[6]
+        if len(sidx):
+            # two cues agree: an empty interior bounded by rims, and a circle's worth of Hough's gradient votes (a
+            # Hough candidate within half the radius): a square packing's gap between four rings whose interior is
+            # at the gaps' level is bounded by rims too, but by four arcs, which give Hough no centre
+            dh = np.hypot(sx[sidx, None] - hcand[None, :, 0], sy[sidx, None] - hcand[None, :, 1])
+            sidx = sidx[np.min(dh, axis=1, initial=np.inf) < 0.5 * sr[sidx]]
+        if best is None or len(sidx) > len(best[3]):
+            best = (pol, scand, sel, sidx)
+    pol, scand, (sx, sy, sr, sn, srms, srim, _, spart), sidx = best
+    hx, hy, hr, hn, hrms, hrim, hidx, hpart = _refine_select(img, hcand, rmin, rmax, pol, edge, overlap=_OVERLAP,
+                                                             noise=noise, prior=np.column_stack([sx[sidx], sy[sidx],
+                                                                                                 sr[sidx]]))
+    cand = np.concatenate([scand, hcand]).reshape(-1, 3)
+    x, y, r, n_edge, rms, rim, partial = (np.concatenate([a, b]) for a, b in
+                                          ((sx, hx), (sy, hy), (sr, hr), (sn, hn), (srms, hrms), (srim, hrim),
+                                           (spart, hpart)))
+    idx = np.concatenate([sidx, len(scand) + hidx]).astype(int)
+    idx = idx[_touching(x[idx], y[idx], r[idx])]
+    return cand, x, y, r, n_edge, rms, rim, idx, partial
+
+
 def _filled_beads(img, rmin, rmax, noise=None):
     """Beads seen by their rim only: seeds and refinement on `edge_filled_image`, and the mask's cover.
 
@@ -1115,7 +1346,7 @@ def _filled_beads(img, rmin, rmax, noise=None):
 
     ff, core = edge_filled_image(img, rmin, rmax, inner=True)
     fc, fmask = _seeds(ff, rmin, rmax, "bright")
-    x, y, r, n_edge, rms, rim, idx = _refine_select(ff, fc, rmin, rmax, "bright", "plateau",
+    x, y, r, n_edge, rms, rim, idx, _ = _refine_select(ff, fc, rmin, rmax, "bright", "plateau",
                                                     np.ones(len(fc), bool), overlap=_OVERLAP, noise=0.0)
     if len(idx):
         # the filled mask holds no noise: the rim's gradient is judged on the frame, against the frame's noise
@@ -1135,6 +1366,30 @@ def _filled_beads(img, rmin, rmax, noise=None):
         r = r.copy()
         r[idx[ok]] = 0.5 * (r[idx[ok]] + ref[ok, 2])
     return fc, x, y, r, n_edge, rms, rim, idx, cover
+
+
+def _near_another(x, y, r, factor):
+    """Which circles ``(x, y, r)`` have another whose centre is closer than ``factor`` times their summed radii
+    (circles with a non-finite coordinate have none)."""
+    from scipy.spatial import cKDTree
+
+    x, y, r = (np.asarray(v, dtype=float) for v in (x, y, r))
+    out = np.zeros(len(x), bool)
+    fin = np.flatnonzero(np.isfinite(x) & np.isfinite(y) & np.isfinite(r))
+    if len(fin) < 2:
+        return out
+    xy = np.column_stack([x[fin], y[fin]])
+    pairs = cKDTree(xy).query_pairs(2 * factor * float(np.max(r[fin])), output_type="ndarray").reshape(-1, 2)
+    i, j = pairs[:, 0], pairs[:, 1]
+    near = np.hypot(*(xy[i] - xy[j]).T) < factor * (r[fin][i] + r[fin][j])
+    out[fin[i[near]]] = out[fin[j[near]]] = True
+    return out
+
+
+def _overlap_fraction(x, y, r):
+    """Fraction of the circles ``(x, y, r)`` with a neighbour whose centre is closer than 0.8 of their summed radii
+    (an overlap of more than a fifth; touching beads overlap by a few per cent at most)."""
+    return float(_near_another(x, y, r, 0.8).mean()) if len(x) else 0.0
 
 
 def _covered(mask, x, y, r):
@@ -1196,8 +1451,9 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         distance-transform seeds of `separation_seeds`; where the seeds' circles cover under
         half of the beads' mask, the beads outlined by closed rims of strong gradient
         (`labkit.measure._beadfill.edge_filled_image`, phase contrast) if their circles
-        cover at least half of that filled mask, else Hough's circles with a minimum centre
-        distance of 0.6 of the smallest radius; with ``polarity="auto"``, Hough's.
+        cover at least half of that filled mask, else touching rings' (`_ring_beads`: the peaks
+        of the distance to their rims, then Hough's circles with a minimum centre distance of 0.6
+        of the smallest radius where no ring is yet); with ``polarity="auto"``, Hough's.
         ``"seeds"``: the seeds alone (of both polarities with ``polarity="auto"``);
         ``"hough"``: Hough's alone; ``"both"``: seeds and Hough's together; ``"filled"``:
         the filled rims alone (no forward model; the radius half-way across the rim's
@@ -1228,6 +1484,10 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
           px (at most a tenth of its radius).
         - ``rim`` (bool): the bead was sized by its rim's outer flank.
         - ``model`` (bool): ``radius_px`` is `forward_fit_radii`'s.
+        - ``partial`` (bool): a partly seen bead, its circle fitted to the arc of its edge
+          that is seen (at least 120 degrees on at least 20 rays; ``n_edge`` counts those
+          rays, ``edge_rms_px`` their rms): its radius is less certain (2-6 % small on the
+          synthetic half-lit beads of ``tests/measure/test_beads_partial.py``).
 
     Raises
     ------
@@ -1255,7 +1515,8 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     under half the bead's level: one bead's interior, not a gap), its edge contrast is at
     least 6 standard deviations of its noise (``snr`` of `refine_circles`, in the frame's
     own noise, `noise_sigma`: pure noise gives no bead), and its centre lies
-    within half the candidate's radius of the candidate's. A filled rim's circle (whose
+    within half the candidate's radius of the candidate's (for a ring seed: the seed's empty disk
+    inside the refined circle). A filled rim's circle (whose
     mask holds no noise) needs instead a mean squared gradient of the frame on its rim's band
     (radii r - 2, r and r + 2 px) above that of the frame's noise with the same tail
     probability as 6 standard deviations (the law of that mean in white noise is computed,
@@ -1264,10 +1525,25 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     range (a seed's depth is a lower bound of its bead's radius). Then no straddling: a
     circle whose disk covers the centres of two smaller kept ones (within 0.8 of its
     radius) is dropped; and one circle per bead: in order of edge support, a circle whose
-    centre lies within half the summed radii of a kept one is dropped (within 0.8 of the
-    summed radii, an overlap of a fifth, on the circles of the fallbacks of
-    ``candidates="auto"``, the filled rims' and Hough's at 0.6 rmin, and of
-    ``candidates="filled"``).
+    centre lies within half the summed radii of a kept one, or inside its disk, is dropped
+    (within 0.8 of the summed radii, an overlap of a fifth, on the circles of the fallbacks
+    of ``candidates="auto"``, the filled rims' and Hough's at 0.6 rmin, and of
+    ``candidates="filled"``; the ring seeds' circles, one per ring's interior, use the half-sum).
+    On the rings' fallback a ring seed's circle needs a Hough candidate within half its radius, and,
+    last, circles that touch no other (centres closer than 1.05 times the summed radii) are dropped.
+    Seeds that fail every check are tried once more as partly seen
+    beads (`_arc_circles`: the steepest descent of each of 64 rays from 0.4 to 2.2 of the
+    seed's depth, the weak ones dropped, a consensus circle through the rest); such a circle
+    is kept, flagged ``partial``, when its inliers span at least 120 degrees on at least 20
+    rays, its radius lies within 0.8 of the 5th to 1.25 of the 95th percentile of the other
+    beads' (at least 10 of them), its centre in the frame, and it overlaps no kept circle
+    by a fifth. With ``candidates="auto"``, where more than a fifth of the seeds' circles
+    overlap a neighbour by more than a fifth of their summed radii (a bead with a bright
+    core of the other polarity is a ring in the beads' mask, and gives several seeds),
+    Hough's candidates replace the seeds; and a filled rim's circle is replaced by the
+    frame's own edge refined from it where that edge is found on at least 48 of 64 rays
+    within 5 % rms, with the edge contrast above, the centre within a quarter of the radius
+    and the radius 0.6-1 of the filled one.
 
     References
     ----------
@@ -1323,7 +1599,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         raise ParameterError(f"forward_model must be 'auto', 'always' or 'never', got {forward_model!r}.")
     if candidates not in ("auto", "hough", "seeds", "both", "filled"):
         raise ParameterError(f"candidates must be 'auto', 'hough', 'seeds', 'both' or 'filled', got {candidates!r}.")
-    cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim", "model"]
+    cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim", "model", "partial"]
     if not refine or (polarity == "auto" and candidates in ("auto", "hough")):
         mode = "hough"                   # the seeds need the polarity; without it, Hough (refine_circles decides)
     else:
@@ -1332,6 +1608,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     noise = noise_sigma(img) if refine else 0.0      # the frame's noise, for the edge-contrast rule
     if mode == "filled" and refine:
         cand, x, y, r, n_edge, rms, rim, idx, _ = _filled_beads(img, rmin, rmax, noise)
+        partial = np.zeros(len(x), bool)
         filled = True
     elif mode == "hough" or not refine:
         cand = hough_candidates(img, rmin, rmax)
@@ -1349,12 +1626,17 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     if not refine:
         return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
                              "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False,
-                             "model": False})
+                             "model": False, "partial": False})
     if not filled:
         seeded = np.arange(len(cand)) < (0 if mode == "hough" else n_seed)   # refined with contact edges
-        x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded, gap_model,
-                                                        noise=noise)
-    if mode == "auto" and _covered(mask, x[idx], y[idx], r[idx]) < _MIN_COVER:
+        x, y, r, n_edge, rms, rim, idx, partial = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded,
+                                                                 gap_model, noise=noise, partial=True)
+    if mode == "auto" and len(idx) >= 10 and _overlap_fraction(x[idx], y[idx], r[idx]) > _SEED_OVERLAP:
+        # the seeds' circles overlap: the beads' mask is not one filled region per bead (a dark bead with a bright
+        # lensing core is a ring in it, and its ring gives several seeds); Hough's circles instead
+        cand = hough_candidates(img, rmin, rmax)
+        x, y, r, n_edge, rms, rim, idx, partial = _refine_select(img, cand, rmin, rmax, polarity, edge, noise=noise)
+    elif mode == "auto" and _covered(mask, x[idx], y[idx], r[idx]) < _MIN_COVER:
         # the seeds explain a packing of filled beads; where the circles they give leave most of the beads'
         # mask uncovered, the beads may be seen by their rim only (phase contrast: the interior at the
         # background's level): the filled mask of closed rims (`_filled_beads`), if its circles cover at least
@@ -1364,11 +1646,27 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         fcand, fx, fy, fr, fn, frms, frim, fidx, fcover = _filled_beads(img, rmin, rmax, noise)
         if len(fidx) and fcover >= _MIN_COVER:
             cand, x, y, r, n_edge, rms, rim, idx = fcand, fx, fy, fr, fn, frms, frim, fidx
+            partial = np.zeros(len(x), bool)
             filled = True
+            if len(idx):
+                # a bead with an intensity edge of its own inside the filled rim (a colloid's dark ring around its
+                # bright core: the filled mask ends at the outer edge of the gradient band, 3-4 px beyond the ring)
+                # is sized by that edge: refined on the frame from the filled circle, with an edge on at least 48 of
+                # 64 rays, rms under 5 % of the radius, the edge contrast of the other beads, the centre within a
+                # quarter of the radius and the radius 0.6-1 of the filled one (measured on trackpy's brightfield
+                # colloids: 10.9-11.6 px against 14.4-15.3, every one; on the microgels none, whose frame edges
+                # lie outside their filled rims or fail the checks)
+                ref, _ = refine_circles(img, np.column_stack([x[idx], y[idx], r[idx]]), polarity=polarity, edge=edge,
+                                        noise_grey=noise)
+                own = (ref[:, 3] >= 48) & (ref[:, 6] <= 0.05 * ref[:, 2]) & (ref[:, 8] >= _K_SNR)
+                own &= np.hypot(ref[:, 0] - x[idx], ref[:, 1] - y[idx]) < 0.25 * r[idx]
+                own &= (ref[:, 2] > 0.6 * r[idx]) & (ref[:, 2] < r[idx])
+                x, y, r, n_edge, rms = x.copy(), y.copy(), r.copy(), n_edge.copy(), rms.copy()
+                sel = idx[own]
+                x[sel], y[sel], r[sel], n_edge[sel], rms[sel] = (ref[own, c] for c in (0, 1, 2, 3, 6))
         else:
-            cand = hough_candidates(img, rmin, rmax, _RING_MIN_DIST)
-            x, y, r, n_edge, rms, rim, idx = _refine_select(img, cand, rmin, rmax, polarity, edge, overlap=_OVERLAP,
-                                                            noise=noise)
+            # rings (their filled mask is the packing): `_ring_beads`
+            cand, x, y, r, n_edge, rms, rim, idx, partial = _ring_beads(img, rmin, rmax, polarity, edge, noise)
     if len(cand) == 0:
         return pd.DataFrame(columns=cols)
     idx = idx[np.lexsort((x[idx], y[idx]))]
@@ -1383,7 +1681,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         xi, yi, ri = x[idx], y[idx], r[idx]
         gap = np.hypot(xi[:, None] - xi[None, :], yi[:, None] - yi[None, :]) - (ri[:, None] + ri[None, :])
         np.fill_diagonal(gap, np.inf)
-        use = gap.min(axis=1, initial=np.inf) > 0.15 * ri
+        use = (gap.min(axis=1, initial=np.inf) > 0.15 * ri) & ~partial[idx]   # (a partly seen bead: no whole profile)
         if use.any():
             q = forward_fit_radii(img, np.column_stack([xi[use], yi[use], ri[use]]),
                                   only_rimmed=forward_model == "auto")
@@ -1402,7 +1700,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         model[idx[use]] = True
     return pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx], "hough_radius_px": cand[idx, 2],
                          "n_edge": n_edge[idx].astype(int), "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool),
-                         "model": model[idx]})
+                         "model": model[idx], "partial": partial[idx]})
 
 
 def track_beads(detections, *, search_range_px, memory=3, radius_weight=1.0):
@@ -1578,8 +1876,7 @@ def radius_range_warnings(det, radius_range_px):
     n_all = n_over = 0
     for _, g in frames:
         x, y, rr = (g[c].to_numpy(dtype=float) for c in ("x_px", "y_px", "radius_px"))
-        d = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) + np.diag(np.full(len(x), np.inf))
-        n_over += int(np.sum(np.any(d < 0.8 * (rr[:, None] + rr[None, :]), axis=1)))
+        n_over += round(_overlap_fraction(x, y, rr) * len(x))
         n_all += len(x)
     if n_all and n_over > n_all / 3:
         out.append(f"{n_over} of {n_all} circles overlap a neighbour by more than a fifth of their radii: the beads "

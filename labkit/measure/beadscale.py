@@ -15,7 +15,13 @@ finds it by trying scales and keeping the one the image supports best:
    in the gaps of a packing (small).
 3. **Score**: the fraction of the trial image covered by the strong circles (edge on at
    least 32 of 64 rays, edge rms at most 5 % of the radius), times their median edge
-   support. The bead scale is the trial with the largest score; the polarity is its
+   support. Beads do not overlap: of two strong circles overlapping by more than a fifth of
+   their summed radii, only the one with more edge rays counts, and a trial where more than
+   a third of them overlap so scores 0 (dark beads packed on a bright background otherwise
+   read as bright rings: each bead with the bright gaps around it, a circle of the bead's
+   radius plus the gap overlapping its neighbours' by a quarter; the same third as in
+   `labkit.measure.beads.radius_range_warnings`). The bead scale is the trial with the
+   largest score; the polarity is its
    polarity. The radius range is the 5th to 95th percentile of the accepted radii at
    that trial (and its neighbours on the ladder, for polydisperse beads), widened by
    15 % each way.
@@ -46,6 +52,7 @@ _FLAT = 3.0         # each trial subtracts the frame smoothed over 3 r (vignetti
 _WIDEN = 1.15       # the range: 5th-95th percentile of the radii, widened by 15 % (25 %: wider Hough ranges
 #                     drew more circles across two discs, 51 against 58 of about 70 on the disc video)
 _TRIAL_PX = 10.0     # radius, px, the frame is shrunk to for a trial (Hough and rays work well from 6 px)
+_NO_OVERLAP = 0.8   # strong circles closer than 0.8 of their summed radii (an overlap of a fifth) count once (step 3)
 _SEED_DIV = 3.0      # the seeds that extend the range look for beads down to a third of its lower end
 _SEED_MIN = 20       # and count only when there are at least this many in the range (a packing, not specks)
 _SEED_TRIAL_MIN = 10  # ... and only after the best trial saw a packing: at least this many strong beads
@@ -123,7 +130,7 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
     >>> s.polarity, bool(abs(s.radius_px - 20) < 1), s.n_beads
     ('bright', True, 12)
     """
-    from labkit.measure.beads import detect_beads
+    from labkit.measure.beads import _greedy_one_per_bead, detect_beads
 
     a = np.asarray(frame, dtype=np.float32)
     if a.ndim != 2 or min(a.shape) < 16:
@@ -145,10 +152,23 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
         for pol in pols:
             d = detect_beads(small, radius_range_px=(rs / _STEP, rs * _STEP), polarity=pol, flatten_px=_FLAT * rs,
                              candidates="hough")
-            strong = (d.n_edge >= 32) & (d.edge_rms_px <= 0.05 * d.radius_px)
-            rad = d.radius_px.to_numpy()[strong.to_numpy()] * fac
+            strong = ((d.n_edge >= 32) & (d.edge_rms_px <= 0.05 * d.radius_px)).to_numpy().copy()
+            if strong.sum() > 1:
+                # beads do not overlap: of two strong circles overlapping by more than a fifth of their summed
+                # radii, the one with fewer edge rays is not counted, and where more than a third of them overlap
+                # so, the trial's circles are not beads at all (dark beads packed on a bright background: the
+                # bright gaps around each bead make a "bright ring" of the bead's radius plus the gap, which
+                # overlaps its neighbours' by a quarter, and outscored the beads themselves)
+                sel = np.flatnonzero(strong)
+                sel = sel[np.argsort(-d.n_edge.to_numpy()[sel], kind="stable")]
+                keep = _greedy_one_per_bead(d.x_px.to_numpy()[sel], d.y_px.to_numpy()[sel],
+                                            d.radius_px.to_numpy()[sel], _NO_OVERLAP)
+                strong[sel[~keep]] = False
+                if (~keep).sum() > len(keep) / 3:
+                    strong[:] = False
+            rad = d.radius_px.to_numpy()[strong] * fac
             cover = float(np.sum(np.pi * (rad / fac) ** 2) / small.size)
-            score = cover * (float(np.median(d.n_edge[strong])) / 64 if len(rad) else 0.0)
+            score = cover * (float(np.median(d.n_edge.to_numpy()[strong])) / 64 if len(rad) else 0.0)
             trials.append({"radius_px": float(r), "polarity": pol, "n": len(rad), "score": score})
             found[(float(r), pol)] = rad
     best = max(trials, key=lambda t: t["score"])

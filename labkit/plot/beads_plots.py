@@ -8,14 +8,16 @@ __all__ = ["overlay", "fits_figure"]
 
 
 def overlay(img, det, *, line_px=None):
-    """RGB frame with the detected circles (green) and particle numbers.
+    """RGB frame with the detected circles (green; orange where ``partial``: a bead sized by the arc of its edge that
+    is seen) and particle numbers.
 
     Parameters
     ----------
     img : ndarray, shape (rows, cols)
         Grey frame.
     det : pandas.DataFrame
-        Detections with ``x_px, y_px, radius_px`` (px; x the column), and ``particle`` if linked.
+        Detections with ``x_px, y_px, radius_px`` (px; x the column), and ``particle`` if linked, ``partial``
+        if known (as from `labkit.measure.beads.detect_beads`).
     line_px : int, optional
         Width of the circles' lines, px of the frame. Default: the frame's longer side over 400 (4 px on a
         1600 px frame), so that the circles stay visible when the picture is shrunk to 720 px for a page (a
@@ -47,7 +49,8 @@ def overlay(img, det, *, line_px=None):
     lw = max(1, round(line_px))
     for _, d in det.iterrows():
         c = (round(d.x_px * 16), round(d.y_px * 16))
-        cv2.circle(rgb, c, round(d.radius_px * 16), (0, 220, 0), lw, cv2.LINE_AA, shift=4)
+        colour = (255, 150, 0) if bool(d.get("partial", False)) else (0, 220, 0)
+        cv2.circle(rgb, c, round(d.radius_px * 16), colour, lw, cv2.LINE_AA, shift=4)
         if "particle" in d:
             cv2.putText(rgb, str(int(d.particle)), (int(d.x_px) - 6, int(d.y_px) + 4), cv2.FONT_HERSHEY_SIMPLEX,
                         0.35, (255, 80, 80), 1, cv2.LINE_AA)

@@ -21,7 +21,9 @@ class BeadAnalysis(Result):
     ----------
     detections : pandas.DataFrame
         One row per bead and frame: ``frame``, ``time_s``, ``particle``,
-        ``x_px``, ``y_px``, ``radius_px``, ``radius_um``.
+        ``x_px``, ``y_px``, ``radius_px``, ``radius_um``, ``partial`` (True where
+        the bead's edge was seen on part of its circumference only, and its
+        circle fitted to that arc: its radius is less certain).
     beads : pandas.DataFrame
         One row per tracked bead: ``R_dry_um``, ``R_wet_um``, ``S``,
         ``D_wet_cm2_s``, ``t0_s``, fit quality and ``good``.
@@ -29,7 +31,8 @@ class BeadAnalysis(Result):
         Means and spreads of R_wet, S and D_wet over the good fits, counts
         (``n_tracks``, ``n_beads`` kept, ``n_short`` dropped, ``min_track``,
         ``n_good``), calibration, the radius range used (``radius_range_um``,
-        ``radius_range_source``: "measured" or "given"), the ``polarity`` and
+        ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
+        where a measured range was widened to the first frame's refined radii), the ``polarity`` and
         warnings (``summary.json``).
     """
 
@@ -76,8 +79,10 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         A time-lapse of beads swelling in water (or drying).
     radius_range_um : (float, float), optional
         Expected bead radii, um: ``(min, max)``. Omitted: measured from the first and
-        last frames (`labkit.measure.beadscale.estimate_bead_scale`); the range used is
-        in ``summary["radius_range_um"]``. Given: checked against the measured scale
+        last frames (`labkit.measure.beadscale.estimate_bead_scale`), and widened to the
+        first frame's refined radii where their median lies outside it (a bright core in
+        a dark ring: the scale sees the core); the range used is in
+        ``summary["radius_range_um"]``. Given: checked against the measured scale
         (a warning when it is too small or too large).
     pixel_size_um, interval_s : float, optional
         Calibration, overriding the file's metadata; required where it has none.
@@ -158,8 +163,19 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         rng_px = (min(e.radius_range_px[0] for e in ends), max(e.radius_range_px[1] for e in ends))
         if polarity == "auto":
             polarity = ends[0].polarity
+        range_source, widened = "measured", False
+        # the refined radii are free (0.7 rmin to 1.3 rmax): where the first frame's refined beads say the measured
+        # range misses them (a bright core inside a dark ring: the scale sees the core), the range is widened to
+        # them, once (trackpy's brightfield colloids: scale 10.4 px, refined radii 14.5-15 px)
+        d0 = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge,
+                          flatten_px=None if flatten_um is None else flatten_um / px)
+        first = d0                                                   # frame 0's detections, reused if kept
+        if len(d0):
+            med = float(np.median(d0["radius_px"]))
+            if not rng_px[0] <= med <= rng_px[1]:
+                rng_px = (min(rng_px[0], 0.85 * med), min(max(rng_px[1], 1.15 * med), min(st.frame_shape) / 2))
+                widened, first = True, None
         lo, hi = rng_px[0] * px, rng_px[1] * px
-        range_source = "measured"
     else:
         lo, hi = (float(v) for v in radius_range_um)
         if not (math.isfinite(lo) and math.isfinite(hi) and px <= lo < hi <= side_um / 2):
@@ -168,11 +184,12 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                                  "scale from the frames.")
         rng_px = (lo / px, hi / px)
         warnings += check_radius_range(st[0], rng_px, polarity=polarity)
-        range_source = "given"
+        range_source, widened, first = "given", False, None
     rows = []
     for i in range(n_frames):
-        df = detect_beads(st[i], radius_range_px=rng_px, polarity=polarity, edge=edge,
-                          flatten_px=None if flatten_um is None else flatten_um / px)
+        df = first.copy() if i == 0 and first is not None else detect_beads(
+            st[i], radius_range_px=rng_px, polarity=polarity, edge=edge,
+            flatten_px=None if flatten_um is None else flatten_um / px)
         df["frame"] = i
         rows.append(df)
         if progress:
@@ -188,7 +205,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     det = det.copy()
     det["time_s"] = np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()]
     det["radius_um"] = det["radius_px"] * px
-    det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um"]].sort_values(
+    det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um", "partial"]].sort_values(
         ["particle", "frame"])
     fits = []
     for pid, g in det.groupby("particle"):
@@ -208,7 +225,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     summary = {"labkit_version": version(), "input": str(src.resolve()) if src is not None else "<array>",
                "n_frames": n_frames, "n_beads": len(bt), "n_tracks": counts["n_tracks"], "n_short": counts["n_short"],
                "min_track": counts["min_track"], "n_good": len(good), "pixel_size_um": px, "interval_s": dt,
-               "radius_range_um": [lo, hi], "radius_range_source": range_source, "polarity": polarity,
+               "radius_range_um": [lo, hi], "radius_range_source": range_source,
+               "radius_range_widened": widened, "polarity": polarity,
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
                "flatten_um": flatten_um, "warnings": warnings}
     return BeadAnalysis(det, bt, summary, src, st)

@@ -295,3 +295,20 @@ def test_bad_input_is_one_parameter_error(call, match):
 
     with pytest.raises(ParameterError, match=match):
         call(np.zeros((50, 50)))
+
+
+@pytest.mark.parametrize("interior", [0.0, 0.35])
+def test_touching_rings_on_a_square_lattice_not_in_the_gaps(interior):
+    # rings on a square lattice (4 x 5, radius 29 px, rim 5 px, gaps 2 px). With the interior at the gaps' level
+    # (``interior=0``) each gap between four rings is an empty region bounded by rims as a ring's interior is, of
+    # depth 0.41 R + 1 px: the rings' fallback takes the peaks of the distance to the rims only where a Hough candidate
+    # lies within half the radius (the gaps' four arcs give Hough no centre). Measured: 20 of 20 rings, none off, for
+    # both interiors (without the Hough agreement, 12 circles in the gaps for ``interior=0``)
+    R, a = 29.0, 60.0
+    pos = np.array([[40 + a * i, 40 + a * j] for i in range(5) for j in range(4)], float)
+    img, _ = render_beads(pos, np.full(len(pos), R), np.ones(len(pos)), (300, 360), rim_px=5.0, interior=interior,
+                          photons=300, blur_px=1.2, background=0.05, seed=3)
+    d = detect_beads(img, radius_range_px=(20, 35), polarity="bright")
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    hit = dist < 0.25 * R
+    assert hit.all() and len(set(k.tolist())) == len(pos) == len(d)

@@ -77,12 +77,14 @@ def test_filled_candidates_can_be_forced_and_do_not_take_over_filled_beads():
 def test_greedy_one_circle_per_bead_matches_the_pairwise_rule(overlap, seed, sizes):
     # the k-d tree version against the direct rule: in the given order, a circle is dropped when its centre lies
     # within ``overlap`` of the summed radii of an earlier kept one (0.5, the default: the half-sum; 0.8, the
-    # Hough and filled-rim paths, which needs pairs up to 1.6 of the largest radius)
+    # Hough and filled-rim paths, which needs pairs up to 1.6 of the largest radius), or inside its disk (the
+    # larger radius: for 0.5 that is always the wider rule)
     rng = np.random.default_rng(seed)
     for n in sizes:
         x, y = rng.uniform(0, 300, (2, n))
         r = rng.uniform(5, 20, n)
-        close = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) <= overlap * (r[:, None] + r[None, :])
+        d = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :])
+        close = (d <= overlap * (r[:, None] + r[None, :])) | (d <= np.maximum(r[:, None], r[None, :]))
         keep = np.zeros(n, bool)
         for i in range(n):
             keep[i] = not (close[i] & keep).any()
@@ -121,16 +123,19 @@ def _shaded_packing():
     return img, pos, rad, dim
 
 
-@pytest.mark.parametrize("retry", [True, False])
-def test_dim_shaded_beads_are_found_from_larger_radii(monkeypatch, retry):
+@pytest.mark.parametrize("retry, arcs", [(True, True), (True, False), (False, True), (False, False)])
+def test_dim_shaded_beads_are_found_from_larger_radii(monkeypatch, retry, arcs):
     # a dim shaded sphere among bright beads keeps only its centre above the local threshold (half-way between gap
-    # and bright beads): its seed's depth is about half its radius and rays from it end before its edge. With the
-    # seeds refined again from larger radii (beads._RETRY), 5 of the 6 dim beads are found (measured; their radii
-    # 2.4-2.6 px short, the half-level of a shaded profile); without, none (measured 0: the test can fail).
+    # and bright beads): its seed's depth is about half its radius and rays from it end before its edge. Two ways
+    # find it: the seeds refined again from larger radii (beads._RETRY) and the arc fit of partly seen beads
+    # (beads._arc_circles). Measured: both 6 of the 6 dim beads; the retry alone 5 (their radii 2.4-2.6 px short,
+    # the half-level of a shaded profile); the arcs alone 6 (2.3-4.1 px short); neither 0 (the test can fail).
     import labkit.measure.beads as beads
 
     if not retry:
         monkeypatch.setattr(beads, "_RETRY", ())
+    if not arcs:
+        monkeypatch.setattr(beads, "_ARC_MIN_RAYS", 65)              # more rays than there are: no arc is kept
     img, pos, rad, dim = _shaded_packing()
     d = detect_beads(img, radius_range_px=(16, 34), polarity="bright")
     dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
@@ -139,7 +144,7 @@ def test_dim_shaded_beads_are_found_from_larger_radii(monkeypatch, retry):
     assert set(np.flatnonzero(~dim).tolist()) <= found               # every bright bead, with or without
     assert not (~hit).any()                                           # no circle off a bead
     n_dim = sum(i in found for i in np.flatnonzero(dim))
-    assert (n_dim >= 5) if retry else (n_dim < 5)
+    assert (n_dim >= 5) if (retry or arcs) else (n_dim == 0)
 
 
 def test_peak_local_max_matches_scikit_image():
@@ -165,3 +170,24 @@ def test_peak_local_max_matches_scikit_image():
     assert np.array_equal(got, peak_local_max(dt, min_distance=9, threshold_abs=7.5, exclude_border=False))
     assert len(got) == 4
     assert len(_peak_local_max(np.zeros((10, 10), np.float32), 2, -1.0)) == 0   # flat: none, as skimage
+
+
+def test_bright_core_in_a_dark_ring_is_sized_by_the_ring():
+    # six sparse colloids as in trackpy's brightfield example: a dark disk of radius 14 px (contrast 0.5, blur 1.5 px)
+    # with a bright core (a Gaussian of height 1 and sigma 4.2 px) on a flat background. Their seeds' mask is the ring,
+    # so detect_beads takes the filled rims, whose outer edge lies outside the ring; the ring's own edge, refined on
+    # the frame, sizes them. Measured without the scale given: the scale 14.7 px, all 6 found, radii 14.50-14.62 px
+    # (before the ring's edge was used: 19.4-19.6 px, the filled mask's edge; the test can fail). 1 px: the half-level
+    # edge of a profile whose interior is not flat (the core's tail), 0.5-0.9 px out over core widths 0.3-0.4 R
+    pos = np.array([[80, 90], [250, 60], [400, 150], [120, 300], [300, 330], [420, 400]], float)
+    R = 14.0
+    img, _ = render_beads(pos, np.full(len(pos), R), np.full(len(pos), 0.5), (480, 500), polarity="dark",
+                          background=1.0, blur_px=1.5, photons=300, seed=1)
+    yy, xx = np.mgrid[:480, :500]
+    for x, y in pos:
+        img += np.exp(-((xx - x) ** 2 + (yy - y) ** 2) / (2 * (0.3 * R) ** 2))
+    s = estimate_bead_scale(img)
+    d = detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    assert len(d) == 6 and len(set(k.tolist())) == 6 and np.all(dist < 0.5)
+    assert np.all(np.abs(d.radius_px.to_numpy() - R) < 1.0)

@@ -92,13 +92,20 @@ def test_dense_bright_beads_in_the_lit_centre():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 61 of about 90 beads found (the dim ones at the vignetted "
-                   "rim are missed; flattening the light did not help: docs/beads.md)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 63 of about 90 beads found (the dim ones at the vignetted "
+                   "rim are missed; flattening the light did not help, the arc fit of partly seen beads adds 2: "
+                   "docs/beads.md)")
 def test_dense_bright_beads_count():
     # counted by eye on the frame: about 90 beads fully or mostly visible (75 in the lit centre, 15 dim
     # ones at the vignetted rim; on the overlay with the seeds 61 in the lit disc, the rest dim and cut by
     # the vignetting). Measured 63 (range 52-98 px, distance-transform seeds); 50 with Hough alone; 61 with the
     # range 25-98 px; 61-65 on the frame flattened by a local 5th-95th percentile envelope, a 0.4 or 0.6 gamma or a log.
+    # 2026-12-23: 63, 2 of them partly seen beads (`partial`, the arc fit) at (1444, 540) and (113, 673), both on dim
+    # beads at the vignetting's edge (checked on the overlay at a 0.4 gamma). With the seeds' local threshold between
+    # the frame's morphological opening and closing (envelopes that follow the vignetting) instead of its erosion
+    # and dilation, and a local-range floor of a tenth instead of a quarter: 67, but one bead fewer on the sparse
+    # fluorescent image; not taken. The other rim beads' seeds fail: their visible arc is under a third of a circle
+    # or their half-lit interior gives a circle inside the bead.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     assert 0.9 * 90 <= len(d) <= 90 / 0.95
 
@@ -115,6 +122,10 @@ def test_polydisperse_bright_beads_count():
     # refined again from 1.6 and 2.5 times their depth: 117, the 12 added checked on crops at full size, 10 on
     # beads missed before (dim ones at the vignetting's edge, small ones in the gaps), 2 not (one across three
     # small beads at (730, 204), one off a dim bead at (1323, 363)).
+    # 2026-12-23, with OpenCV 5.1 and scikit-image 0.26 (a fresh install): 124, one of them a 13 px circle in the gap
+    # beside the one at (1323, 363), its centre inside that one's disk; since a centre inside another kept circle's
+    # disk is one bead too many (`_greedy_one_per_bead`) and partly seen beads are fitted by their arc: 125, 2 of them
+    # partial, at (1244, 229) on a dim bead at the vignetting's edge and at (64, 864) inside a dim bead, too small.
     _, d = _auto(_frame("dense_beads_poly.jpg"))
     assert 0.9 * 180 <= len(d) <= 180 / 0.95
 
@@ -123,8 +134,8 @@ def test_polydisperse_bright_beads_count():
 @pytest.mark.slow
 def test_polydisperse_bright_beads_range_reaches_the_small_ones():
     # what holds on dense_beads_poly.jpg: the smallest beads (radius about 15-20 px by eye) lie inside the
-    # measured range, at least 100 circles (measured 117; 105 before the seeds' retry; 79 before the range reached
-    # them), and none across
+    # measured range, at least 100 circles (measured 125 on 2026-12-23, 117 on 2026-12-15; 105 before the seeds'
+    # retry; 79 before the range reached them), and none across
     # several beads: no circle's disk holds another's centre
     s, d = _auto(_frame("dense_beads_poly.jpg"))
     assert s.radius_range_px[0] < 20
@@ -210,18 +221,62 @@ def test_phase_contrast_microgels_found_by_their_rims():
     assert 60 < np.median(d.radius_px) < 80
 
 
+# The disc video, frame 0, counted by eye on crops enlarged 2-3 times with a 50 px grid: the centres (x, y in px, to
+# about 5 px) of the 72 discs whose centre is in the frame, 66 whole and 6 cut by the tray's left wall (x under 215; the
+# last two, at (192, 430) and (188, 530), mostly hidden under it). The circles of `detect_beads` with the hand range
+# 40-70 px that lie on a disc were checked one by one on the crops, and the discs they missed placed by their rims.
+DISCS0 = [(439, 86), (738, 91), (538, 93), (197, 97), (840, 100), (644, 122), (942, 123), (281, 155), (773, 175),
+          (391, 176), (873, 193), (1028, 194), (502, 199), (603, 224), (198, 225), (952, 236), (707, 253), (307, 257),
+          (813, 276), (416, 285), (521, 307), (1021, 312), (627, 331), (209, 336), (338, 345), (728, 361), (836, 382),
+          (451, 389), (930, 404), (556, 412), (275, 413), (1026, 416), (362, 440), (677, 453), (852, 479), (481, 496),
+          (1019, 505), (291, 512), (588, 513), (764, 515), (388, 527), (846, 567), (673, 574), (930, 590), (1014,
+          592), (539, 599), (244, 611), (444, 612), (340, 598), (797, 650), (696, 679), (588, 681), (896, 682), (995,
+          684), (310, 692), (492, 695), (408, 703), (206, 711), (750, 765), (547, 768), (643, 770), (844, 773), (455,
+          776), (360, 777), (1015, 779), (274, 781), (1036, 97), (912, 307), (932, 503), (930, 775), (192, 430), (188,
+          530)]
+
+
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 57 circles, 3 on the frame's hardware, 2 on a disc but "
-                   "about 10 px too large; about 54 of about 70 discs found")
 def test_disc_video_count_without_a_range():
-    # particletracker_discs.mp4 frame 0: about 70 ring-shaped discs (radius about 60 px,
-    # partial ones at the left edge included; by eye on frame 0). Measured: scale 62 px, range 46-74 px,
-    # 58 circles, about 13 of them off a disc or across two, 3 on the frame's hardware (with the hand
-    # range 40-70 px: 64-70, tests/measure/test_beads.py). With Hough's minimum centre distance 0.6 of the
-    # smallest radius on this path (1.6 before: a circle across two touching discs, its centre about a radius from
-    # each's, removed both discs' own candidates) and circles overlapping by more than a fifth of their summed radii
-    # dropped: 57, none overlapping another by that much; judged on the overlay at 800 px and on crops of the 8
-    # doubtful ones at full size, 3 on the hardware below and left of the tray, 2 on a disc but about 10 px too large.
-    _, d = _auto(_frame("particletracker_discs.mp4"))
-    assert 0.9 * 70 <= len(d) <= 70 / 0.95
+    # particletracker_discs.mp4 frame 0: the 72 discs of DISCS0 (radius about 45-63 px). Before the ring seeds
+    # (Hough's candidates alone on this path): scale 62 px, range 46-74 px, 58 circles, 55 of the 72 found, 3 on the
+    # frame's hardware. With the peaks of the distance to the rims as the candidates where a Hough candidate agrees
+    # (`_ring_beads`), Hough's circles only where no seed's circle is, and circles touching no other dropped: 69
+    # circles, 69 of the 72 found (missed: the whole disc at (275, 413), which has no Hough candidate within 25 px,
+    # and the two mostly under the tray's wall), none off, none holding another's centre.
+    img = _frame("particletracker_discs.mp4")
+    _, d = _auto(img)
+    found, off, n = _hits(d, DISCS0, 30, 0, img.shape)               # 30 px: half a radius
+    assert found >= 0.9 * len(DISCS0) and off < 0.05 * n
+    assert not _a_disk_holds_another_centre(d)
+
+
+TRACKPY_BF = Path(os.environ.get("LABKIT_TRACKPY_BF", "/nonexistent"))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not TRACKPY_BF.is_dir(), reason="set LABKIT_TRACKPY_BF to trackpy-examples/sample_data/brightfield")
+def test_trackpy_brightfield_colloids_tracked_without_a_range():
+    # trackpy's brightfield example (github.com/soft-matter/trackpy-examples, sample_data/brightfield, 50 frames of
+    # 500 x 500 px; not shipped here, BSD-3): five colloids, each a bright core in a dark ring, on a flat grey
+    # background, all five in view throughout (by eye on frames 0, 25 and 49); the dark ring's outer edge about 11 px
+    # from the centre (a profile across the one at (295, 128), and the overlay enlarged 8 times). The issue: 22-32
+    # detections a frame, about 20 on empty background, 2 real particles missed, no track spanning the video.
+    # Measured: the scale 10.4 px, range 8.9-12.1 px; 5 detections in 49 frames and 4 in one; 7 tracks, the 5 kept
+    # run from the first frame to the last, one with a frame missed; radii 10.9-11.6 px (track medians), steady to
+    # 0.06-0.12 px (std; 0.50 for the one with a frame at 14.9 px, the filled rim's outer edge); no warning
+    import cv2
+
+    import labkit
+
+    frames = np.stack([cv2.imread(str(f), cv2.IMREAD_GRAYSCALE) for f in sorted(TRACKPY_BF.glob("*.png"))])
+    res = labkit.size_beads(frames, pixel_size_um=1.0, interval_s=1.0)
+    det = res.detections
+    assert res.summary["n_beads"] == 5 and res.summary["warnings"] == []
+    g = det.groupby("particle")
+    assert (g.frame.min() == 0).all() and (g.frame.max() == len(frames) - 1).all()
+    assert (g.frame.nunique() >= len(frames) - 2).all()
+    q25, q75 = g.radius_px.quantile(0.25), g.radius_px.quantile(0.75)
+    assert ((q75 - q25) < 0.3).all()                                  # one radius a track (robust spread)
+    assert g.radius_px.median().between(10, 12.5).all()               # the dark ring's outer edge, about 11 px

@@ -36,6 +36,85 @@ def test_scale_of_bright_dark_and_ringed_beads(polarity, rim_px, R):
     assert s.polarity == ("bright" if polarity == "bright" else "dark")
 
 
+def _packed_dark_beads(shape=(400, 640), R=18.0, seed=1, core=0.0, loose=False):
+    """Touching dark beads on a bright background (a brightfield monolayer, as the issue's video of ~600 hydrogel
+    beads): a hexagonal packing of pitch 2 R + 0.5 px, radii R - 1 to R + 1 px, blur 3 px; with ``core``, a bright
+    lensing spot of that height (Gaussian, sigma R / 4) at each bead's centre; ``loose``: radii R - 2.5 to R px and
+    centres jittered by up to 1.5 px, so that the beads do not quite touch."""
+    rng = np.random.default_rng(seed)
+    pitch = 2 * R + 0.5
+    pos = np.array([[20 + pitch * (j + 0.5 * (i % 2)), 20 + pitch * np.sqrt(3) / 2 * i]
+                    for i in range(int(shape[0] / pitch * 1.2) + 1) for j in range(int(shape[1] / pitch) + 1)])
+    pos = pos[(pos[:, 0] < shape[1] - 10) & (pos[:, 1] < shape[0] - 10)]
+    if loose:                                                        # gaps of 0.5-5.5 px, centres jittered
+        pos = pos + rng.uniform(-1.5, 1.5, pos.shape)
+        rad = np.minimum(R + rng.uniform(-2.5, 0.0, len(pos)), 0.5 * pitch - 1.6)
+    else:
+        rad = np.minimum(R + rng.uniform(-1.0, 1.0, len(pos)), 0.5 * pitch - 0.1)
+    img, _ = render_beads(pos, rad, np.full(len(pos), 0.6), shape, polarity="dark", background=1.0, blur_px=3.0,
+                          photons=300, read_noise=0.01, supersample=2, seed=seed)
+    if core:
+        yy, xx = np.mgrid[:shape[0], :shape[1]]
+        for (x, y), r in zip(pos, rad, strict=True):
+            sl = (slice(max(0, int(y - r)), int(y + r)), slice(max(0, int(x - r)), int(x + r)))
+            img[sl] += core * np.exp(-((xx[sl] - x) ** 2 + (yy[sl] - y) ** 2) / (2 * (0.25 * r) ** 2))
+    return img, pos, rad
+
+
+@pytest.mark.parametrize("overlap_rule", [True, False])
+def test_scale_of_touching_dark_beads_is_not_their_bright_gaps(monkeypatch, overlap_rule):
+    # the issue's first case without a radius range: the bright gaps around each packed dark bead read as a bright
+    # ring of the bead's radius plus the gap (24.5 px for beads of 18 px), overlapping its neighbours' by a quarter.
+    # Measured on this frame (and at 540 x 960 and 720 x 1280, noise seeds 1-3): with the trials' no-overlap rule,
+    # dark, radius 16.5-17.1 px, and the detection in the measured range finds every bead, at most 3 false ones (of
+    # 434, at 540 x 960); without it (monkeypatched off), bright and 24.3-24.5 px (the test can fail)
+    import labkit.measure.beadscale as bs
+
+    if not overlap_rule:
+        monkeypatch.setattr(bs, "_NO_OVERLAP", 0.0)                 # only a centre inside another's disk overlaps
+    img, pos, rad = _packed_dark_beads()
+    s = estimate_bead_scale(img)
+    if not overlap_rule:
+        assert s.polarity == "bright"
+        return
+    assert s.polarity == "dark"
+    assert s.radius_range_px[0] < 17 and s.radius_range_px[1] > 19
+    assert s.radius_px == pytest.approx(18, rel=0.1)                 # the trials are 1.6 apart; within 10 %
+    d = detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    hit = dist < 0.5 * rad[k]
+    assert len(set(k[hit].tolist())) >= 0.9 * len(pos) and (~hit).sum() < 0.05 * len(d)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_packed_dark_beads_with_bright_cores_without_a_range(seed):
+    # brightfield beads that focus light: a bright spot of 0.4 (the beads' contrast is 0.6) at each centre, so the
+    # beads' mask is a ring per bead and its seeds overlap (26-33 % of their circles by more than a fifth, measured
+    # on seeds 1-4); detect_beads then takes Hough's circles. Measured: 202-203 of the 204 beads found, none false,
+    # median radius error 0.77-0.85 px; the seeds alone (candidates="seeds") find 72-78 of them, with 224-243 false
+    # circles (the test can fail). The issue's target: at least 90 % found and fewer than 5 % false
+    img, pos, rad = _packed_dark_beads(seed=seed, core=0.4, loose=True)
+    s = estimate_bead_scale(img)
+    assert s.polarity == "dark" and s.radius_range_px[0] < 15.5 and s.radius_range_px[1] > 18
+    d = detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    hit = dist < 0.5 * rad[k]
+    assert len(set(k[hit].tolist())) >= 0.9 * len(pos) and (~hit).sum() < 0.05 * len(d)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15 not met for touching beads with bright cores: the scale reads the "
+                   "bright gaps and cores as bright beads (400 x 640); at 720 x 1280 the scale is right but 396 of 759 "
+                   "beads are found (measured)")
+def test_touching_dark_beads_with_bright_cores_without_a_range():
+    img, pos, rad = _packed_dark_beads(seed=1, core=0.4)
+    s = estimate_bead_scale(img)
+    d = detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    hit = dist < 0.5 * rad[k]
+    assert s.polarity == "dark"
+    assert len(set(k[hit].tolist())) >= 0.9 * len(pos) and (~hit).sum() < 0.05 * len(d)
+
+
 def test_wrong_explicit_range_is_caught_both_ways():
     R = 20.0
     pos = _grid(R, (300, 360), 2.6 * R)
