@@ -1175,7 +1175,7 @@ def _consensus_circle(pts, thr):
         cx, cy, R = _batched_circles(pts[None, :, 0], pts[None, :, 1], inl[None, :])
         cx, cy, R = float(cx[0]), float(cy[0]), float(R[0])
         inl = np.abs(np.hypot(pts[:, 0] - cx, pts[:, 1] - cy) - R) < thr
-    return cx, cy, R, inl
+    return (cx, cy, R, inl) if inl.sum() >= 3 else None
 
 
 def _greedy_one_per_bead(x, y, r, overlap=0.5):

@@ -68,6 +68,33 @@ class BeadAnalysis(Result):
         write_json(folder / "summary.json", self.summary)
 
 
+def _consistent_scales(st, ends, polarity, estimate):
+    """The bead scales to take the radius range from: those of the first and the last frame where they agree (one
+    polarity, median radii within a factor 1.6, one step of the scale search: beads swell or shrink by less), else
+    those of five frames spread over the stack that agree with the majority: its polarity (the first frame's on a
+    tie), and a median radius within 1.6 of the median of those. On the first 10 frames of the disc video the last
+    frame's scale read the discs' dark interiors (47.5 px, the range's bottom extended to 6.8 px by the seeds), and the
+    union of the two ranges gave 300 circles a frame; frames 0, 2, 4 and 6 read their bright rims (60-62 px)."""
+    import numpy as np
+
+    first, last = ends[min(ends)], ends[max(ends)]
+    if first.polarity == last.polarity and max(first.radius_px, last.radius_px) < 1.6 * min(first.radius_px,
+                                                                                           last.radius_px):
+        return list(ends.values())
+    n = len(st)
+    more = dict(ends)
+    for i in np.unique(np.linspace(0, n - 1, 5).round().astype(int)):
+        if int(i) not in more:
+            more[int(i)] = estimate(st[int(i)], polarity=polarity)
+    sc = [more[i] for i in sorted(more)]
+    pols = [s.polarity for s in sc]
+    pol = max(("bright", "dark"), key=lambda p: (pols.count(p), p == sc[0].polarity))
+    same = [s for s in sc if s.polarity == pol]
+    med = float(np.median([s.radius_px for s in same]))
+    agree = [s for s in same if max(s.radius_px, med) < 1.6 * min(s.radius_px, med)]
+    return agree or same
+
+
 def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
                flatten_um=None, channel=None, direction="auto", min_track=None, frames=None, crop=None, z=None,
                progress=None) -> BeadAnalysis:
@@ -159,10 +186,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     warnings = []
     if radius_range_um is None:
         # the scale at both ends of the stack: beads that swell by 30 % move out of a range measured on one
-        ends = [estimate_bead_scale(st[i], polarity=polarity) for i in sorted({0, n_frames - 1})]
-        rng_px = (min(e.radius_range_px[0] for e in ends), max(e.radius_range_px[1] for e in ends))
+        ends = {i: estimate_bead_scale(st[i], polarity=polarity) for i in sorted({0, n_frames - 1})}
+        scales = _consistent_scales(st, ends, polarity, estimate_bead_scale)
+        rng_px = (min(e.radius_range_px[0] for e in scales), max(e.radius_range_px[1] for e in scales))
         if polarity == "auto":
-            polarity = ends[0].polarity
+            polarity = scales[0].polarity
         range_source, widened = "measured", False
         # the refined radii are free (0.7 rmin to 1.3 rmax): where the first frame's refined beads say the measured
         # range misses them (a bright core inside a dark ring: the scale sees the core), the range is widened to

@@ -280,3 +280,40 @@ def test_trackpy_brightfield_colloids_tracked_without_a_range():
     q25, q75 = g.radius_px.quantile(0.25), g.radius_px.quantile(0.75)
     assert ((q75 - q25) < 0.3).all()                                  # one radius a track (robust spread)
     assert g.radius_px.median().between(10, 12.5).all()               # the dark ring's outer edge, about 11 px
+
+
+@needs_real
+@pytest.mark.slow
+@pytest.mark.parametrize("polarity", ["bright", "dark"])
+def test_disc_video_every_tenth_frame_either_polarity_runs(polarity):
+    # a crash found on frame 30 with polarity "dark" (the arc fit's consensus circle kept no inlier after its
+    # refit): every 10th frame, either polarity, a table of circles on the discs' scale
+    from labkit.io import open_stack
+
+    st = open_stack(REAL / "particletracker_discs.mp4", pixel_size_um=1.0, interval_s=1.0)
+    for i in range(0, len(st), 10):
+        d = detect_beads(st[i], radius_range_px=(45.6, 74.3), polarity=polarity)
+        assert 30 <= len(d) <= 80 and d.radius_px.between(0.7 * 45.6, 1.3 * 74.3).all()
+
+
+@needs_real
+@pytest.mark.slow
+def test_disc_video_tracked_without_a_range():
+    # size_beads on the first 10 frames of the disc video, no range (about 70 discs in view throughout, the 72 of
+    # DISCS0 on frame 0). The last frame's scale reads the discs' dark interiors (dark, 47.5 px, its range extended to
+    # 6.8 px by the seeds), the first frame's their bright rims (61.7 px): the union of the two ranges gave 272-359
+    # circles on 8 of the 10 frames (a test that can fail). With the scales of frames 0, 2, 4, 6 and 9, the
+    # majority's (bright, 45.4-74.3 px): 64-71 circles a frame, 73 tracks, 60 of them over all 10 frames, the
+    # median within-track radius std 0.47 px (with the hand range 40-70 px and Hough alone, test_beads.py: 52)
+    import labkit
+    from labkit.io import open_stack
+
+    st = open_stack(REAL / "particletracker_discs.mp4", pixel_size_um=1.0, interval_s=1.0)
+    res = labkit.size_beads(np.stack([st[i] for i in range(10)]), pixel_size_um=1.0, interval_s=1.0)
+    det = res.detections
+    counts = det.groupby("frame").size()
+    assert counts.between(0.9 * 70, 80).all()
+    g = det.groupby("particle")
+    assert (g.frame.nunique() == 10).sum() >= 50
+    assert g.radius_px.std().median() < 1.0
+    assert res.summary["radius_range_um"][0] > 30
