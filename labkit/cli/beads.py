@@ -24,10 +24,13 @@ from labkit.cli._options import calibration_options, echo_notes, out_option, ove
 @click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
 @click.option("--min-track", type=click.IntRange(min=1), default=None,
               help="Drop tracks spanning fewer frames (default: a tenth of the stack, at least 3).")
+@click.option("--gap-model", type=click.Choice(["auto", "on", "off"]), default="auto", show_default=True,
+              help="Size touching beads by a model of the blurred gap at each contact (flat beads: about 6 %% "
+                   "smaller radii once they touch); auto: on unless it keeps fewer beads on the first frame.")
 @out_option
 @overwrite_option
 def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, frames, crop, z,
-          direction, min_track,
+          direction, min_track, gap_model,
           out, overwrite):
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
@@ -45,7 +48,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     try:
         b = size_beads(stack, radius_range_um=radius_range, pixel_size_um=pixel_size_um, interval_s=interval_s,
                        polarity=polarity, edge=edge, flatten_um=flatten_um, channel=channel, direction=direction,
-                       min_track=min_track, frames=frames, crop=crop, z=z, progress=bar.update)
+                       min_track=min_track, frames=frames, crop=crop, z=z,
+                       gap_model={"auto": "auto", "on": True, "off": False}[gap_model], progress=bar.update)
     finally:
         bar.close()
     echo_notes(b.summary["warnings"], prefix="warning")
@@ -54,7 +58,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     lo, hi = s["radius_range_um"]
     how = s["radius_range_source"] + (", widened to the first frame's refined radii" if s.get("radius_range_widened")
                                       else "")
-    click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({how}), polarity {s['polarity']}")
+    click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({how}), polarity {s['polarity']}, gap model "
+               f"{'on' if s['gap_model'] else 'off'}")
     click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept, {s['n_short']} shorter than {s['min_track']} frames; "
                f"{s['n_good']} good fits: bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "
                f"S = {measured(s['S']['mean'], s['S']['std'])}, "

@@ -32,7 +32,8 @@ class BeadAnalysis(Result):
         (``n_tracks``, ``n_beads`` kept, ``n_short`` dropped, ``min_track``,
         ``n_good``), calibration, the radius range used (``radius_range_um``,
         ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
-        where a measured range was widened to the first frame's refined radii), the ``polarity`` and
+        where a measured range was widened to the first frame's refined radii), the ``polarity``,
+        ``gap_model`` (whether touching beads were sized by the gap model) and
         warnings (``summary.json``).
     """
 
@@ -97,7 +98,7 @@ def _consistent_scales(st, ends, polarity, estimate):
 
 def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
                flatten_um=None, channel=None, direction="auto", min_track=None, frames=None, crop=None, z=None,
-               progress=None) -> BeadAnalysis:
+               gap_model="auto", progress=None) -> BeadAnalysis:
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
     Parameters
@@ -133,6 +134,12 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     min_track : int, optional
         Tracks spanning fewer frames are dropped from ``detections`` and ``beads``
         (and counted in the summary); default a tenth of the stack, at least 3.
+    gap_model : {"auto", True, False}
+        Size touching beads by a model of the blurred gap at each contact
+        (`labkit.measure.beads.detect_beads`, ``gap_model``). ``"auto"`` (default):
+        on the first frame with and without it, and used unless it keeps fewer beads
+        (on shaded spheres the dips between beads are their limbs, not gaps, and its
+        circles fail the checks); the choice is ``summary["gap_model"]``.
     progress : callable, optional
         Called with 1 after each frame.
 
@@ -213,11 +220,25 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         rng_px = (lo / px, hi / px)
         warnings += check_radius_range(st[0], rng_px, polarity=polarity)
         range_source, widened, first = "given", False, None
+    if gap_model not in ("auto", True, False):
+        raise ParameterError(f"gap_model must be 'auto', True or False, got {gap_model!r}.")
+    flat = None if flatten_um is None else flatten_um / px
+    if gap_model == "auto":
+        # touching flat beads come out about 6 % large without the gap model (the contact edge in the middle of
+        # the gap), which biases R_wet and S once they touch; shaded spheres lose beads with it
+        # (dense_beads_poly.jpg: 107 circles against 125): the first frame decides
+        if first is None:
+            first = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat)
+        with_gaps = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat,
+                                 gap_model=True)
+        gap_model = len(with_gaps) >= len(first)
+        first = with_gaps if gap_model else first
+    elif gap_model:
+        first = None                                                 # (frame 0 was detected without it)
     rows = []
     for i in range(n_frames):
         df = first.copy() if i == 0 and first is not None else detect_beads(
-            st[i], radius_range_px=rng_px, polarity=polarity, edge=edge,
-            flatten_px=None if flatten_um is None else flatten_um / px)
+            st[i], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat, gap_model=gap_model)
         df["frame"] = i
         rows.append(df)
         if progress:
@@ -228,7 +249,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         raise ParameterError(f"no beads found in {name} with radii {lo:.3g}-{hi:.3g} um; check radius_range_um "
                              "(--radius-range) and pixel_size_um (--pixel-size).")
     warnings += radius_range_warnings(det, rng_px)
-    det = track_beads(det, search_range_px=0.5 * rng_px[0])
+    # the search range: half the beads' median radius (half the range's bottom, if that is larger; touching beads'
+    # centres lie two radii apart, so half a radius links no neighbour): a bead whose radius jumps by 20 % between
+    # two frames at the start of its uptake stays one track (half the range's bottom alone, 3.5 px for beads of
+    # 14-19 px, split 170 of 204 swelling beads in two)
+    det = track_beads(det, search_range_px=0.5 * max(rng_px[0], float(np.nanmedian(det["radius_px"]))))
     det, counts = drop_short_tracks(det, min_track=min_track)
     det = det.copy()
     det["time_s"] = np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()]
@@ -254,7 +279,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                "n_frames": n_frames, "n_beads": len(bt), "n_tracks": counts["n_tracks"], "n_short": counts["n_short"],
                "min_track": counts["min_track"], "n_good": len(good), "pixel_size_um": px, "interval_s": dt,
                "radius_range_um": [lo, hi], "radius_range_source": range_source,
-               "radius_range_widened": widened, "polarity": polarity,
+               "radius_range_widened": widened, "polarity": polarity, "gap_model": bool(gap_model),
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
                "flatten_um": flatten_um, "warnings": warnings}
     return BeadAnalysis(det, bt, summary, src, st)

@@ -191,3 +191,43 @@ def test_short_tracks_are_dropped_and_counted():
     assert set(kept.particle) == {0} and c == {"n_tracks": 3, "n_kept": 1, "n_short": 2, "min_track": 3}
     with pytest.raises(ParameterError, match="min_track"):
         drop_short_tracks(tr, min_track=0)
+
+
+def _swelling_packed_dark_beads(shape=(300, 420), R_wet=18.0, S=1.3, D_um2_s=80.0, t0_s=5.0, px=2.0, seed=0):
+    """Dark beads on a hexagonal lattice that touch once swollen (pitch 2 R_wet + 0.5 px), blur 3 px, swelling from
+    R_wet / S by sphere diffusion (`labkit.measure.swelling.swelling_radius`), one frame a second for 40 s."""
+    from labkit.measure.swelling import swelling_radius
+
+    rng = np.random.default_rng(seed)
+    pitch = 2 * R_wet + 0.5
+    pos = np.array([[20 + pitch * (j + 0.5 * (i % 2)), 20 + pitch * np.sqrt(3) / 2 * i]
+                    for i in range(int(shape[0] / pitch * 1.2) + 1) for j in range(int(shape[1] / pitch) + 1)])
+    pos = pos[(pos[:, 0] < shape[1] - 10) & (pos[:, 1] < shape[0] - 10)]
+    r_wet = np.minimum(R_wet + rng.uniform(-1, 1, len(pos)), 0.5 * pitch - 0.1)
+    times = np.arange(0, 40, 1.0)
+    frames = []
+    for t in times:
+        r = np.array([swelling_radius(np.array([t]), w / S * px, w * px, D_um2_s, t0_s)[0] / px for w in r_wet])
+        img, _ = render_beads(pos, r, np.full(len(pos), 0.6), shape, polarity="dark", background=1.0, blur_px=3.0,
+                              photons=300, read_noise=0.01, supersample=2, seed=int(t))
+        frames.append(img)
+    return np.stack(frames).astype(np.float32), pos, r_wet
+
+
+@pytest.mark.parametrize("gap_model", ["auto", False])
+def test_swelling_beads_that_come_to_touch_without_a_range(gap_model):
+    # the issue's first case as a swelling stack: touching dark beads once swollen (S = 1.3, D = 80 um^2/s), no radius
+    # range. Measured here (300 x 420 px, 99 beads): one track per bead; with the gap model (auto: on, as it keeps
+    # every bead on the first frame) S = 1.294 +- 0.008 over the 9 good fits, D_wet 4 % high; without it S = 1.365
+    # (18 good fits), the touching beads' radii 6 % large at the wet state only (the test can fail: S within 0.01 is
+    # the issue's target). At 400 x 640 px (204 beads): S = 1.2989 and 1.363. Most fits are not "good" (D uncertain
+    # by 30-40 %, residual over 2 % of the radius): the uptake here takes about 10 frames
+    frames, pos, _ = _swelling_packed_dark_beads()
+    res = labkit.size_beads(frames, pixel_size_um=2.0, interval_s=1.0, gap_model=gap_model)
+    assert res.summary["n_beads"] == len(pos) and res.summary["polarity"] == "dark"
+    assert res.summary["gap_model"] is (gap_model == "auto")
+    s_mean = res.summary["S"]["mean"]
+    if gap_model == "auto":
+        assert abs(s_mean - 1.3) < 0.01 and res.summary["n_good"] >= 3
+    else:
+        assert abs(s_mean - 1.3) > 0.03
