@@ -80,9 +80,11 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
     direction : {"auto", "swelling", "drying"}
     max_rel_sd, max_rmse_frac : float
         A fit is flagged poor (``good = False``) when D's relative standard
-        error exceeds ``max_rel_sd``, the rms residual exceeds ``max_rmse_frac``
-        of the radius change, a parameter sits at its bound, or fewer than 6 frames
-        are available.
+        error exceeds ``max_rel_sd``, the rms residual exceeds both ``max_rmse_frac``
+        of the radius change and twice the track's own noise (the robust standard
+        deviation of its frame-to-frame differences over sqrt 2: a misfit, not the
+        measurement's scatter), a parameter sits at its bound, or fewer than 6
+        frames are available.
     """
     from scipy.optimize import least_squares
 
@@ -133,7 +135,12 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
     reasons = []
     if sd[2] / D > max_rel_sd:
         reasons.append(f"D uncertain ({100 * sd[2] / D:.0f} %)")
-    if rmse > max_rmse_frac * (R_wet - R_dry):
+    # a residual is large when it exceeds both max_rmse_frac of the radius change and twice the track's own noise (the
+    # robust spread of its frame-to-frame differences over sqrt 2, which the uptake's slow change hardly moves): on
+    # touching beads the radius scatters by 0.25 px a frame, while 2 % of a change from 14 to 18 px is 0.08 px
+    dR = np.diff(R)
+    noise = 1.4826 * float(np.median(np.abs(dR - np.median(dR)))) / np.sqrt(2) if len(dR) >= 5 else 0.0
+    if rmse > max(max_rmse_frac * (R_wet - R_dry), 2.0 * noise):
         reasons.append("large residual")
     if at_bound:
         reasons.append("parameter at a bound")

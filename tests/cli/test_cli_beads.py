@@ -75,6 +75,21 @@ def test_fit_recovers_a_known_history(swelling):
     assert f["D_wet_cm2_s"] == pytest.approx(8.6e-7, rel=0.15)
 
 
+def test_residual_is_judged_against_the_tracks_own_noise():
+    # a change of 8 um measured with 0.5 um of white noise (touching beads scatter by about 0.25 px a frame): the rms
+    # residual (about 0.5 um) is over 2 % of the change (0.16 um), which alone flagged it before, but not over twice
+    # the noise the track's frame-to-frame differences show; a history the model cannot follow (the radius swells,
+    # then falls back by 4 um) is flagged whatever the noise
+    t = np.linspace(0, 60, 60)
+    R = swelling_radius(t, 28.0, 36.0, 80.0, 5.0) + np.random.default_rng(2).normal(0, 0.5, 60)
+    f = fit_swelling(t, R)
+    assert f["good"] and "large residual" not in f["reason"]
+    assert f["S"] == pytest.approx(36.0 / 28.0, abs=0.02)              # about 2 sigma of the fit's S (0.011) here
+    bad = swelling_radius(t, 28.0, 36.0, 80.0, 5.0) - np.where(t > 40, 4.0, 0.0)
+    bad = bad + np.random.default_rng(3).normal(0, 0.1, 60)
+    assert "large residual" in fit_swelling(t, bad)["reason"]
+
+
 def test_flat_history_is_flagged():
     f = fit_swelling(np.arange(10.0), np.full(10, 30.0))
     assert not f["good"]

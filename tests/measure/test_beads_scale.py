@@ -218,10 +218,10 @@ def _swelling_packed_dark_beads(shape=(300, 420), R_wet=18.0, S=1.3, D_um2_s=80.
 def test_swelling_beads_that_come_to_touch_without_a_range(gap_model):
     # the issue's first case as a swelling stack: touching dark beads once swollen (S = 1.3, D = 80 um^2/s), no radius
     # range. Measured here (300 x 420 px, 99 beads): one track per bead; with the gap model (auto: on, as it keeps
-    # every bead on the first frame) S = 1.294 +- 0.008 over the 9 good fits, D_wet 4 % high; without it S = 1.365
-    # (18 good fits), the touching beads' radii 6 % large at the wet state only (the test can fail: S within 0.01 is
-    # the issue's target). At 400 x 640 px (204 beads): S = 1.2989 and 1.363. Most fits are not "good" (D uncertain
-    # by 30-40 %, residual over 2 % of the radius): the uptake here takes about 10 frames
+    # every bead on the first frame) S = 1.2906 +- 0.009 over the 75 good fits, D_wet 8 % high; without it S = 1.36,
+    # the touching beads' radii 6 % large at the wet state only (the test can fail: S within 0.01 is the issue's
+    # target, met here by a small margin: R_dry and R_wet both come out about 0.27 px large). Before the residual
+    # was judged against the track's own noise, 9 good fits (S = 1.294); at 400 x 640 px (204 beads) S = 1.2989
     frames, pos, _ = _swelling_packed_dark_beads()
     res = labkit.size_beads(frames, pixel_size_um=2.0, interval_s=1.0, gap_model=gap_model)
     assert res.summary["n_beads"] == len(pos) and res.summary["polarity"] == "dark"
