@@ -23,7 +23,7 @@ from labkit.cli._options import calibration_options, echo_notes, out_option, ove
 @selection_options
 @click.option("--direction", type=click.Choice(["auto", "swelling", "drying"]), default="auto", show_default=True)
 @click.option("--min-track", type=click.IntRange(min=1), default=None,
-              help="Drop tracks spanning fewer frames (default: a tenth of the stack, at least 3).")
+              help="Drop tracks spanning fewer frames (default: a tenth of the stack, at least 3, at most all).")
 @click.option("--gap-model", type=click.Choice(["auto", "on", "off"]), default="auto", show_default=True,
               help="Size touching beads by a model of the blurred gap at each contact (flat beads: about 6 %% "
                    "smaller radii once they touch); auto: on unless it keeps fewer beads on the first frame.")
@@ -60,7 +60,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
                                       else "")
     click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({how}), polarity {s['polarity']}, gap model "
                f"{'on' if s['gap_model'] else 'off'}")
-    click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept, {s['n_short']} shorter than {s['min_track']} frames; "
+    short = f", {s['n_short']} shorter than {s['min_track']} frames" if s["n_short"] else ""
+    click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
                f"{s['n_good']} good fits: bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "
                f"S = {measured(s['S']['mean'], s['S']['std'])}, "
                f"D_wet = {measured(s['D_wet_cm2_s']['mean'], s['D_wet_cm2_s']['std'], 'cm^2/s')} "

@@ -133,7 +133,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         The direction of the size change fitted.
     min_track : int, optional
         Tracks spanning fewer frames are dropped from ``detections`` and ``beads``
-        (and counted in the summary); default a tenth of the stack, at least 3.
+        (and counted in the summary); default a tenth of the stack, at least 3
+        and at most the number of frames (a single image keeps every bead).
     gap_model : {"auto", True, False}
         Size touching beads by a model of the blurred gap at each contact
         (`labkit.measure.beads.detect_beads`, ``gap_model``). ``"auto"`` (default):
@@ -189,7 +190,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         raise ParameterError(f"flatten_um must be at most the frame's size, {max(st.frame_shape) * px:.4g} um, got "
                              f"{flatten_um:g}; about 1.5 times the largest bead radius is right.")
     if min_track is None:
-        min_track = max(3, -(-n_frames // 10))                      # a tenth of the stack, at least 3
+        # a tenth of the stack, at least 3, at most the stack (a single image keeps its beads)
+        min_track = min(n_frames, max(3, -(-n_frames // 10)))
     warnings = []
     if radius_range_um is None:
         # the scale at both ends of the stack: beads that swell by 30 % move out of a range measured on one

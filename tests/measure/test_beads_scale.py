@@ -8,7 +8,7 @@ from scipy.spatial import cKDTree
 import labkit
 from labkit.errors import ParameterError
 from labkit.measure.beads import detect_beads, drop_short_tracks, track_beads
-from labkit.measure.beadscale import check_radius_range, estimate_bead_scale
+from labkit.measure.beadscale import _example_image, check_radius_range, estimate_bead_scale
 from labkit.synth import render_beads
 from labkit.synth.swelling import swelling_stack
 
@@ -231,3 +231,11 @@ def test_swelling_beads_that_come_to_touch_without_a_range(gap_model):
         assert abs(s_mean - 1.3) < 0.01 and res.summary["n_good"] >= 3
     else:
         assert abs(s_mean - 1.3) > 0.03
+
+
+def test_a_single_image_keeps_its_beads():
+    # the default min_track is a tenth of the stack, at least 3, but at most the stack: on one image every bead is a
+    # one-frame track and is kept (with min_track 3 all 12 were dropped and detections.csv was empty)
+    img = _example_image()
+    res = labkit.size_beads(img[None], pixel_size_um=1.0, interval_s=1.0)
+    assert res.summary["min_track"] == 1 and res.summary["n_beads"] == 12 and len(res.detections) == 12
