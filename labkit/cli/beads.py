@@ -11,7 +11,8 @@ from labkit.cli._options import calibration_options, echo_notes, out_option, ove
 @click.argument("stack", type=click.Path())
 @calibration_options
 @click.option("--radius-range", nargs=2, type=float, default=None,
-              help="Expected bead radii, um: MIN MAX. Omitted: measured from the first and last frames.")
+              help="Expected bead radii, um: MIN MAX. Omitted: measured from the first and last frames (five "
+                   "frames where they disagree) and printed.")
 @click.option("--polarity", type=click.Choice(["auto", "bright", "dark"]), default="auto", show_default=True,
               help="bright: fluorescent beads on dark; dark: brightfield beads on bright.")
 @click.option("--edge", type=click.Choice(["auto", "plateau", "rim"]), default="auto", show_default=True,
@@ -25,8 +26,9 @@ from labkit.cli._options import calibration_options, echo_notes, out_option, ove
 @click.option("--min-track", type=click.IntRange(min=1), default=None,
               help="Drop tracks spanning fewer frames (default: a tenth of the stack, at least 3, at most all).")
 @click.option("--gap-model", type=click.Choice(["auto", "on", "off"]), default="auto", show_default=True,
-              help="Size touching beads by a model of the blurred gap at each contact (flat beads: about 6 %% "
-                   "smaller radii once they touch); auto: on unless it keeps fewer beads on the first frame.")
+              help="Size touching beads by a model of the blurred gap at each contact (flat beads: about 6 % "
+                   "smaller radii once they touch); auto: on unless it keeps fewer non-overlapping beads on the "
+                   "first frame.")
 @out_option
 @overwrite_option
 def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatten_um, channel, frames, crop, z,

@@ -1287,10 +1287,10 @@ def _ring_seeds(img, rmin, rmax, polarity):
 
 
 def _touching(x, y, r):
-    """Which circles touch another (centres closer than ``1 + _RING_TOUCH`` times the summed radii); all where none
-    does (no packing to judge by)."""
+    """Which circles touch another (centres closer than ``1 + _RING_TOUCH`` times the summed radii); all where fewer
+    than half of them do (no packing to judge by: loose rings beside a small cluster are kept)."""
     out = _near_another(x, y, r, 1 + _RING_TOUCH)
-    return out if out.any() else np.ones(len(out), bool)
+    return out if len(out) and out.mean() >= 0.5 else np.ones(len(out), bool)
 
 
 def _ring_beads(img, rmin, rmax, polarity, edge, noise):

@@ -16,11 +16,11 @@ finds it by trying scales and keeping the one the image supports best:
 3. **Score**: the fraction of the trial image covered by the strong circles (edge on at
    least 32 of 64 rays, edge rms at most 5 % of the radius), times their median edge
    support. Beads do not overlap: of two strong circles overlapping by more than a fifth of
-   their summed radii, only the one with more edge rays counts, and a trial where more than
-   a third of them overlap so scores 0 (dark beads packed on a bright background otherwise
-   read as bright rings: each bead with the bright gaps around it, a circle of the bead's
-   radius plus the gap overlapping its neighbours' by a quarter; the same third as in
-   `labkit.measure.beads.radius_range_warnings`). The bead scale is the trial with the
+   their summed radii, only the one with more edge rays counts (greedily, in order of edge
+   rays), and a trial where that drops more than a third of them scores 0 (dark beads packed
+   on a bright background otherwise read as bright rings: each bead with the bright gaps
+   around it, a circle of the bead's radius plus the gap overlapping its neighbours' by a
+   quarter). The bead scale is the trial with the
    largest score; the polarity is its
    polarity. The radius range is the 5th to 95th percentile of the accepted radii at
    that trial (and its neighbours on the ladder, for polydisperse beads), widened by
@@ -155,8 +155,8 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
             strong = ((d.n_edge >= 32) & (d.edge_rms_px <= 0.05 * d.radius_px)).to_numpy().copy()
             if strong.sum() > 1:
                 # beads do not overlap: of two strong circles overlapping by more than a fifth of their summed
-                # radii, the one with fewer edge rays is not counted, and where more than a third of them overlap
-                # so, the trial's circles are not beads at all (dark beads packed on a bright background: the
+                # radii, the one with fewer edge rays is not counted (greedily), and where that drops more than a
+                # third of them, the trial's circles are not beads at all (dark beads packed on a bright background: the
                 # bright gaps around each bead make a "bright ring" of the bead's radius plus the gap, which
                 # overlaps its neighbours' by a quarter, and outscored the beads themselves)
                 sel = np.flatnonzero(strong)

@@ -83,8 +83,10 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
         error exceeds ``max_rel_sd``, the rms residual exceeds both ``max_rmse_frac``
         of the radius change and twice the track's own noise (the robust standard
         deviation of its frame-to-frame differences over sqrt 2: a misfit, not the
-        measurement's scatter), a parameter sits at its bound, or fewer than 6
-        frames are available.
+        measurement's scatter), R_dry or R_wet lies outside the measured radii by more
+        than three times that noise (an end state extrapolated, not observed) or
+        differ by less, a parameter sits at its bound, or fewer than 6 frames are
+        available.
     """
     from scipy.optimize import least_squares
 
@@ -142,6 +144,13 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
     noise = 1.4826 * float(np.median(np.abs(dR - np.median(dR)))) / np.sqrt(2) if len(dR) >= 5 else 0.0
     if rmse > max(max_rmse_frac * (R_wet - R_dry), 2.0 * noise):
         reasons.append("large residual")
+    # both end states must be seen, not extrapolated: a static bead with one outlying frame otherwise "swells" from
+    # a dry radius below every radius it was measured at (the disc video: S = 1.18 on radii of 51.7-54.0 px)
+    tol = 3.0 * max(noise, 1e-3 * r_hi)
+    if min(R_dry, R_wet) < r_lo - tol or max(R_dry, R_wet) > r_hi + tol:
+        reasons.append("end state not observed")
+    if abs(R_wet - R_dry) < tol:                                     # a "change" within the noise
+        reasons.append("no change beyond the noise")
     if at_bound:
         reasons.append("parameter at a bound")
     return {"R_dry_um": float(R_dry), "R_wet_um": float(R_wet), "S": float(R_wet / R_dry),

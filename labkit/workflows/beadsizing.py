@@ -70,17 +70,16 @@ class BeadAnalysis(Result):
 
 
 def _consistent_scales(st, ends, polarity, estimate):
-    """The bead scales to take the radius range from: those of the first and the last frame where they agree (one
-    polarity, median radii within a factor 1.6, one step of the scale search: beads swell or shrink by less), else
-    those of five frames spread over the stack that agree with the majority: its polarity (the first frame's on a
-    tie), and a median radius within 1.6 of the median of those. On the first 10 frames of the disc video the last
-    frame's scale read the discs' dark interiors (47.5 px, the range's bottom extended to 6.8 px by the seeds), and the
-    union of the two ranges gave 300 circles a frame; frames 0, 2, 4 and 6 read their bright rims (60-62 px)."""
+    """The bead scales to take the radius range from: those of the first and the last frame where they see one polarity,
+    else those of five frames spread over the stack that agree with the majority: its polarity (the first frame's
+    on a tie), and a median radius within 1.6 of the median of those (one step of the scale search). On the first
+    10 frames of the disc video the last frame's scale read the discs' dark interiors (47.5 px, the range's bottom
+    extended to 6.8 px by the seeds), and the union of the two ranges gave 300 circles a frame; frames 0, 2, 4 and
+    6 read their bright rims (60-62 px)."""
     import numpy as np
 
     first, last = ends[min(ends)], ends[max(ends)]
-    if first.polarity == last.polarity and max(first.radius_px, last.radius_px) < 1.6 * min(first.radius_px,
-                                                                                           last.radius_px):
+    if first.polarity == last.polarity:                              # (beads that swell a lot: the union, as before)
         return list(ends.values())
     n = len(st)
     more = dict(ends)
@@ -94,6 +93,13 @@ def _consistent_scales(st, ends, polarity, estimate):
     med = float(np.median([s.radius_px for s in same]))
     agree = [s for s in same if max(s.radius_px, med) < 1.6 * min(s.radius_px, med)]
     return agree or same
+
+
+def _n_clear(det):
+    """Circles of a detection table that overlap no neighbour by more than a fifth of their summed radii."""
+    from labkit.measure.beads import _near_another
+
+    return int((~_near_another(det["x_px"], det["y_px"], det["radius_px"], 0.8)).sum()) if len(det) else 0
 
 
 def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
@@ -110,7 +116,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         last frames (`labkit.measure.beadscale.estimate_bead_scale`), and widened to the
         first frame's refined radii where their median lies outside it (a bright core in
         a dark ring: the scale sees the core); the range used is in
-        ``summary["radius_range_um"]``. Given: checked against the measured scale
+        ``summary["radius_range_um"]``; where the first and last frames see another
+        polarity, the majority's scale of five frames is used (a warning says so).
+        Given: checked against the measured scale
         (a warning when it is too small or too large).
     pixel_size_um, interval_s : float, optional
         Calibration, overriding the file's metadata; required where it has none.
@@ -178,6 +186,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
 
     if flatten_um is not None and not (math.isfinite(flatten_um) and flatten_um > 0):
         raise ParameterError(f"flatten_um must be a finite length > 0 um, got {flatten_um}; omit it to not flatten.")
+    if not (gap_model == "auto" or isinstance(gap_model, bool)):
+        raise ParameterError(f"gap_model must be 'auto', True or False, got {gap_model!r}.")
     st, src = as_stack(stack, channel=channel, pixel_size_um=pixel_size_um, interval_s=interval_s, frames=frames,
                        crop=crop, z=z)
     if not st.pixel_size_um or not st.interval_s:
@@ -197,6 +207,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         # the scale at both ends of the stack: beads that swell by 30 % move out of a range measured on one
         ends = {i: estimate_bead_scale(st[i], polarity=polarity) for i in sorted({0, n_frames - 1})}
         scales = _consistent_scales(st, ends, polarity, estimate_bead_scale)
+        if len(scales) != len(ends) or any(a is not b for a, b in zip(scales, ends.values(), strict=False)):
+            e0, e1 = ends[min(ends)], ends[max(ends)]
+            warnings.append(f"the first and last frames' bead scales disagree ({e0.polarity} {e0.radius_px:.1f} px, "
+                            f"{e1.polarity} {e1.radius_px:.1f} px); the range is the majority's of five frames, "
+                            f"{scales[0].polarity}: check the overlays, or give --radius-range and --polarity.")
         rng_px = (min(e.radius_range_px[0] for e in scales), max(e.radius_range_px[1] for e in scales))
         if polarity == "auto":
             polarity = scales[0].polarity
@@ -210,6 +225,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         if len(d0):
             med = float(np.median(d0["radius_px"]))
             if not rng_px[0] <= med <= rng_px[1]:
+                warnings.append(f"the first frame's refined radii (median {med:.1f} px) lie outside the measured "
+                                f"range {rng_px[0]:.1f}-{rng_px[1]:.1f} px; the range was widened to them: check "
+                                "the overlays show beads, or give --radius-range.")
                 rng_px = (min(rng_px[0], 0.85 * med), min(max(rng_px[1], 1.15 * med), min(st.frame_shape) / 2))
                 widened, first = True, None
         lo, hi = rng_px[0] * px, rng_px[1] * px
@@ -222,8 +240,6 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         rng_px = (lo / px, hi / px)
         warnings += check_radius_range(st[0], rng_px, polarity=polarity)
         range_source, widened, first = "given", False, None
-    if gap_model not in ("auto", True, False):
-        raise ParameterError(f"gap_model must be 'auto', True or False, got {gap_model!r}.")
     flat = None if flatten_um is None else flatten_um / px
     if gap_model == "auto":
         # touching flat beads come out about 6 % large without the gap model (the contact edge in the middle of
@@ -233,7 +249,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
             first = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat)
         with_gaps = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat,
                                  gap_model=True)
-        gap_model = len(with_gaps) >= len(first)
+        # (beads in a monolayer do not overlap: circles overlapping a neighbour by more than a fifth of their summed
+        # radii are not counted, as the straddlers and junction circles of shaded spheres would reward that setting)
+        gap_model = _n_clear(with_gaps) >= _n_clear(first)
         first = with_gaps if gap_model else first
     elif gap_model:
         first = None                                                 # (frame 0 was detected without it)

@@ -90,6 +90,17 @@ def test_residual_is_judged_against_the_tracks_own_noise():
     assert "large residual" in fit_swelling(t, bad)["reason"]
 
 
+def test_a_static_bead_with_one_outlying_frame_does_not_swell():
+    # found in review on the disc video (static discs, 10 frames): radii of 51.7-52.5 px and one frame at 54.0 fitted
+    # as a swelling from R_dry = 44.2 px, below every radius measured (S = 1.18), and passed the noise-relative
+    # residual rule; an end state outside the measured radii (by three times the track's noise) is now flagged
+    t = np.array([0, 1, 2, 3, 4, 5, 6, 8, 9], float)                # that track, as in its detections.csv (px = um)
+    R = np.array([51.705, 52.508, 51.697, 51.683, 53.988, 51.722, 51.928, 51.763, 52.191])
+    f = fit_swelling(t, R)
+    assert f["R_dry_um"] < R.min() - 1                               # the fit still extrapolates (44.2) ...
+    assert not f["good"] and "end state not observed" in f["reason"]  # ... and says so
+
+
 def test_flat_history_is_flagged():
     f = fit_swelling(np.arange(10.0), np.full(10, 30.0))
     assert not f["good"]

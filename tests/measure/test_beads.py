@@ -312,3 +312,16 @@ def test_touching_rings_on_a_square_lattice_not_in_the_gaps(interior):
     dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
     hit = dist < 0.25 * R
     assert hit.all() and len(set(k.tolist())) == len(pos) == len(d)
+
+
+def test_the_touching_rule_keeps_loose_rings_beside_a_pair():
+    # found in review: on the rings' fallback, once one pair of circles touched, every isolated circle was dropped
+    # (10 circles in, 2 kept); the rule (hardware beside a packing) now acts only where most circles touch
+    from labkit.measure.beads import _touching
+
+    x = np.array([50.0 + 120 * i for i in range(9)] + [50.0 + 120 * 8 + 41.0])
+    y = np.full(10, 100.0)
+    r = np.full(10, 20.0)
+    assert _touching(x, y, r).all()                                  # 2 of 10 touch: no packing to judge by
+    xp = np.array([50.0 + 41 * i for i in range(9)] + [2000.0])      # 9 in a row, touching, and one far off
+    assert _touching(xp, np.full(10, 100.0), r).tolist() == [True] * 9 + [False]

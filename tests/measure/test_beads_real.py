@@ -317,3 +317,15 @@ def test_disc_video_tracked_without_a_range():
     assert (g.frame.nunique() == 10).sum() >= 50
     assert g.radius_px.std().median() < 1.0
     assert res.summary["radius_range_um"][0] > 30
+
+
+@needs_real
+def test_a_photo_without_beads_is_not_passed_off_silently():
+    # found in review: on the crack photo (no beads), the measured range was widened to the refined radii of its
+    # circles, which silenced the only warning (the median radius outside the range); widening now warns itself
+    import labkit
+
+    img = _frame("crackenpy_slag_crack.png")
+    res = labkit.size_beads(img[None], pixel_size_um=1.0, interval_s=1.0)
+    assert res.summary["radius_range_widened"]
+    assert any("widened" in w for w in res.summary["warnings"])
