@@ -1876,7 +1876,7 @@ def radius_range_warnings(det, radius_range_px):
     n_all = n_over = 0
     for _, g in frames:
         x, y, rr = (g[c].to_numpy(dtype=float) for c in ("x_px", "y_px", "radius_px"))
-        n_over += round(_overlap_fraction(x, y, rr) * len(x))
+        n_over += int(_near_another(x, y, rr, 0.8).sum())
         n_all += len(x)
     if n_all and n_over > n_all / 3:
         out.append(f"{n_over} of {n_all} circles overlap a neighbour by more than a fifth of their radii: the beads "

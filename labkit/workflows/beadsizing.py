@@ -70,7 +70,8 @@ class BeadAnalysis(Result):
 
 
 def _consistent_scales(st, ends, polarity, estimate):
-    """The bead scales to take the radius range from: those of the first and the last frame where they see one polarity,
+    """The bead scales to take the radius range from, and whether the majority's were taken: those of the first and
+    the last frame where they see one polarity,
     else those of five frames spread over the stack that agree with the majority: its polarity (the first frame's
     on a tie), and a median radius within 1.6 of the median of those (one step of the scale search). On the first
     10 frames of the disc video the last frame's scale read the discs' dark interiors (47.5 px, the range's bottom
@@ -80,7 +81,7 @@ def _consistent_scales(st, ends, polarity, estimate):
 
     first, last = ends[min(ends)], ends[max(ends)]
     if first.polarity == last.polarity:                              # (beads that swell a lot: the union, as before)
-        return list(ends.values())
+        return list(ends.values()), False
     n = len(st)
     more = dict(ends)
     for i in np.unique(np.linspace(0, n - 1, 5).round().astype(int)):
@@ -92,7 +93,7 @@ def _consistent_scales(st, ends, polarity, estimate):
     same = [s for s in sc if s.polarity == pol]
     med = float(np.median([s.radius_px for s in same]))
     agree = [s for s in same if max(s.radius_px, med) < 1.6 * min(s.radius_px, med)]
-    return agree or same
+    return agree or same, True
 
 
 def _n_clear(det):
@@ -114,8 +115,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     radius_range_um : (float, float), optional
         Expected bead radii, um: ``(min, max)``. Omitted: measured from the first and
         last frames (`labkit.measure.beadscale.estimate_bead_scale`), and widened to the
-        first frame's refined radii where their median lies outside it (a bright core in
-        a dark ring: the scale sees the core); the range used is in
+        first frame's refined radii where their median lies outside it (with a warning);
+        the range used is in
         ``summary["radius_range_um"]``; where the first and last frames see another
         polarity, the majority's scale of five frames is used (a warning says so).
         Given: checked against the measured scale
@@ -147,7 +148,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         Size touching beads by a model of the blurred gap at each contact
         (`labkit.measure.beads.detect_beads`, ``gap_model``). ``"auto"`` (default):
         on the first frame with and without it, and used unless it keeps fewer beads
-        (on shaded spheres the dips between beads are their limbs, not gaps, and its
+        that overlap no neighbour by more than a fifth (on shaded spheres the dips
+        between beads are their limbs, not gaps, and its
         circles fail the checks); the choice is ``summary["gap_model"]``.
     progress : callable, optional
         Called with 1 after each frame.
@@ -203,11 +205,23 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         # a tenth of the stack, at least 3, at most the stack (a single image keeps its beads)
         min_track = min(n_frames, max(3, -(-n_frames // 10)))
     warnings = []
+    flat = None if flatten_um is None else flatten_um / px
+    cache = {}                                                       # frame 0's detections by gap-model setting
+
+    def detect(i, gm):
+        return detect_beads(st[i], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat,
+                            gap_model=gm)
+
+    def frame0(gm):
+        if gm not in cache:
+            cache[gm] = detect(0, gm)
+        return cache[gm]
+
     if radius_range_um is None:
         # the scale at both ends of the stack: beads that swell by 30 % move out of a range measured on one
         ends = {i: estimate_bead_scale(st[i], polarity=polarity) for i in sorted({0, n_frames - 1})}
-        scales = _consistent_scales(st, ends, polarity, estimate_bead_scale)
-        if len(scales) != len(ends) or any(a is not b for a, b in zip(scales, ends.values(), strict=False)):
+        scales, majority = _consistent_scales(st, ends, polarity, estimate_bead_scale)
+        if majority:
             e0, e1 = ends[min(ends)], ends[max(ends)]
             warnings.append(f"the first and last frames' bead scales disagree ({e0.polarity} {e0.radius_px:.1f} px, "
                             f"{e1.polarity} {e1.radius_px:.1f} px); the range is the majority's of five frames, "
@@ -217,11 +231,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
             polarity = scales[0].polarity
         range_source, widened = "measured", False
         # the refined radii are free (0.7 rmin to 1.3 rmax): where the first frame's refined beads say the measured
-        # range misses them (a bright core inside a dark ring: the scale sees the core), the range is widened to
-        # them, once (trackpy's brightfield colloids: scale 10.4 px, refined radii 14.5-15 px)
-        d0 = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge,
-                          flatten_px=None if flatten_um is None else flatten_um / px)
-        first = d0                                                   # frame 0's detections, reused if kept
+        # range misses them, the range is widened to them, once, with a warning (the crack photo, which holds no
+        # beads: its circles' median 23.3 px against the range 10.4-22.7 px)
+        d0 = frame0(False)
         if len(d0):
             med = float(np.median(d0["radius_px"]))
             if not rng_px[0] <= med <= rng_px[1]:
@@ -229,7 +241,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                                 f"range {rng_px[0]:.1f}-{rng_px[1]:.1f} px; the range was widened to them: check "
                                 "the overlays show beads, or give --radius-range.")
                 rng_px = (min(rng_px[0], 0.85 * med), min(max(rng_px[1], 1.15 * med), min(st.frame_shape) / 2))
-                widened, first = True, None
+                widened = True
+                cache.clear()                                        # (detected in the old range)
         lo, hi = rng_px[0] * px, rng_px[1] * px
     else:
         lo, hi = (float(v) for v in radius_range_um)
@@ -239,26 +252,17 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                                  "scale from the frames.")
         rng_px = (lo / px, hi / px)
         warnings += check_radius_range(st[0], rng_px, polarity=polarity)
-        range_source, widened, first = "given", False, None
-    flat = None if flatten_um is None else flatten_um / px
+        range_source, widened = "given", False
     if gap_model == "auto":
         # touching flat beads come out about 6 % large without the gap model (the contact edge in the middle of
         # the gap), which biases R_wet and S once they touch; shaded spheres lose beads with it
         # (dense_beads_poly.jpg: 107 circles against 125): the first frame decides
-        if first is None:
-            first = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat)
-        with_gaps = detect_beads(st[0], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat,
-                                 gap_model=True)
         # (beads in a monolayer do not overlap: circles overlapping a neighbour by more than a fifth of their summed
         # radii are not counted, as the straddlers and junction circles of shaded spheres would reward that setting)
-        gap_model = _n_clear(with_gaps) >= _n_clear(first)
-        first = with_gaps if gap_model else first
-    elif gap_model:
-        first = None                                                 # (frame 0 was detected without it)
+        gap_model = _n_clear(frame0(True)) >= _n_clear(frame0(False))
     rows = []
     for i in range(n_frames):
-        df = first.copy() if i == 0 and first is not None else detect_beads(
-            st[i], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat, gap_model=gap_model)
+        df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model)
         df["frame"] = i
         rows.append(df)
         if progress:
