@@ -37,7 +37,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
     Writes OUT/detections.csv, OUT/beads.csv, OUT/summary.json, OUT/overlay_first.png,
-    OUT/overlay_last.png and OUT/fits.png.
+    OUT/overlay_last.png, OUT/radii.png (the radii on the first and last frame) and
+    OUT/fits.png (a single image has no last frame and no history to fit: neither).
     """
     from labkit._atomic import check_output_folder
     from labkit.cli._format import measured
@@ -63,6 +64,12 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({how}), polarity {s['polarity']}, gap model "
                f"{'on' if s['gap_model'] else 'off'}")
     short = f", {s['n_short']} shorter than {s['min_track']} frames" if s["n_short"] else ""
+    if s["n_frames"] == 1:                        # one image: its radii are the measurement (no history to fit)
+        q = s["radius_um_first_frame"]
+        size = (f"radius median {q['median']:.3g} um (quartiles {q['q25']:.3g}-{q['q75']:.3g} um)" if q["n"]
+                else "no bead kept")
+        click.echo(f"1 frame: {q['n']} beads, {size}; no swelling fit (it needs a time-lapse); outputs in {out}/")
+        return
     click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
                f"{s['n_good']} good fits: bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "
                f"S = {measured(s['S']['mean'], s['S']['std'])}, "

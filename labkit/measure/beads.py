@@ -1036,7 +1036,8 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
     idx = idx[keep]
     # partly seen beads (`_arc_circles`): seeds that failed every check, whose sharp edge is a circle over a third of
     # their circumference, with a radius like the wholly seen beads', clear of every kept circle (by _OVERLAP)
-    fail = np.flatnonzero(contacts & ~ok) if partial else np.zeros(0, int)
+    # (the ring seeds', ``depth``, too: on the disc video's frames crossed by glare, 11-14 of 50-66 circles a frame)
+    fail = np.flatnonzero((contacts | (depth is not None)) & ~ok) if partial else np.zeros(0, int)
     if len(fail) and len(idx) >= 10:
         arc = _arc_circles(img, cand[fail], pol)
         lo, hi = 0.8 * np.percentile(r[idx], 5), 1.25 * np.percentile(r[idx], 95)
@@ -1307,13 +1308,15 @@ def _ring_beads(img, rmin, rmax, polarity, edge, noise):
     hardware around a tray) are dropped. A ring is seen by its rim, and whether the rim is brighter or darker than
     what surrounds it is not what the frame's polarity says (a ring's interior lies between its rim and the gaps:
     the scale search called bright-rimmed discs dark on frames 15, 30 and 59 of the disc video), so the seeds are
-    tried with both polarities and the one with more circles is used (the given one on a tie).
+    tried with both polarities and the one with more circles is used (the given one on a tie). Seeds that fail
+    every check are tried as partly seen rings (`_refine_select`'s ``partial``): a glare stripe across a disc hides
+    part of its rim (frames 30-59 of the disc video: 11-14 such circles a frame, 3 on frame 0).
     """
     hcand = hough_candidates(img, rmin, rmax, _RING_MIN_DIST)
     best = None
     for pol in (polarity, "dark" if polarity == "bright" else "bright"):
         scand, depth, _ = _ring_seeds(img, rmin, rmax, pol)
-        sel = _refine_select(img, scand, rmin, rmax, pol, edge, noise=noise, depth=depth)
+        sel = _refine_select(img, scand, rmin, rmax, pol, edge, noise=noise, depth=depth, partial=True)
         sx, sy, sr, sidx = sel[0], sel[1], sel[2], sel[6]
         if len(sidx):
             # two cues agree: an empty interior bounded by rims, and a circle's worth of Hough's gradient votes (a
@@ -1446,7 +1449,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         ``"always"``: every bead clear of its neighbours; ``"never"``: none. In all cases a
         fitted radius is used only if it lies within 0.1 r of the refined one, with a blur
         under 0.3 r and a rim narrower than r. Never on filled rims (no bead profile).
-    candidates : {"auto", "seeds", "hough", "both", "filled"}, optional
+    candidates : {"auto", "seeds", "hough", "both", "filled", "rings"}, optional
         Where the candidates come from. ``"auto"`` (default): with a given polarity, the
         distance-transform seeds of `separation_seeds`; where the seeds' circles cover under
         half of the beads' mask, the beads outlined by closed rims of strong gradient
@@ -1457,7 +1460,13 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         ``"seeds"``: the seeds alone (of both polarities with ``polarity="auto"``);
         ``"hough"``: Hough's alone; ``"both"``: seeds and Hough's together; ``"filled"``:
         the filled rims alone (no forward model; the radius half-way across the rim's
-        gradient band).
+        gradient band); ``"rings"``: the touching rings' path alone (`_ring_beads`).
+        The candidates used (``"auto"`` resolved to the path taken; still ``"auto"`` where
+        that was the filled rims', which also sizes by the frame's own edges) are in the returned
+        table's ``attrs["candidates"]``: give them for the other frames of a stack, whose
+        beads are of one kind (`labkit.size_beads` does; on the disc video, frame 57 of 60,
+        crossed by glare, took Hough's alone, 24 circles, where the rings' path of
+        frame 0 gives 59).
     gap_model : bool, optional
         Size touching beads by a model of the blurred gap at each contact instead of the
         dip's middle (see `refine_circles`; acts on the seeds' candidates only). For beads
@@ -1597,19 +1606,23 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         raise ParameterError(f"edge must be 'auto', 'plateau' or 'rim', got {edge!r}.")
     if forward_model not in ("auto", "always", "never"):
         raise ParameterError(f"forward_model must be 'auto', 'always' or 'never', got {forward_model!r}.")
-    if candidates not in ("auto", "hough", "seeds", "both", "filled"):
-        raise ParameterError(f"candidates must be 'auto', 'hough', 'seeds', 'both' or 'filled', got {candidates!r}.")
+    if candidates not in ("auto", "hough", "seeds", "both", "filled", "rings"):
+        raise ParameterError(f"candidates must be 'auto', 'hough', 'seeds', 'both', 'filled' or 'rings', got "
+                             f"{candidates!r}.")
     cols = ["x_px", "y_px", "radius_px", "hough_radius_px", "n_edge", "edge_rms_px", "rim", "model", "partial"]
-    if not refine or (polarity == "auto" and candidates in ("auto", "hough")):
+    if not refine or (polarity == "auto" and candidates in ("auto", "hough", "rings")):
         mode = "hough"                   # the seeds need the polarity; without it, Hough (refine_circles decides)
     else:
         mode = candidates
+    path = mode                          # the candidates used, for ``attrs["candidates"]`` ("auto": set below)
     filled = False
     noise = noise_sigma(img) if refine else 0.0      # the frame's noise, for the edge-contrast rule
     if mode == "filled" and refine:
         cand, x, y, r, n_edge, rms, rim, idx, _ = _filled_beads(img, rmin, rmax, noise)
         partial = np.zeros(len(x), bool)
         filled = True
+    elif mode == "rings":
+        cand, x, y, r, n_edge, rms, rim, idx, partial = _ring_beads(img, rmin, rmax, polarity, edge, noise)
     elif mode == "hough" or not refine:
         cand = hough_candidates(img, rmin, rmax)
         mask = None
@@ -1622,12 +1635,12 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         if mode == "both":
             cand = np.concatenate([cand, hough_candidates(img, rmin, rmax)])
     if len(cand) == 0 and mode != "auto":
-        return pd.DataFrame(columns=cols)
+        return _with_path(pd.DataFrame(columns=cols), path)
     if not refine:
         return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
                              "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False,
                              "model": False, "partial": False})
-    if not filled:
+    if not filled and mode != "rings":
         seeded = np.arange(len(cand)) < (0 if mode == "hough" else n_seed)   # refined with contact edges
         x, y, r, n_edge, rms, rim, idx, partial = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded,
                                                                  gap_model, noise=noise, partial=True)
@@ -1636,6 +1649,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         # lensing core is a ring in it, and its ring gives several seeds); Hough's circles instead
         cand = hough_candidates(img, rmin, rmax)
         x, y, r, n_edge, rms, rim, idx, partial = _refine_select(img, cand, rmin, rmax, polarity, edge, noise=noise)
+        path = "hough"
     elif mode == "auto" and _covered(mask, x[idx], y[idx], r[idx]) < _MIN_COVER:
         # the seeds explain a packing of filled beads; where the circles they give leave most of the beads'
         # mask uncovered, the beads may be seen by their rim only (phase contrast: the interior at the
@@ -1648,6 +1662,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
             cand, x, y, r, n_edge, rms, rim, idx = fcand, fx, fy, fr, fn, frms, frim, fidx
             partial = np.zeros(len(x), bool)
             filled = True
+            path = None                  # (not ``candidates="filled"``'s: the frame's own edges below too)
             if len(idx):
                 # a bead with an intensity edge of its own inside the filled rim (a colloid's dark ring around its
                 # bright core: the filled mask ends at the outer edge of the gradient band, 3-4 px beyond the ring)
@@ -1667,8 +1682,11 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         else:
             # rings (their filled mask is the packing): `_ring_beads`
             cand, x, y, r, n_edge, rms, rim, idx, partial = _ring_beads(img, rmin, rmax, polarity, edge, noise)
+            path = "rings"
+    if mode == "auto":
+        path = "seeds" if path == "auto" else path or "auto"
     if len(cand) == 0:
-        return pd.DataFrame(columns=cols)
+        return _with_path(pd.DataFrame(columns=cols), path)
     idx = idx[np.lexsort((x[idx], y[idx]))]
     r = r.copy()
     model = np.zeros(len(r), bool)
@@ -1698,9 +1716,17 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
             q = np.zeros((0, 6))
         r[idx[use]] = q[:, 3]
         model[idx[use]] = True
-    return pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx], "hough_radius_px": cand[idx, 2],
-                         "n_edge": n_edge[idx].astype(int), "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool),
-                         "model": model[idx], "partial": partial[idx]})
+    return _with_path(pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx],
+                                    "hough_radius_px": cand[idx, 2], "n_edge": n_edge[idx].astype(int),
+                                    "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool), "model": model[idx],
+                                    "partial": partial[idx]}), path)
+
+
+def _with_path(df, path):
+    """``df`` with the candidates `detect_beads` used in ``df.attrs["candidates"]`` (what to give it for the other
+    frames of a stack: one kind of bead, one path)."""
+    df.attrs["candidates"] = path
+    return df
 
 
 def track_beads(detections, *, search_range_px, memory=3, radius_weight=1.0):

@@ -139,6 +139,11 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
     if polarity not in ("auto", "bright", "dark"):
         raise ParameterError(f"polarity must be 'auto', 'bright' or 'dark', got {polarity!r}.")
     rmax = min(a.shape) / 6 if max_radius_px is None else float(max_radius_px)
+    if max_radius_px is None and 0 < min_radius_px and rmax <= min_radius_px:
+        raise ParameterError(f"frame of {a.shape[0]} x {a.shape[1]} px is too small to measure a bead scale in: its "
+                             f"largest trial radius, a sixth of its short side ({rmax:.1f} px), is not above the "
+                             f"smallest ({min_radius_px:g} px); give the radius range (--radius-range, um), or a frame "
+                             f"at least {int(np.floor(6 * min_radius_px)) + 1} px on its short side.")
     if not 0 < min_radius_px < rmax:
         raise ParameterError(f"min_radius_px and max_radius_px must satisfy 0 < min < max, got {min_radius_px} "
                              f"and {rmax}; the largest default is a sixth of the frame's short side.")

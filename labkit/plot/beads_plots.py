@@ -1,10 +1,10 @@
-"""Pictures for `labkit beads`: detections drawn on a frame, and each bead's swelling fit."""
+"""Pictures for `labkit beads`: detections drawn on a frame, each bead's swelling fit, and the radii's distribution."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["overlay", "fits_figure"]
+__all__ = ["overlay", "fits_figure", "radii_figure"]
 
 
 def overlay(img, det, *, line_px=None):
@@ -83,4 +83,47 @@ def fits_figure(det, beads, *, max_beads=24):
         ax.axis("off")
     fig.supxlabel("time (s)", fontsize=8)
     fig.supylabel("radius (um)", fontsize=8)
+    return fig
+
+
+def radii_figure(det):
+    """Histogram of the bead radii (um) on the first and the last frame of ``det``, with their medians.
+
+    Parameters
+    ----------
+    det : pandas.DataFrame
+        Detections with ``frame`` and ``radius_um`` (as `labkit.size_beads`' ``detections``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One histogram per frame shown (one for a single image), on shared bins from the smallest to the largest
+        radius; a dashed line at each median, given in the legend with the number of beads.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> det = pd.DataFrame({"frame": [0, 0, 0, 1, 1, 1], "radius_um": [20.0, 21.0, 22.0, 26.0, 27.0, 28.0]})
+    >>> [t.get_text() for t in radii_figure(det).axes[0].get_legend().get_texts()]
+    ['frame 0: 3 beads, median 21.0 um', 'frame 1: 3 beads, median 27.0 um']
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
+
+    fig, ax = plt.subplots(figsize=(5.0, 3.2), constrained_layout=True)
+    frames = sorted({int(det.frame.min()), int(det.frame.max())}) if len(det) else []
+    r = det.radius_um[det.frame.isin(frames)].to_numpy(float)
+    bins = np.histogram_bin_edges(r, bins=min(40, max(5, int(np.sqrt(len(r)))))) if len(r) else 10
+    for f, colour in zip(frames, ("tab:blue", "tab:orange"), strict=False):
+        rf = det.radius_um[det.frame == f].to_numpy(float)
+        med = float(np.median(rf))
+        ax.hist(rf, bins=bins, color=colour, alpha=0.55, label=f"frame {f}: {len(rf)} beads, median {med:.1f} um")
+        ax.axvline(med, color=colour, ls="--", lw=1)
+    ax.set_xlabel("bead radius (um)")
+    ax.set_ylabel("beads")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    if frames:
+        ax.legend(fontsize=7, frameon=False)
+    else:
+        ax.text(0.5, 0.5, "no bead kept", ha="center", va="center", transform=ax.transAxes)
     return fig

@@ -33,8 +33,11 @@ class BeadAnalysis(Result):
         ``n_good``), calibration, the radius range used (``radius_range_um``,
         ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
         where a measured range was widened to the first frame's refined radii), the ``polarity``,
-        ``gap_model`` (whether touching beads were sized by the gap model) and
-        warnings (``summary.json``).
+        ``gap_model`` (whether touching beads were sized by the gap model), the
+        radii of the kept beads on the first and the last frame
+        (``radius_um_first_frame``, ``radius_um_last_frame``: ``n``, ``median``,
+        ``q25``, ``q75``, um) and warnings (``summary.json``). On a single image
+        there is no fit (``n_good`` 0): the radii are the measurement.
     """
 
     detections: object
@@ -59,14 +62,31 @@ class BeadAnalysis(Result):
 
         return fits_figure(self.detections, self.beads)
 
+    def plot_radii(self):
+        """Histogram of the bead radii on the first and the last frame, a matplotlib Figure."""
+        from labkit.plot.beads_plots import radii_figure
+
+        return radii_figure(self.detections)
+
     def _write_into(self, folder: Path) -> None:
         write_csv(folder / "detections.csv", self.detections)
         write_csv(folder / "beads.csv", self.beads)
         n = self.summary["n_frames"]
-        for name, i in (("overlay_first.png", 0), ("overlay_last.png", n - 1)):
+        for name, i in (("overlay_first.png", 0), ("overlay_last.png", n - 1))[:2 if n > 1 else 1]:
             write_png(folder / name, self.overlay(i))
-        save_figure(self.plot_fits(), folder / "fits.png")
+        if n > 1:                                # (one image: no history to fit)
+            save_figure(self.plot_fits(), folder / "fits.png")
+        save_figure(self.plot_radii(), folder / "radii.png")
         write_json(folder / "summary.json", self.summary)
+
+
+def _quartiles(r):
+    """``n``, ``median``, ``q25`` and ``q75`` of the radii ``r`` (um; None where there is none)."""
+    import numpy as np
+
+    r = np.asarray(r, dtype=float)
+    q = np.percentile(r, [25, 50, 75]).tolist() if len(r) else [None] * 3
+    return {"n": len(r), "median": q[1], "q25": q[0], "q75": q[2]}
 
 
 def _consistent_scales(st, ends, polarity, estimate):
@@ -208,9 +228,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     flat = None if flatten_um is None else flatten_um / px
     cache = {}                                                       # frame 0's detections by gap-model setting
 
-    def detect(i, gm):
+    def detect(i, gm, candidates="auto"):
         return detect_beads(st[i], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat,
-                            gap_model=gm)
+                            gap_model=gm, candidates=candidates)
 
     def frame0(gm):
         if gm not in cache:
@@ -260,9 +280,14 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         # (beads in a monolayer do not overlap: circles overlapping a neighbour by more than a fifth of their summed
         # radii are not counted, as the straddlers and junction circles of shaded spheres would reward that setting)
         gap_model = _n_clear(frame0(True)) >= _n_clear(frame0(False))
+    # one kind of bead in a stack, one path of `detect_beads` (seeds, Hough's, filled rims or rings): the one frame 0
+    # took. Chosen per frame, frame 57 of the disc video (glare across the discs) took Hough's (its seeds' circles
+    # overlapped): 24 circles, median radius 50 px against the rims' 56-59, where the rings' path gives 59 circles
+    # there and its neighbours gave 45-60 (every track of the other discs lost that frame)
+    path = frame0(gap_model).attrs.get("candidates", "auto")
     rows = []
     for i in range(n_frames):
-        df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model)
+        df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model, path)
         df["frame"] = i
         rows.append(df)
         if progress:
@@ -305,5 +330,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                "radius_range_um": [lo, hi], "radius_range_source": range_source,
                "radius_range_widened": widened, "polarity": polarity, "gap_model": bool(gap_model),
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
-               "flatten_um": flatten_um, "warnings": warnings}
+               "flatten_um": flatten_um, "warnings": warnings,
+               "radius_um_first_frame": _quartiles(det.radius_um[det.frame == 0]),
+               "radius_um_last_frame": _quartiles(det.radius_um[det.frame == n_frames - 1])}
     return BeadAnalysis(det, bt, summary, src, st)

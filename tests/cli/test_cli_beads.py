@@ -129,7 +129,11 @@ def test_beads_cli_on_a_noisy_swelling_stack(tmp_path):
     assert np.all(np.abs(g.D_wet_cm2_s / t.D_wet_cm2_s - 1) < 0.15)
     s = json.loads((out / "summary.json").read_text())
     assert s["n_beads"] == len(beads) and s["S"]["mean"] == pytest.approx(g.S.mean())
-    assert (out / "fits.png").exists() and (out / "overlay_first.png").exists()
+    assert (out / "fits.png").exists() and (out / "overlay_first.png").exists() and (out / "radii.png").exists()
+    # the radii of the first and last frames, as in detections.csv; swelling beads end larger
+    first, last = s["radius_um_first_frame"], s["radius_um_last_frame"]
+    assert first["median"] == pytest.approx(det.radius_um[det.frame == 0].median())
+    assert last["n"] == (det.frame == det.frame.max()).sum() and last["median"] > first["median"]
 
 
 def test_calculators():

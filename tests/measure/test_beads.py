@@ -325,3 +325,21 @@ def test_the_touching_rule_keeps_loose_rings_beside_a_pair():
     assert _touching(x, y, r).all()                                  # 2 of 10 touch: no packing to judge by
     xp = np.array([50.0 + 41 * i for i in range(9)] + [2000.0])      # 9 in a row, touching, and one far off
     assert _touching(xp, np.full(10, 100.0), r).tolist() == [True] * 9 + [False]
+
+
+def test_the_path_taken_is_recorded_and_can_be_given_again():
+    # a stack holds one kind of bead: `detect_beads` says in attrs["candidates"] which candidates it used, and
+    # given them it takes that path alone (size_beads gives frame 0's to the other frames). Touching rings with a
+    # known polarity take the rings' fallback (test_touching_rings_with_a_known_polarity_all_found); the same
+    # table, row for row, with candidates="rings"; filled dark beads take the seeds
+    import pandas as pd
+
+    img, _, _ = _ring_patch(6.0, 300)
+    d = detect_beads(img, radius_range_px=(30, 50), polarity="bright")
+    assert d.attrs["candidates"] == "rings"
+    again = detect_beads(img, radius_range_px=(30, 50), polarity="bright", candidates="rings")
+    pd.testing.assert_frame_equal(d, again)
+    dense, _, _ = _dense_dark_patch()
+    assert detect_beads(dense, radius_range_px=(12, 26), polarity="dark").attrs["candidates"] == "seeds"
+    assert detect_beads(dense, radius_range_px=(12, 26), polarity="dark", candidates="hough").attrs["candidates"] \
+        == "hough"

@@ -76,70 +76,99 @@ def test_dense_bright_beads_scale_and_polarity():
     assert 55 < np.median(d.radius_px) < 90
 
 
+def _eye(name):
+    """The hand list of ``tests/measure/data/<name>_eye.csv``: ``x_px``, ``y_px``, ``r_px``, ``cls`` (clear, dim, cut;
+    how each was counted is in the file's header)."""
+    import pandas as pd
+
+    return pd.read_csv(Path(__file__).parent / "data" / f"{name}_eye.csv", comment="#")
+
+
+def _score(d, eye):
+    """Listed beads found, by class, and detections on no listed bead.
+
+    A detection is on a listed bead when its centre lies within half the bead's listed radius of the listed centre
+    and its radius within 25 % of the listed one (the lists' radii are read to 5-10 %; a circle drawn across two beads
+    or fitted to the lit part of one fails either rule); one detection per bead, the nearest, the others false.
+    Returns ``(found, false)``: ``found`` a dict of class -> number found, ``false`` the number of false detections.
+    """
+    ex, ey, er = (eye[c].to_numpy(float) for c in ("x_px", "y_px", "r_px"))
+    best = {}
+    for x, y, r in d[["x_px", "y_px", "radius_px"]].to_numpy(float):
+        dist = np.hypot(ex - x, ey - y)
+        j = int(np.argmin(dist / er))
+        if dist[j] < 0.5 * er[j] and abs(r / er[j] - 1) <= 0.25 and (j not in best or dist[j] < best[j]):
+            best[j] = dist[j]
+    hit = np.zeros(len(eye), bool)
+    hit[list(best)] = True
+    found = {c: int(hit[eye.cls.to_numpy() == c].sum()) for c in ("clear", "dim", "cut")}
+    return found, len(d) - len(best)
+
+
 @needs_real
 @pytest.mark.slow
-def test_dense_bright_beads_in_the_lit_centre():
-    # dense_beads_mono.jpg, counted by eye on the overlay (docs/figures/beads_dense_beads_mono.png) and on
-    # the frame with a 0.4 gamma: 61 beads in the lit disc, every one circled; the others are dim and cut
-    # by the vignetting's edge. Measured 63 circles (2 more on half-lit beads at the rim), none
-    # across two beads, none in a gap (the distance-transform seeds; Hough alone found 50, a few in gaps);
-    # 61 since the range reaches down to the seeds' depths (25-98 px), none across two beads.
+def test_dense_bright_beads_the_clear_ones():
+    # dense_beads_mono.jpg against its hand list (tests/measure/data/dense_beads_mono_eye.csv: 63 clear beads, 14 dim
+    # ones at the vignetting's edge, 3 cut). What holds: the clear ones are found, and no circle lies across two
+    # beads or in a gap. Measured 2026-12-23: 60 of the 63 clear and 2 of the 14 dim found, 1 false of 63 (a circle
+    # fitted to the lit right part of the large vignetted bead at (122, 403)); the 3 clear ones missed are that one and
+    # two at the bottom border whose lower side is dark.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
-    assert 0.9 * 61 <= len(d) <= 61 / 0.95 + 2                     # + 2: the half-lit ones
-    # no circle across two beads: no circle's disk holds another's centre
+    eye = _eye("dense_beads_mono")
+    found, false = _score(d, eye)
+    assert found["clear"] >= 0.9 * np.sum(eye.cls == "clear")
+    assert false < 0.05 * len(d)
     assert not _a_disk_holds_another_centre(d)
 
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 63 of about 90 beads found (the dim ones at the vignetted "
-                   "rim are missed; flattening the light did not help, the arc fit of partly seen beads adds 2: "
-                   "docs/beads.md)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 62 of the 77 beads a person counts (clear and dim) found; "
+                   "12 of the 14 dim ones at the vignetting's edge are missed (docs/beads.md)")
 def test_dense_bright_beads_count():
-    # counted by eye on the frame: about 90 beads fully or mostly visible (75 in the lit centre, 15 dim
-    # ones at the vignetted rim; on the overlay with the seeds 61 in the lit disc, the rest dim and cut by
-    # the vignetting). Measured 63 (range 52-98 px, distance-transform seeds); 50 with Hough alone; 61 with the
-    # range 25-98 px; 61-65 on the frame flattened by a local 5th-95th percentile envelope, a 0.4 or 0.6 gamma or a log.
-    # 2026-12-23: 63, 2 of them partly seen beads (`partial`, the arc fit) at (1444, 540) and (113, 673), both on dim
-    # beads at the vignetting's edge (checked on the overlay at a 0.4 gamma). With the seeds' local threshold between
-    # the frame's morphological opening and closing (envelopes that follow the vignetting) instead of its erosion
-    # and dilation, and a local-range floor of a tenth instead of a quarter: 67, but one bead fewer on the sparse
-    # fluorescent image; not taken. The other rim beads' seeds fail: their visible arc is under a third of a circle
-    # or their half-lit interior gives a circle inside the bead.
+    # the issue's target on dense_beads_mono.jpg: at least 90 % of the 77 clear and dim beads of the hand list, fewer
+    # than 5 % of the detections false. Measured 2026-12-23: 62 found (60 clear, 2 dim), 1 false of 63. The dim beads
+    # have no seed (the seeds' mask ends at the lit disc); seeds from the log of the frame reach them, but their arc
+    # fit finds the lit part's inner edge on most (a circle too small): with those seeds 66, and 105 on the poly photo.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
-    assert 0.9 * 90 <= len(d) <= 90 / 0.95
+    eye = _eye("dense_beads_mono")
+    found, false = _score(d, eye)
+    assert found["clear"] + found["dim"] >= 0.9 * np.sum(eye.cls.isin(["clear", "dim"]))
+    assert false < 0.05 * len(d)
 
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: polydisperse beads, 117 of about 180 circled (many small "
-                   "beads in the gaps have no seed; 2 of the 12 added by the seeds' retry are not beads)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 118 of the 150 beads a person counts found (small beads "
+                   "squeezed between big ones, and the dim ones at the vignetting's edge, missed: docs/beads.md)")
 def test_polydisperse_bright_beads_count():
-    # dense_beads_poly.jpg: about 180 beads of radius 15-90 px by eye (many small ones in the gaps).
-    # Measured: scale 63 px; range 43-98 px from the trials, 79 circles, about 5 of them across several beads
-    # (Hough alone: 45, about 15 across); with the range extended to the seeds' depths (14-98 px), 105 circles,
-    # none holding another's centre (the overlay in docs/beads.md). With the seeds whose rays found no edge
-    # refined again from 1.6 and 2.5 times their depth: 117, the 12 added checked on crops at full size, 10 on
-    # beads missed before (dim ones at the vignetting's edge, small ones in the gaps), 2 not (one across three
-    # small beads at (730, 204), one off a dim bead at (1323, 363)).
-    # 2026-12-23, with OpenCV 5.1 and scikit-image 0.26 (a fresh install): 124, one of them a 13 px circle in the gap
-    # beside the one at (1323, 363), its centre inside that one's disk; since a centre inside another kept circle's
-    # disk is one bead too many (`_greedy_one_per_bead`) and partly seen beads are fitted by their arc: 125, 2 of them
-    # partial, at (1244, 229) on a dim bead at the vignetting's edge and at (64, 864) inside a dim bead, too small.
+    # the issue's target on dense_beads_poly.jpg against its hand list (tests/measure/data/dense_beads_poly_eye.csv:
+    # 139 clear beads of radius 13-90 px, 11 dim, 9 cut). The earlier count of "about 180" was a rough whole-frame
+    # estimate; the list counts each bead. Measured 2026-12-23: 118 found (117 clear, 1 dim), 6 false of 125: one
+    # across two beads at (730, 204), one across a dim bead and small ones at (1324, 363), one across two small beads
+    # and a gap at (290, 861), one in a gap at (773, 90), one too small inside a bead at (64, 864), one 27 px off its
+    # bead at (989, 74). Of the 22 clear ones missed, 9 are small (r < 30 px) between big ones, overlapping them in
+    # projection; the others dim, at the top left, or cut by the border.
     _, d = _auto(_frame("dense_beads_poly.jpg"))
-    assert 0.9 * 180 <= len(d) <= 180 / 0.95
+    eye = _eye("dense_beads_poly")
+    found, false = _score(d, eye)
+    assert found["clear"] + found["dim"] >= 0.9 * np.sum(eye.cls.isin(["clear", "dim"]))
+    assert false < 0.05 * len(d)
 
 
 @needs_real
 @pytest.mark.slow
 def test_polydisperse_bright_beads_range_reaches_the_small_ones():
-    # what holds on dense_beads_poly.jpg: the smallest beads (radius about 15-20 px by eye) lie inside the
-    # measured range, at least 100 circles (measured 125 on 2026-12-23, 117 on 2026-12-15; 105 before the seeds'
-    # retry; 79 before the range reached them), and none across
-    # several beads: no circle's disk holds another's centre
+    # what holds on dense_beads_poly.jpg: the smallest beads (radius 13-20 px in the hand list) lie inside the
+    # measured range; most of the clear beads of the hand list are found, fewer than 5 % of the detections are false,
+    # and no circle's disk holds another's centre. Measured 2026-12-23: 117 of the 139 clear ones, 6 false of 125.
+    # At least 110: the count moved by 7 circles between library versions (OpenCV 4 and scikit-image 0.25 to OpenCV
+    # 5.1 and scikit-image 0.26, nothing pinned), and 110 is still 79 % of the clear ones.
     s, d = _auto(_frame("dense_beads_poly.jpg"))
+    found, false = _score(d, _eye("dense_beads_poly"))
     assert s.radius_range_px[0] < 20
-    assert len(d) >= 100
+    assert found["clear"] >= 110
+    assert false < 0.05 * len(d)
     assert not _a_disk_holds_another_centre(d)
 
 
@@ -317,6 +346,54 @@ def test_disc_video_tracked_without_a_range():
     assert (g.frame.nunique() == 10).sum() >= 50
     assert g.radius_px.std().median() < 1.0
     assert res.summary["radius_range_um"][0] > 30
+
+
+@pytest.fixture(scope="module")
+def disc_video_60():
+    """`labkit.size_beads` on the 60 frames of the disc video, no range (about 50 s): ``(result, n_frames, last)``."""
+    import labkit
+    from labkit.io import open_stack
+
+    st = open_stack(REAL / "particletracker_discs.mp4", pixel_size_um=1.0, interval_s=1.0)
+    frames = np.stack([st[i] for i in range(len(st))])
+    return labkit.size_beads(frames, pixel_size_um=1.0, interval_s=1.0), len(frames), frames[-1]
+
+
+@needs_real
+@pytest.mark.slow
+def test_disc_video_tracked_over_all_60_frames(disc_video_60):
+    # size_beads on all 60 frames of the disc video, no range (the discs stay in view and barely move; from about
+    # frame 30 glare stripes cross them). The range is the majority's of five frames (dark, 34.1-60.9 px; the rings'
+    # path tries both polarities and reads the bright rims on every frame either way). Before (each frame choosing
+    # its own path, ring seeds never tried as partly seen rings): frame 57 took Hough's candidates alone, 19 circles
+    # kept (median radius 50 px, the interiors) against 44-46 on frames 54-59, which capped the tracks over all 60
+    # frames at 14; 40 ran first to last frame; DISCS0 found on frame 59: 43, 1 off; median within-track radius std
+    # 1.51 px. Measured now (frame 0's path, the rings', on every frame; failed ring seeds tried as arcs):
+    # 50-72 circles a frame, DISCS0 found on frames 30, 45 and 59: 63, 55 and 51 (2, 1 and 1 off), 79 tracks kept,
+    # 33 over all 60 frames, 49 first to last, median within-track radius std 1.20 px. The bounds lie between the
+    # two runs (the discs under the glare stripes are still missed, 17-21 a frame on frames 45-59)
+    res, n, last = disc_video_60
+    det = res.detections
+    counts = det.groupby("frame").size().reindex(range(n), fill_value=0)
+    assert counts.between(45, 80).all()                              # 45: 0.9 of the fewest measured (50)
+    f59, off59, n59 = _hits(det[det.frame == n - 1], DISCS0, 30, 0, last.shape)   # 30 px: half a radius
+    assert f59 >= 48 and off59 < 0.05 * n59                          # 48: between 43 (before) and 51
+    g = det.groupby("particle")
+    assert (g.frame.nunique() == n).sum() >= 28                      # 28: twice the 14 of before (measured 33)
+    assert ((g.frame.min() == 0) & (g.frame.max() == n - 1)).sum() >= 45   # between 40 (before) and 49
+    assert g.radius_px.std().median() < 1.35                         # between 1.20 (now) and 1.51 (before)
+
+
+@needs_real
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 33 of the about 70 discs tracked over all 60 frames (the "
+                   "discs crossed by the glare stripes of frames 30-59 are missed, 17-21 a frame: docs/beads.md)")
+def test_disc_video_most_discs_tracked_over_the_whole_video(disc_video_60):
+    # the issue's target: the discs stay in view (they barely move), so tracks should span the video: at least 90 %
+    # of the 72 discs of frame 0's list (DISCS0) tracked over all 60 frames. Measured 2026-12-23: 33
+    res, n, _ = disc_video_60
+    g = res.detections.groupby("particle")
+    assert (g.frame.nunique() == n).sum() >= 0.9 * len(DISCS0)
 
 
 @needs_real

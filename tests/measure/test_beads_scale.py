@@ -129,6 +129,11 @@ def test_wrong_explicit_range_is_caught_both_ways():
 def test_scale_rejects_a_bad_frame():
     with pytest.raises(ParameterError, match="2-D image"):
         estimate_bead_scale(np.zeros((3, 40, 40)))
+    # a frame too small for the default trial radii is named as such, with the fix (not the API's bounds)
+    with pytest.raises(ParameterError, match=r"frame of 20 x 20 px is too small.*--radius-range.*25 px"):
+        estimate_bead_scale(np.zeros((20, 20)))
+    with pytest.raises(ParameterError, match="min_radius_px and max_radius_px"):
+        estimate_bead_scale(np.zeros((40, 40)), min_radius_px=5, max_radius_px=4)
 
 
 @pytest.mark.parametrize("rim_px, interior", [(2.0, 0.6), (3.0, 0.5)])
@@ -233,9 +238,17 @@ def test_swelling_beads_that_come_to_touch_without_a_range(gap_model):
         assert abs(s_mean - 1.3) > 0.03
 
 
-def test_a_single_image_keeps_its_beads():
+def test_a_single_image_keeps_its_beads(tmp_path):
     # the default min_track is a tenth of the stack, at least 3, but at most the stack: on one image every bead is a
     # one-frame track and is kept (with min_track 3 all 12 were dropped and detections.csv was empty)
     img = _example_image()
     res = labkit.size_beads(img[None], pixel_size_um=1.0, interval_s=1.0)
     assert res.summary["min_track"] == 1 and res.summary["n_beads"] == 12 and len(res.detections) == 12
+    # its radii are the measurement: in the summary (the example's beads have radius 20 px, 1 um a px: within the
+    # 0.2 px of detect_beads' own doctest) and drawn as a histogram; no fits.png (no history) and no second overlay
+    q = res.summary["radius_um_first_frame"]
+    assert q["n"] == 12 and abs(q["median"] - 20) < 0.2 and q["q25"] <= q["median"] <= q["q75"]
+    assert res.summary["radius_um_last_frame"] == q
+    out = res.write(tmp_path / "one")
+    assert sorted(p.name for p in out.iterdir()) == ["beads.csv", "detections.csv", "overlay_first.png", "radii.png",
+                                                      "summary.json"]
