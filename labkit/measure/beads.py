@@ -61,7 +61,7 @@
 4. **Forward model** (`forward_fit_radii`): beads whose profile has a rim (dye at the
    surface), clear of their neighbours, are sized by fitting a blurred disk with a
    blurred rim to their mean radial profile, which puts the edge on the rim's outer
-   flank whatever the rim's height and width.
+   flank whatever the rim's height and width (from two starts, the lower cost kept).
 5. **Tracking**: trackpy's ``link`` over frames on the position and the (weighted) radius,
    with memory so that beads missed in a frame keep their identity; `drop_short_tracks`
    removes stubs.
@@ -883,7 +883,10 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     quarter of a pixel apart) is fitted, all beads at once by Levenberg-Marquardt, with
     `_profile_model`: background, core and rim amplitudes, outer radius, rim width and blur.
     A bright rim (dye at the surface) moves the half-level of a plain step outward; the model
-    puts the edge where the rim's outer flank is, whatever the rim's height and width.
+    puts the edge where the rim's outer flank is, whatever the rim's height and width. Each
+    bead is fitted from its given radius and from a tenth less, and the fit of lower cost
+    kept: a rim blurred over about its width pushes an edge-based radius out by up to 8 %,
+    and from there alone the fit can end in a second minimum (docs/beads.md, Pipeline 5).
 
     Parameters
     ----------
@@ -947,12 +950,12 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
             return out
 
     def resid(q):
-        return _profile_model(q, t) - y
+        return _profile_model(q, t) - np.tile(y, (len(q) // B, 1))     # (several starts: rows of y repeated)
 
     h = np.array([1e-4, 1e-4, 1e-4, 1e-5, 1e-4, 1e-5])
 
     def lm(q, free):
-        lam = np.full(B, 1e-2)
+        lam = np.full(len(q), 1e-2)
         res = resid(q)
         cost = np.sum(res**2, axis=1)
         for _ in range(n_iter):
@@ -969,14 +972,20 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
             res = np.where(better[:, None], rn, res)
             cost = np.where(better, cn, cost)
             lam = np.where(better, lam / 3, lam * 4)
-        return q
+        return q, cost
 
     # the blur is the frame's (optics and smoothing), not the bead's: fit it, take the beads' median,
-    # and refit with it fixed (a rim about as narrow as the blur otherwise trades width, height and blur)
-    q = lm(q, np.ones(6, bool))
+    # and refit with it fixed (a rim about as narrow as the blur otherwise trades width, height and blur).
+    # Started from the given radius alone, a rim blurred over about its width falls into a second minimum: a wide,
+    # faint "rim" and the outer radius at the half-level edge, which such a rim pushes out by 1-3 px (a bead of
+    # 40 px with a 4 px rim blurred by 6 px: 43.3 px from 42-44, 40.6-40.9 from 38-40). So each bead is fitted
+    # from its radius and from a tenth less (the largest push measured, 8 %), and the fit of lower cost kept
+    starts = np.concatenate([q, q * np.array([1, 1, 1, 0.9, 1, 1])])
+    qq, cost = lm(starts, np.ones(6, bool))
+    q = np.where((cost[:B] <= cost[B:])[:, None], qq[:B], qq[B:])
     if B >= 3:
         q[:, 5] = np.median(np.abs(q[:, 5]) * c[:, 2]) / c[:, 2]
-        q = lm(q, np.array([True, True, True, True, True, False]))
+        q, _ = lm(q, np.array([True, True, True, True, True, False]))
     out = q.copy()
     out[:, 3] = q[:, 3] * c[:, 2]
     out[:, 4] = np.abs(q[:, 4]) * c[:, 2]

@@ -154,6 +154,41 @@ def test_dye_rimmed_beads_within_a_tenth_of_a_pixel(rim_px, interior):
     assert np.median(plain.radius_px - R[k]) > 0.1                  # the model is what makes the difference
 
 
+@pytest.mark.parametrize("rim_px, interior", [(3.0, 0.5), (3.8, 0.4)])
+def test_dye_rimmed_beads_blurred_over_their_rim_width(rim_px, interior):
+    # a rim blurred over about its own width (blur 3 px, radius 15 px, 700 photons) pushes the half-level edge out by
+    # 1.4-1.6 px; the forward model started from there fell into a second minimum (a wide faint "rim", the radius at
+    # that edge) on half the beads, and left the others out: median error +1.16 to +1.56 px (seeds 1-3, this
+    # layout). Fitted from the radius and from a tenth less, the lower cost kept: +0.43 to +0.61 px, every bead
+    # modelled. Not the 0.1 px of a sharper rim: at this blur the rim's width, height and the blur trade (fits
+    # started from 0.85-1 of the radius end from -0.38 to +0.55 px). Bound 0.8 px: above every seed's error now,
+    # under 0.7 of the smallest before
+    rng = np.random.default_rng(1)
+    pos = _grid(15.0, (300, 400), 45.0)
+    R = 15.0 + rng.uniform(-0.3, 0.3, len(pos))
+    img, _ = render_beads(pos, R, np.ones(len(pos)), (300, 400), rim_px=rim_px, interior=interior, blur_px=3.0,
+                          photons=700, seed=1)
+    df = detect_beads(img, radius_range_px=(10, 22))
+    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    assert len(df) >= len(pos) - 1 and df.model.mean() > 0.9
+    assert abs(np.median(df.radius_px - R[k])) < 0.8
+
+
+@pytest.mark.xfail(strict=True, reason="a rim blurred beyond its width (2 px, blur 3 px) shows no bump for the forward "
+                   "model's gate (under 2 % of the core's contrast): the half-level edge, about 1 px (7 %) large")
+def test_dye_rimmed_beads_blurred_beyond_their_rim_width():
+    # measured 2026-12-23: radius 15 px, rim 2 px at 0.6 of the interior, blur 3 px, 700 photons: median error +1.0 px
+    # (+1.1 px at radius 40 px); the target of the sharper rims, 0.1 px
+    rng = np.random.default_rng(1)
+    pos = _grid(15.0, (300, 400), 45.0)
+    R = 15.0 + rng.uniform(-0.3, 0.3, len(pos))
+    img, _ = render_beads(pos, R, np.ones(len(pos)), (300, 400), rim_px=2.0, interior=0.6, blur_px=3.0, photons=700,
+                          seed=1)
+    df = detect_beads(img, radius_range_px=(10, 22))
+    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    assert abs(np.median(df.radius_px - R[k])) < 0.1
+
+
 @pytest.mark.slow
 def test_swelling_stack_of_dye_rimmed_beads_without_a_radius_range():
     # the targets per bead: R_wet within 0.5 %, S within 0.01, D_wet within 15 %, no stub track
