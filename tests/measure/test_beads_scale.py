@@ -136,22 +136,31 @@ def test_scale_rejects_a_bad_frame():
         estimate_bead_scale(np.zeros((40, 40)), min_radius_px=5, max_radius_px=4)
 
 
+def _rimmed_beads(rim_px, interior, *, blur_px=1.2, rng_seed=1):
+    """Dye-rimmed beads of radius 15 +- 0.3 px on a 45 px grid, 700 photons: ``(frame, centres, radii)``."""
+    rng = np.random.default_rng(rng_seed)
+    pos = _grid(15.0, (300, 400), 45.0)
+    R = 15.0 + rng.uniform(-0.3, 0.3, len(pos))
+    img, _ = render_beads(pos, R, np.ones(len(pos)), (300, 400), rim_px=rim_px, interior=interior, blur_px=blur_px,
+                          photons=700, seed=1)
+    return img, pos, R
+
+
+def _median_radius_error(df, pos, R):
+    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
+    return float(np.median(df.radius_px - R[k]))
+
+
 @pytest.mark.parametrize("rim_px, interior", [(2.0, 0.6), (3.0, 0.5)])
 def test_dye_rimmed_beads_within_a_tenth_of_a_pixel(rim_px, interior):
     # the issue: dye-rimmed beads of radius 15 px at 700 photons within 0.1 px. Measured median errors
     # 0.02-0.06 px with the forward model (seeds 0-2), 0.14-0.75 px with the half-level/flank edges alone
-    rng = np.random.default_rng(3)
-    pos = _grid(15.0, (300, 400), 45.0)
-    R = 15.0 + rng.uniform(-0.3, 0.3, len(pos))
-    img, _ = render_beads(pos, R, np.ones(len(pos)), (300, 400), rim_px=rim_px, interior=interior, photons=700,
-                          seed=1)
+    img, pos, R = _rimmed_beads(rim_px, interior, rng_seed=3)
     df = detect_beads(img, radius_range_px=(10, 22))
-    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
     assert len(df) >= len(pos) - 1 and df.model.mean() > 0.9
-    assert abs(np.median(df.radius_px - R[k])) < 0.1
+    assert abs(_median_radius_error(df, pos, R)) < 0.1
     plain = detect_beads(img, radius_range_px=(10, 22), forward_model="never")
-    _, k = cKDTree(pos).query(plain[["x_px", "y_px"]].to_numpy())
-    assert np.median(plain.radius_px - R[k]) > 0.1                  # the model is what makes the difference
+    assert _median_radius_error(plain, pos, R) > 0.1                 # the model is what makes the difference
 
 
 @pytest.mark.parametrize("rim_px, interior", [(3.0, 0.5), (3.8, 0.4)])
@@ -163,30 +172,19 @@ def test_dye_rimmed_beads_blurred_over_their_rim_width(rim_px, interior):
     # modelled. Not the 0.1 px of a sharper rim: at this blur the rim's width, height and the blur trade (fits
     # started from 0.85-1 of the radius end from -0.38 to +0.55 px). Bound 0.8 px: above every seed's error now,
     # under 0.7 of the smallest before
-    rng = np.random.default_rng(1)
-    pos = _grid(15.0, (300, 400), 45.0)
-    R = 15.0 + rng.uniform(-0.3, 0.3, len(pos))
-    img, _ = render_beads(pos, R, np.ones(len(pos)), (300, 400), rim_px=rim_px, interior=interior, blur_px=3.0,
-                          photons=700, seed=1)
+    img, pos, R = _rimmed_beads(rim_px, interior, blur_px=3.0)
     df = detect_beads(img, radius_range_px=(10, 22))
-    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
     assert len(df) >= len(pos) - 1 and df.model.mean() > 0.9
-    assert abs(np.median(df.radius_px - R[k])) < 0.8
+    assert abs(_median_radius_error(df, pos, R)) < 0.8
 
 
 @pytest.mark.xfail(strict=True, reason="a rim blurred beyond its width (2 px, blur 3 px) shows no bump for the forward "
                    "model's gate (under 2 % of the core's contrast): the half-level edge, about 1 px (7 %) large")
 def test_dye_rimmed_beads_blurred_beyond_their_rim_width():
-    # measured 2026-12-23: radius 15 px, rim 2 px at 0.6 of the interior, blur 3 px, 700 photons: median error +1.0 px
-    # (+1.1 px at radius 40 px); the target of the sharper rims, 0.1 px
-    rng = np.random.default_rng(1)
-    pos = _grid(15.0, (300, 400), 45.0)
-    R = 15.0 + rng.uniform(-0.3, 0.3, len(pos))
-    img, _ = render_beads(pos, R, np.ones(len(pos)), (300, 400), rim_px=2.0, interior=0.6, blur_px=3.0, photons=700,
-                          seed=1)
-    df = detect_beads(img, radius_range_px=(10, 22))
-    _, k = cKDTree(pos).query(df[["x_px", "y_px"]].to_numpy())
-    assert abs(np.median(df.radius_px - R[k])) < 0.1
+    # measured 2026-12-23: radius 15 px, rim 2 px at 0.6 of the interior, blur 3 px, 700 photons: median error
+    # +1.01 px, no bead modelled (+1.1 px at radius 40 px); the target of the sharper rims, 0.1 px
+    img, pos, R = _rimmed_beads(2.0, 0.6, blur_px=3.0)
+    assert abs(_median_radius_error(detect_beads(img, radius_range_px=(10, 22)), pos, R)) < 0.1
 
 
 @pytest.mark.slow
