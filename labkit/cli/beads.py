@@ -38,7 +38,7 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
 
     Writes OUT/detections.csv, OUT/beads.csv, OUT/summary.json, OUT/overlay_first.png,
     OUT/overlay_last.png, OUT/radii.png (the radii on the first and last frame) and
-    OUT/fits.png (a single image has no last frame and no history to fit: neither).
+    OUT/fits.png; a single image gets neither overlay_last.png nor fits.png.
     """
     from labkit._atomic import check_output_folder
     from labkit.cli._format import measured
@@ -68,7 +68,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
         q = s["radius_um_first_frame"]
         size = (f"radius median {q['median']:.3g} um (quartiles {q['q25']:.3g}-{q['q75']:.3g} um)" if q["n"]
                 else "no bead kept")
-        click.echo(f"1 frame: {q['n']} beads, {size}; no swelling fit (it needs a time-lapse); outputs in {out}/")
+        click.echo(f"1 frame: {q['n']} beads{short}, {size}; no swelling fit (it needs a time-lapse); "
+                   f"outputs in {out}/")
         return
     click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
                f"{s['n_good']} good fits: bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "

@@ -1646,9 +1646,9 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     if len(cand) == 0 and mode != "auto":
         return _with_path(pd.DataFrame(columns=cols), path)
     if not refine:
-        return pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
-                             "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan, "rim": False,
-                             "model": False, "partial": False})
+        return _with_path(pd.DataFrame({"x_px": cand[:, 0], "y_px": cand[:, 1], "radius_px": cand[:, 2],
+                                        "hough_radius_px": cand[:, 2], "n_edge": 0, "edge_rms_px": np.nan,
+                                        "rim": False, "model": False, "partial": False}), path)
     if not filled and mode != "rings":
         seeded = np.arange(len(cand)) < (0 if mode == "hough" else n_seed)   # refined with contact edges
         x, y, r, n_edge, rms, rim, idx, partial = _refine_select(img, cand, rmin, rmax, polarity, edge, seeded,

@@ -86,19 +86,23 @@ def fits_figure(det, beads, *, max_beads=24):
     return fig
 
 
-def radii_figure(det):
-    """Histogram of the bead radii (um) on the first and the last frame of ``det``, with their medians.
+def radii_figure(det, frames=None):
+    """Histogram of the bead radii (um) on two frames of ``det`` (the first and the last), with their medians.
 
     Parameters
     ----------
     det : pandas.DataFrame
         Detections with ``frame`` and ``radius_um`` (as `labkit.size_beads`' ``detections``).
+    frames : sequence of int, optional
+        The frames to show, at most two (default: the first and the last frame in ``det``).
+        A frame without beads (or with none of finite radius) is named in the legend.
 
     Returns
     -------
     matplotlib.figure.Figure
-        One histogram per frame shown (one for a single image), on shared bins from the smallest to the largest
-        radius; a dashed line at each median, given in the legend with the number of beads.
+        One histogram per frame (one for a single image) on shared bins from the smallest to the
+        largest finite radius, a dashed line at each median; the legend, above the axes, gives each
+        frame's number of beads and median.
 
     Examples
     --------
@@ -106,16 +110,24 @@ def radii_figure(det):
     >>> det = pd.DataFrame({"frame": [0, 0, 0, 1, 1, 1], "radius_um": [20.0, 21.0, 22.0, 26.0, 27.0, 28.0]})
     >>> [t.get_text() for t in radii_figure(det).axes[0].get_legend().get_texts()]
     ['frame 0: 3 beads, median 21.0 um', 'frame 1: 3 beads, median 27.0 um']
+    >>> [t.get_text() for t in radii_figure(det, frames=(0, 2)).axes[0].get_legend().get_texts()]
+    ['frame 0: 3 beads, median 21.0 um', 'frame 2: no bead']
     """
     import matplotlib.pyplot as plt
     from matplotlib.ticker import MaxNLocator
 
-    fig, ax = plt.subplots(figsize=(5.0, 3.2), constrained_layout=True)
-    frames = sorted({int(det.frame.min()), int(det.frame.max())}) if len(det) else []
-    r = det.radius_um[det.frame.isin(frames)].to_numpy(float)
+    fig, ax = plt.subplots(figsize=(5.0, 3.4), constrained_layout=True)
+    if frames is None:
+        frames = sorted({int(det.frame.min()), int(det.frame.max())}) if len(det) else []
+    frames = list(dict.fromkeys(int(f) for f in frames))[:2]
+    ok = np.isfinite(det.radius_um.to_numpy(float))
+    r = det.radius_um[ok & det.frame.isin(frames).to_numpy()].to_numpy(float)
     bins = np.histogram_bin_edges(r, bins=min(40, max(5, int(np.sqrt(len(r)))))) if len(r) else 10
     for f, colour in zip(frames, ("tab:blue", "tab:orange"), strict=False):
-        rf = det.radius_um[det.frame == f].to_numpy(float)
+        rf = det.radius_um[ok & (det.frame == f).to_numpy()].to_numpy(float)
+        if len(rf) == 0:
+            ax.plot([], [], color=colour, label=f"frame {f}: no bead")
+            continue
         med = float(np.median(rf))
         ax.hist(rf, bins=bins, color=colour, alpha=0.55, label=f"frame {f}: {len(rf)} beads, median {med:.1f} um")
         ax.axvline(med, color=colour, ls="--", lw=1)
@@ -123,7 +135,7 @@ def radii_figure(det):
     ax.set_ylabel("beads")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     if frames:
-        ax.legend(fontsize=7, frameon=False)
+        ax.legend(fontsize=7, frameon=False, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2)
     else:
         ax.text(0.5, 0.5, "no bead kept", ha="center", va="center", transform=ax.transAxes)
     return fig

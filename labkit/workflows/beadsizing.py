@@ -66,7 +66,8 @@ class BeadAnalysis(Result):
         """Histogram of the bead radii on the first and the last frame, a matplotlib Figure."""
         from labkit.plot.beads_plots import radii_figure
 
-        return radii_figure(self.detections)
+        n = self.summary["n_frames"]
+        return radii_figure(self.detections, frames=(0, n - 1) if n > 1 else (0,))
 
     def _write_into(self, folder: Path) -> None:
         write_csv(folder / "detections.csv", self.detections)
@@ -81,10 +82,11 @@ class BeadAnalysis(Result):
 
 
 def _quartiles(r):
-    """``n``, ``median``, ``q25`` and ``q75`` of the radii ``r`` (um; None where there is none)."""
+    """``n``, ``median``, ``q25`` and ``q75`` of the finite radii of ``r`` (um; None where there is none)."""
     import numpy as np
 
     r = np.asarray(r, dtype=float)
+    r = r[np.isfinite(r)]
     q = np.percentile(r, [25, 50, 75]).tolist() if len(r) else [None] * 3
     return {"n": len(r), "median": q[1], "q25": q[0], "q75": q[2]}
 
@@ -280,14 +282,18 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         # (beads in a monolayer do not overlap: circles overlapping a neighbour by more than a fifth of their summed
         # radii are not counted, as the straddlers and junction circles of shaded spheres would reward that setting)
         gap_model = _n_clear(frame0(True)) >= _n_clear(frame0(False))
-    # one kind of bead in a stack, one path of `detect_beads` (seeds, Hough's, filled rims or rings): the one frame 0
-    # took. Chosen per frame, frame 57 of the disc video (glare across the discs) took Hough's (its seeds' circles
-    # overlapped): 24 circles, median radius 50 px against the rims' 56-59, where the rings' path gives 59 circles
-    # there and its neighbours gave 45-60 (every track of the other discs lost that frame)
-    path = frame0(gap_model).attrs.get("candidates", "auto")
+    # one kind of bead in a stack, one path of `detect_beads` (seeds, Hough's, filled rims or rings): the one the
+    # first frame with beads took (a frame without any, e.g. before the beads come into view, says nothing of them).
+    # Chosen per frame, frame 57 of the disc video (glare across the discs) took Hough's (its seeds' circles
+    # overlapped): 24 circles (19 in tracks of at least 6 frames), median radius 50 px against the rims' 56-59, where
+    # the rings' path gives 59 circles there and its neighbours gave 45-60 (every track of the other discs lost that
+    # frame). The filled rims' path is "auto" (it also sizes by the frame's own edges): those frames choose again
+    path = None
     rows = []
     for i in range(n_frames):
-        df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model, path)
+        df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model, path or "auto")
+        if path is None and len(df):
+            path = df.attrs.get("candidates", "auto")
         df["frame"] = i
         rows.append(df)
         if progress:

@@ -1,5 +1,7 @@
 """Automatic bead scale, the forward model of rimmed beads, radius-aware tracking and stub tracks."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -285,3 +287,21 @@ def test_a_single_image_keeps_its_beads(tmp_path):
     out = res.write(tmp_path / "one")
     assert sorted(p.name for p in out.iterdir()) == ["beads.csv", "detections.csv", "overlay_first.png", "radii.png",
                                                       "summary.json"]
+
+
+def test_a_blank_first_frame_does_not_choose_the_path():
+    # every frame takes the detection path of the first frame with beads: a blank first frame (before the beads come
+    # into view) has none, and its path (the rings', the last fallback) cost the filled beads of sample_data's
+    # swelling stack most of their circles: 2-3 of 8 a frame and 3 tracks kept (found in review). Now as without it
+    from labkit.io import open_stack
+
+    st = open_stack(Path(__file__).resolve().parents[2] / "sample_data" / "swelling.tif")
+    a = np.stack([np.asarray(st[i]) for i in range(0, 51, 5)])
+    blank = a.copy()
+    blank[0] = np.median(a[0])
+    kw = dict(radius_range_um=(80, 240), polarity="bright", pixel_size_um=4.0, interval_s=1.0)
+    without = labkit.size_beads(a[1:], **kw).detections.groupby("frame").size().tolist()
+    res = labkit.size_beads(blank, **kw)
+    assert res.detections.groupby("frame").size().tolist() == without and res.summary["n_beads"] == 8
+    assert res.summary["radius_um_first_frame"] == {"n": 0, "median": None, "q25": None, "q75": None}
+
