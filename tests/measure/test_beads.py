@@ -343,3 +343,21 @@ def test_the_path_taken_is_recorded_and_can_be_given_again():
     assert detect_beads(dense, radius_range_px=(12, 26), polarity="dark").attrs["candidates"] == "seeds"
     assert detect_beads(dense, radius_range_px=(12, 26), polarity="dark", candidates="hough").attrs["candidates"] \
         == "hough"
+
+
+@pytest.mark.xfail(strict=True, reason="small beads blurred over a fifth of their radius come out large: the interior, "
+                   "sampled at 0.5-0.7 r, lies on the blurred edge's shoulder: the half level is low (docs/beads.md)")
+def test_small_blurred_beads_are_sized_within_a_tenth_of_a_pixel():
+    # found 2026-12-23 by a sweep of radius and blur on noise-free flat disks (63 beads of radius 6 px on a grid of
+    # 2.6 radii): blur 0.8, 1.2, 1.6, 2.2 px give median errors +0.07, +0.15, +0.29, +0.69 px; at radius 12 px,
+    # +0.00 to +0.06 px up to a blur of 2.2 px and +0.24 px at 3 px. Re-levelling the interior by a blurred step's
+    # shoulder (iterated) halved the errors but did not remove them (the 1-D step is not a blurred disk at these
+    # sizes); forward_model="always" gives +0.05 to +0.68 px there. Target: within 0.1 px at blur 1.6 px
+    rng = np.random.default_rng(0)
+    ys, xs = np.arange(9.0, 115.0, 15.6), np.arange(9.0, 139.0, 15.6)
+    pos = np.array([[x, y] for y in ys for x in xs]) + rng.uniform(-1, 1, (len(ys) * len(xs), 2))
+    img, _ = render_beads(pos, np.full(len(pos), 6.0), np.ones(len(pos)), (124, 148), blur_px=1.6, photons=0,
+                          read_noise=0, seed=1)
+    d = detect_beads(img, radius_range_px=(4.2, 8.4), polarity="bright")
+    assert len(d) == len(pos)
+    assert abs(np.median(d.radius_px) - 6.0) < 0.1
