@@ -1472,10 +1472,10 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         gradient band); ``"rings"``: the touching rings' path alone (`_ring_beads`).
         The candidates used (``"auto"`` resolved to the path taken; still ``"auto"`` where
         that was the filled rims', which also sizes by the frame's own edges) are in the returned
-        table's ``attrs["candidates"]``: give them for the other frames of a stack, whose
-        beads are of one kind (`labkit.size_beads` does; on the disc video, frame 57 of 60,
-        crossed by glare, took Hough's alone, 24 circles, where the rings' path of
-        frame 0 gives 59).
+        table's ``attrs["candidates"]``: rings stay rings, so `labkit.size_beads` gives
+        ``"rings"`` to every frame of a stack whose first frame with beads took it (on the disc
+        video, frame 57 of 60, crossed by glare, took Hough's alone, 24 circles, where the
+        rings' path gives 59).
     gap_model : bool, optional
         Size touching beads by a model of the blurred gap at each contact instead of the
         dip's middle (see `refine_circles`; acts on the seeds' candidates only). For beads

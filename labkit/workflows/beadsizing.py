@@ -282,18 +282,19 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         # (beads in a monolayer do not overlap: circles overlapping a neighbour by more than a fifth of their summed
         # radii are not counted, as the straddlers and junction circles of shaded spheres would reward that setting)
         gap_model = _n_clear(frame0(True)) >= _n_clear(frame0(False))
-    # one kind of bead in a stack, one path of `detect_beads` (seeds, Hough's, filled rims or rings): the one the
-    # first frame with beads took (a frame without any, e.g. before the beads come into view, says nothing of them).
-    # Chosen per frame, frame 57 of the disc video (glare across the discs) took Hough's (its seeds' circles
-    # overlapped): 24 circles (19 in tracks of at least 6 frames), median radius 50 px against the rims' 56-59, where
-    # the rings' path gives 59 circles there and its neighbours gave 45-60 (every track of the other discs lost that
-    # frame). The filled rims' path is "auto" (it also sizes by the frame's own edges): those frames choose again
+    # rings stay rings: where the first frame with beads (a frame without any, e.g. before the beads come into view,
+    # says nothing of them) took the rings' path of `detect_beads`, every frame takes it. Chosen per frame, frame 57
+    # of the disc video (glare across the discs) took Hough's (its seeds' circles overlapped): 24 circles (19 in
+    # tracks of at least 6 frames), median radius 50 px against the rims' 56-59, where the rings' path gives 59
+    # circles there and its neighbours gave 45-60 (every track of the other discs lost that frame). Filled beads keep
+    # choosing per frame: dry hydrogel beads are dark disks and swollen ones may show a bright lensing core, which
+    # the seeds' path hands to Hough's candidates (its seeds' circles overlap)
     path = None
     rows = []
     for i in range(n_frames):
         df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model, path or "auto")
         if path is None and len(df):
-            path = df.attrs.get("candidates", "auto")
+            path = "rings" if df.attrs.get("candidates") == "rings" else "auto"
         df["frame"] = i
         rows.append(df)
         if progress:

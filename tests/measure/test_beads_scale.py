@@ -290,7 +290,7 @@ def test_a_single_image_keeps_its_beads(tmp_path):
 
 
 def test_a_blank_first_frame_does_not_choose_the_path():
-    # every frame takes the detection path of the first frame with beads: a blank first frame (before the beads come
+    # the rings' path is kept from the first frame with beads: a blank first frame (before the beads come
     # into view) has none, and its path (the rings', the last fallback) cost the filled beads of sample_data's
     # swelling stack most of their circles: 2-3 of 8 a frame and 3 tracks kept (found in review). Now as without it
     from labkit.io import open_stack
@@ -305,3 +305,21 @@ def test_a_blank_first_frame_does_not_choose_the_path():
     assert res.detections.groupby("frame").size().tolist() == without and res.summary["n_beads"] == 8
     assert res.summary["radius_um_first_frame"] == {"n": 0, "median": None, "q25": None, "q75": None}
 
+
+
+def test_beads_that_develop_bright_cores_keep_choosing_their_path():
+    # filled beads choose their detection path on each frame (only rings keep the first frame's): dry hydrogel beads
+    # are dark disks (the seeds' path), swollen ones may focus light into a bright core (their seeds' circles overlap,
+    # Hough's candidates are used). A stack of the same packed dark beads without, then with, a core of 0.4, in the
+    # cored frame's measured range (13.3-20.2 px). Measured: the plain frame takes the seeds (204 circles), the cored
+    # one Hough's, 203 of the 204 found and none false, as on its own; with the first frame's path forced on it (the
+    # seeds alone) 57 found and 307 false
+    (plain, pos, rad), (cored, _, _) = (_packed_dark_beads(seed=1, core=c, loose=True) for c in (0.0, 0.4))
+    rr = estimate_bead_scale(cored).radius_range_px
+    assert detect_beads(plain, radius_range_px=rr, polarity="dark").attrs["candidates"] == "seeds"
+    res = labkit.size_beads(np.stack([plain, cored]), radius_range_um=tuple(rr), polarity="dark", pixel_size_um=1.0,
+                            interval_s=1.0, min_track=1, gap_model=False)
+    d = res.detections[res.detections.frame == 1]
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    hit = dist < 0.5 * rad[k]
+    assert len(set(k[hit].tolist())) >= 0.9 * len(pos) and (~hit).sum() < 0.05 * len(d)
