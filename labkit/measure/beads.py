@@ -48,7 +48,11 @@
 3. **Partly seen beads** (`_arc_circles`): a seed that fails every check, whose sharp edge (the
    steepest descent of each ray) is a circle over at least a third of its circumference on at
    least 20 rays (a consensus fit), with a radius like the wholly seen beads', is kept and flagged
-   ``partial``: beads at the soft edge of a vignetted field, shaded spheres.
+   ``partial``: beads at the soft edge of a vignetted field, shaded spheres. On the rings' path each ray
+   offers its three steepest descents (the next two where they stand out of the frame's noise), so that a bright band
+   across a bead (specular glare), whose edges are steeper than the bead's, hides only the rays it
+   covers. A ring seed's accepted circle that lies off such a consensus circle on more rays is
+   replaced by it (a glare band's edges pull the refinement).
    **Selection**: see `detect_beads` (edge support, edge rms, an edge contrast of at least 6
    standard deviations of its noise in the frame's own noise (`noise_sigma`), one bead's
    interior: the rays' interior levels agree; no straddling: a circle covering the centres of two
@@ -120,6 +124,9 @@ _SEED_OVERLAP = 0.2  # where more than this fraction of the seeds' circles overl
 #                      cores and gaps of 0.5-5.5 px, 0.75-0.80 on touching ones)
 _ARC_MIN_DEG = 120.0  # a partly seen bead (its edge found on part of its circumference only: the vignetting's edge,
 #                       a shaded side) is kept when its edge is a circle over at least this arc (a third of it) ...
+_ARC_ALT = 3  # on the rings' path, each ray of a partly seen ring offers its this many steepest descents to the
+#               consensus circle (a glare band's two edges and the ring's; see `_arc_circles`). Not on the other
+#               paths: on fluorescent_beads_dense.png it turned 3 of 9 arcs away (740 circles to 737)
 _ARC_MIN_RAYS = 20  # ... on at least this many of 64 rays (an arc of 112 degrees at one ray per 5.6 degrees), and
 #                     its radius lies within 0.8 of the 5th to 1.25 of the 95th percentile of the wholly seen
 #                     beads' radii. Measured on dense_beads_mono.jpg: 3 circles added, each on a dim bead at the
@@ -1025,6 +1032,26 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
         cand[retry[ok2]] = c2[ok2]
         ok[retry[ok2]] = True
         retry = retry[~ok2]
+    part = np.zeros(len(cand), bool)
+    if depth is not None and ok.any():
+        # a ring crossed by a bright band (specular glare) can pass the checks with its circle pulled off by the
+        # band's edges (frame 59 of the disc video: radii of 65-68 px on 14-18 rays against 58-59 px for the arc's
+        # consensus through 20-29 rays); where the consensus circle of the rim's descents (`_arc_circles`, from the
+        # refined circle) is a partly seen bead's on more rays than the refinement used, and the refined circle lies off
+        # it (centre and radius over twice its inlier threshold apart: most of its rays off the refined circle; on
+        # frames 0/10/30/59 of the disc video, 4/8/4/7 of 65/63/48/36 accepted ring circles), it is the ring's circle
+        # (flagged ``partial``)
+        j = np.flatnonzero(ok)
+        a = _arc_circles(img, ref[j, :3], pol, n_alt=_ARC_ALT, noise=noise)
+        off = np.hypot(np.hypot(a[:, 0] - ref[j, 0], a[:, 1] - ref[j, 1]), a[:, 2] - ref[j, 2])
+        better = (a[:, 4] >= _ARC_MIN_DEG) & (a[:, 3] >= _ARC_MIN_RAYS) & (a[:, 3] > ref[j, 3])
+        better &= off > 2 * np.maximum(1.5, 0.03 * a[:, 2])
+        better &= (a[:, 2] > 0.7 * rmin) & (a[:, 2] < 1.3 * rmax)
+        better &= (a[:, 0] >= 0) & (a[:, 0] <= img.shape[1] - 1) & (a[:, 1] >= 0) & (a[:, 1] <= img.shape[0] - 1)
+        j, a = j[better], a[better]
+        ref = ref.copy()
+        ref[j, 0], ref[j, 1], ref[j, 2], ref[j, 3], ref[j, 6] = a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 5]
+        part[j] = True
     x, y, r, n_edge, _, rim, rms, _, _ = ref.T
     idx = np.flatnonzero(ok)
     if prior is not None and len(prior) and len(idx):
@@ -1048,7 +1075,7 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
     # (the ring seeds', ``depth``, too: on the disc video's frames crossed by glare, 11-14 of 50-66 circles a frame)
     fail = np.flatnonzero((contacts | (depth is not None)) & ~ok) if partial else np.zeros(0, int)
     if len(fail) and len(idx) >= 10:
-        arc = _arc_circles(img, cand[fail], pol)
+        arc = _arc_circles(img, cand[fail], pol, n_alt=1 if depth is None else _ARC_ALT, noise=noise)
         lo, hi = 0.8 * np.percentile(r[idx], 5), 1.25 * np.percentile(r[idx], 95)
         good = (arc[:, 4] >= _ARC_MIN_DEG) & (arc[:, 3] >= _ARC_MIN_RAYS) & (arc[:, 2] >= lo) & (arc[:, 2] <= hi)
         good &= (arc[:, 0] >= 0) & (arc[:, 0] <= img.shape[1] - 1) & (arc[:, 1] >= 0) & (arc[:, 1] <= img.shape[0] - 1)
@@ -1057,7 +1084,7 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
             order = np.argsort(-arc[good, 3], kind="stable")
             sel, a = sel[order], arc[good][order]
             x, y, r, n_edge, rms = x.copy(), y.copy(), r.copy(), n_edge.copy(), rms.copy()
-            part = np.zeros(len(x), bool)
+            part = part.copy()
             x[sel], y[sel], r[sel], n_edge[sel], rms[sel] = a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 5]
             both = np.concatenate([idx, sel])
             keep = _greedy_one_per_bead(x[both], y[both], r[both], _OVERLAP)
@@ -1065,7 +1092,7 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
             idx = both[keep]
             part[sel] = True
             return x, y, r, n_edge, rms, rim, idx, part
-    return x, y, r, n_edge, rms, rim, idx, np.zeros(len(x), bool)
+    return x, y, r, n_edge, rms, rim, idx, part
 
 
 def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, noise=None):
@@ -1106,7 +1133,7 @@ def _accept(ref, cand, rmin, rmax, depth=None):
     return ok
 
 
-def _arc_circles(img, cand, polarity, n_rays=64):
+def _arc_circles(img, cand, polarity, n_rays=64, n_alt=1, noise=None):
     """Circles through the part of a bead's edge that is seen: ``(x, y, r, n_inliers, arc_deg, rms)`` per candidate.
 
     A bead at the edge of a vignetted field, or a sphere shaded on one side, shows a sharp edge on part of its
@@ -1115,7 +1142,12 @@ def _arc_circles(img, cand, polarity, n_rays=64):
     centre, from 0.4 to 2.2 of its radius (a seed's depth is a lower bound of its bead's radius), takes its
     steepest descent (of the frame smoothed by 1.5 px, turned so that beads are bright) as its edge; rays whose
     slope is under half the 75th percentile of the bead's are dropped (the fade), and a circle is fitted to the
-    rest by consensus (`_consensus_circle`, residual threshold ``max(1.5, 0.03 r)`` px). ``arc_deg`` is the arc
+    rest by consensus (`_consensus_circle`, residual threshold ``max(1.5, 0.03 r)`` px). A bright band across the
+    bead (specular glare) puts a ray's steepest descent at the band's edge rather than at the bead's: each ray also
+    offers its next ``n_alt - 1`` steepest descents (local ones, as steep as the kept rays' threshold and at least
+    _K_SNR standard deviations of the descent in the frame's noise ``noise``, `noise_sigma` by default: in noise
+    alone, three descents a ray would put 25-33 of 64 rays on some circle), and a ray is an inlier where any of its
+    descents lies on the circle (`_consensus_circle`'s ``alt``). ``arc_deg`` is the arc
     the inliers span (360 less the largest angular gap between them, about the fitted centre). NaN rows where fewer
     than 12 rays remain or no circle is found.
     """
@@ -1128,37 +1160,62 @@ def _arc_circles(img, cand, polarity, n_rays=64):
     if polarity == "dark":
         g = -g
     ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
+    sigma = noise_sigma(img) if noise is None else float(noise)
     for b, (x0, y0, r0) in enumerate(np.asarray(cand, dtype=float)):
         t = np.linspace(0.4, 2.2, int(np.clip(7 * r0, 32, 700)) + 1)   # about a quarter of a pixel apart
+        # the descent's standard deviation over a step h in white noise smoothed by s = 1.5 px: the smoothed
+        # frame's covariance at distance h is K(h) = sigma^2 exp(-h^2 / (4 s^2)) / (4 pi s^2), the descent's
+        # variance 2 (K(0) - K(h))
+        h = (t[1] - t[0]) * r0
+        sd_d = sigma * np.sqrt(2 * (1 - np.exp(-h**2 / 9.0)) / (9 * np.pi))
         prof = _ray_profiles(g, np.array([x0]), np.array([y0]), np.array([r0]), ang, t)[0]
         d = np.diff(prof, axis=1)
         k = np.argmin(d, axis=1)                                     # the steepest descent of each ray
         slope = -d[np.arange(n_rays), k]
+        s_min = 0.5 * np.percentile(slope, 75)
+        strong = slope >= s_min
         redge = (t[k] + 0.5 * (t[1] - t[0])) * r0
-        strong = slope >= 0.5 * np.percentile(slope, 75)
         pts = np.column_stack([x0 + np.cos(ang) * redge, y0 + np.sin(ang) * redge])[strong]
         if len(pts) < 12:
             continue
-        fit = _consensus_circle(pts, max(1.5, 0.03 * r0))
+        alt = None
+        if n_alt > 1:
+            # each ray's steepest local descents (a local minimum of the derivative), as steep as s_min: its
+            # steepest first, NaN where a ray has fewer
+            loc = np.zeros_like(d, bool)
+            loc[:, 1:-1] = (d[:, 1:-1] < d[:, :-2]) & (d[:, 1:-1] <= d[:, 2:])
+            loc[np.arange(n_rays), k] = True
+            sc = np.where(loc & (-d >= max(s_min, _K_SNR * sd_d)), -d, -np.inf)
+            sc[np.arange(n_rays), k] = slope                         # (its steepest one stays, as without alt)
+            top = np.argsort(-sc, axis=1, kind="stable")[:, :n_alt]
+            valid = np.take_along_axis(sc, top, axis=1) > -np.inf
+            ra = (t[top] + 0.5 * (t[1] - t[0])) * r0
+            alt = np.stack([x0 + np.cos(ang)[:, None] * ra, y0 + np.sin(ang)[:, None] * ra], axis=-1)
+            alt[~valid] = np.nan
+            alt = alt[strong]
+        fit = _consensus_circle(pts, max(1.5, 0.03 * r0), alt)
         if fit is None:
             continue
-        xc, yc, rc, inl = fit
-        a = np.sort(np.arctan2(pts[inl, 1] - yc, pts[inl, 0] - xc))
+        xc, yc, rc, inl, used = fit
+        a = np.sort(np.arctan2(used[inl, 1] - yc, used[inl, 0] - xc))
         gap = np.max(np.diff(np.concatenate([a, a[:1] + 2 * np.pi])))
-        res = np.hypot(pts[inl, 0] - xc, pts[inl, 1] - yc) - rc
+        res = np.hypot(used[inl, 0] - xc, used[inl, 1] - yc) - rc
         out[b] = xc, yc, rc, inl.sum(), np.degrees(2 * np.pi - gap), np.sqrt(np.mean(res**2))
     return out
 
 
-def _consensus_circle(pts, thr):
-    """A RANSAC circle fit with deterministic samples: ``(xc, yc, r, inliers)`` or None.
+def _consensus_circle(pts, thr, alt=None):
+    """A RANSAC circle fit with deterministic samples: ``(xc, yc, r, inliers, points)`` or None.
 
     The points are edge points in angular order around a bead. The circles through every triple ``(i, i + s,
     i + 2 s)`` (indices modulo their number ``m``, for ``s = m // 6`` and ``m // 4``: points spread over a third
     to a half of the circumference, where a circle through three of them is well conditioned) are scored by
     their inliers (points within ``thr`` px of the circle), and the best one refitted (algebraic fit) to its
     inliers, twice. ``skimage.measure.ransac`` with ``CircleModel`` does the same with random samples; at 200
-    trials it took 35-40 ms a bead here (Python-level fits), this 2m vectorized circles under 1 ms.
+    trials it took 35-40 ms a bead here (Python-level fits), this 2m vectorized circles under 1 ms. ``alt``
+    (``(m, k, 2)``, NaN where absent): other edge points of each point's ray; a ray is then an inlier where any
+    of its points lies within ``thr``, and the fit uses its point nearest the circle. ``points``: the point of
+    each ray used (``pts`` without ``alt``).
     """
     m = len(pts)
     if m < 12:
@@ -1175,17 +1232,31 @@ def _consensus_circle(pts, thr):
     ux = (a2 * (by - qy) + b2 * (qy - ay) + q2 * (ay - by)) / dd
     uy = (a2 * (qx - bx) + b2 * (ax - qx) + q2 * (bx - ax)) / dd
     rr = np.hypot(ax - ux, ay - uy)
-    res = np.abs(np.hypot(pts[None, :, 0] - ux[:, None], pts[None, :, 1] - uy[:, None]) - rr[:, None])
+    cands = pts[:, None, :] if alt is None else alt                 # (m, k, 2)
+
+    def nearest(cx, cy, R):
+        """Each ray's point nearest the circle(s) and its residual: ``(points, |residual|)``."""
+        cx, cy, R = (np.atleast_1d(np.asarray(v, float))[:, None, None] for v in (cx, cy, R))
+        res = np.abs(np.hypot(cands[None, :, :, 0] - cx, cands[None, :, :, 1] - cy) - R)
+        res = np.where(np.isnan(res), np.inf, res)
+        j = np.argmin(res, axis=2)
+        return j, np.take_along_axis(res, j[..., None], axis=2)[..., 0]
+
+    _, res = nearest(ux, uy, rr)
     score = np.where(ok, np.sum(res < thr, axis=1), -1)
     best = int(np.argmax(score))
     inl = res[best] < thr
+    use = pts if alt is None else np.take_along_axis(cands, nearest(ux[best], uy[best], rr[best])[0][0][:, None, None],
+                                                     axis=1)[:, 0]
     for _ in range(2):                                               # refit to the inliers
         if inl.sum() < 3:
             return None
-        cx, cy, R = _batched_circles(pts[None, :, 0], pts[None, :, 1], inl[None, :])
+        cx, cy, R = _batched_circles(use[None, :, 0], use[None, :, 1], inl[None, :])
         cx, cy, R = float(cx[0]), float(cy[0]), float(R[0])
-        inl = np.abs(np.hypot(pts[:, 0] - cx, pts[:, 1] - cy) - R) < thr
-    return (cx, cy, R, inl) if inl.sum() >= 3 else None
+        j, res = nearest(cx, cy, R)
+        use = np.take_along_axis(cands, j[0][:, None, None], axis=1)[:, 0]
+        inl = res[0] < thr
+    return (cx, cy, R, inl, use) if inl.sum() >= 3 else None
 
 
 def _greedy_one_per_bead(x, y, r, overlap=0.5):
@@ -1551,11 +1622,15 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     last, circles that touch no other (centres closer than 1.05 times the summed radii) are dropped.
     Seeds that fail every check are tried once more as partly seen
     beads (`_arc_circles`: the steepest descent of each of 64 rays from 0.4 to 2.2 of the
-    seed's depth, the weak ones dropped, a consensus circle through the rest); such a circle
+    seed's depth, the weak ones dropped, a consensus circle through the rest; on the rings'
+    path each ray an inlier where one of its three steepest descents lies on it); such a circle
     is kept, flagged ``partial``, when its inliers span at least 120 degrees on at least 20
     rays, its radius lies within 0.8 of the 5th to 1.25 of the 95th percentile of the other
     beads' (at least 10 of them), its centre in the frame, and it overlaps no kept circle
-    by a fifth. With ``candidates="auto"``, where more than a fifth of the seeds' circles
+    by a fifth. On the rings' path, an accepted circle that lies off its arcs' consensus
+    circle (over twice the inliers' threshold) on fewer rays than the consensus holds is
+    replaced by it, flagged ``partial`` (a glare band's edges pull the refinement). With
+    ``candidates="auto"``, where more than a fifth of the seeds' circles
     overlap a neighbour by more than a fifth of their summed radii (a bead with a bright
     core of the other polarity is a ring in the beads' mask, and gives several seeds),
     Hough's candidates replace the seeds; and a filled rim's circle is replaced by the

@@ -66,3 +66,9 @@ def test_arc_of_a_half_lit_disk_and_nothing_on_noise():
     noise = np.random.default_rng(4).normal(size=(n, n))
     arcs = _arc_circles(noise, np.array([[80.0, 80.0, 20.0], [60.0, 90.0, 15.0]]), "bright")
     assert not np.any((arcs[:, 4] >= 120) & (arcs[:, 3] >= 20))
+    # nor with three descents a ray (the rings' path): the next two must stand out of the noise (without that
+    # rule, 25 and 33 rays of 64 lay on some circle here)
+    arcs = _arc_circles(noise, np.array([[80.0, 80.0, 20.0], [60.0, 90.0, 15.0]]), "bright", n_alt=3)
+    assert not np.any((arcs[:, 4] >= 120) & (arcs[:, 3] >= 20))
+    out = _arc_circles(img, np.array([[90.0, 80.0, 20.0]]), "bright", n_alt=3)[0]
+    assert abs(out[0] - 80.3) < 1 and abs(out[1] - 79.6) < 1 and abs(out[2] - 30) < 1.5
