@@ -194,9 +194,27 @@ def measure_stack(path, opts: AnalysisOptions, *, n_frames, workers=2, block=16,
             if progress:
                 progress(len(j[2]))
         return out
-    with ProcessPoolExecutor(max_workers=workers) as ex:
+    ex = ProcessPoolExecutor(max_workers=workers)
+    try:
         for res in ex.map(_block, jobs):
             out.extend(res)
             if progress:
                 progress(len(res))
+    except BaseException:
+        # Ctrl-C (or an error): the queued blocks dropped, and the workers interrupted in the blocks they are
+        # measuring, as a Ctrl-C at a terminal does (the whole process group gets it). Leaving the pool's context
+        # instead waits for those blocks (`labkit analyze` took 1.2-2.0 s to stop; 0.3-0.4 s so). Not terminated:
+        # a worker killed under the pool's manager thread raised InvalidStateError there, once in eight runs
+        import os
+        import signal
+
+        pids = list(getattr(ex, "_processes", None) or {})                # (shutdown forgets them)
+        ex.shutdown(wait=False, cancel_futures=True)
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGINT)
+            except (ProcessLookupError, OSError):                        # (already gone)
+                pass
+        raise
+    ex.shutdown()
     return out

@@ -15,7 +15,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "sample_data"
 # how long a command may take to stop after SIGINT: the "within a second", plus the start of the
-# process that handles it on a loaded 2-core machine
+# process that handles it on a loaded 2-core machine. `analyze --workers 2` measured 0.24-1.12 s over 12 runs
+# (2026-12-23) since its pool's workers are interrupted too; 1.2-2.0 s before, when it waited for their blocks
 STOP_S = 1.5
 
 
