@@ -289,12 +289,12 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     # circles there and its neighbours gave 45-60 (every track of the other discs lost that frame). Filled beads keep
     # choosing per frame: dry hydrogel beads are dark disks and swollen ones may show a bright lensing core, which
     # the seeds' path hands to Hough's candidates (its seeds' circles overlap)
-    path = None
+    rings = None                                                     # (not known before a frame with beads)
     rows = []
     for i in range(n_frames):
-        df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model, path or "auto")
-        if path is None and len(df):
-            path = "rings" if df.attrs.get("candidates") == "rings" else "auto"
+        df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model, "rings" if rings else "auto")
+        if rings is None and len(df):
+            rings = df.attrs.get("candidates") == "rings"
         df["frame"] = i
         rows.append(df)
         if progress:
