@@ -110,10 +110,12 @@ def shrink_velocity(time_s, radius_um, *, window=None, early_fraction=0.25):
 
 def _noise_um(R):
     """Frame-to-frame noise of a smooth series: the robust spread of its second differences / sqrt(6)."""
+    from scipy.stats import median_abs_deviation
+
     if len(R) < 5:
         return float("nan")
     d2 = np.diff(R, 2)
-    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / math.sqrt(6.0))
+    return float(median_abs_deviation(d2, scale="normal") / math.sqrt(6.0))
 
 
 def fit_outline(time_s, radius_um, *, S, delta_wet, D_wet_cm2_s, bead_radius_um, tau_fit=TAU_FIT, t_wet_s=None,

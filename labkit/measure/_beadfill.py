@@ -74,13 +74,14 @@ def edge_filled_image(img, rmin, rmax, *, inner=False):
     (True, True)
     """
     import cv2
+    from scipy.stats import median_abs_deviation
 
     f = np.asarray(img, dtype=np.float32)
     g = cv2.GaussianBlur(f, (0, 0), min(_SMOOTH_PX, max(1.0, rmin / 6)))
     mag = cv2.magnitude(cv2.Sobel(g, cv2.CV_32F, 1, 0), cv2.Sobel(g, cv2.CV_32F, 0, 1))
     s = mag[::4, ::4]                       # statistics on every 4th row and column; most of the frame is background
     med = float(np.median(s))
-    mad = 1.4826 * float(np.median(np.abs(s - med)))
+    mad = float(median_abs_deviation(s, axis=None, scale="normal"))
     edge = (mag > med + _K_MAD * mad).astype(np.uint8)
     d = max(3, min(_CLOSE_PX, 2 * int(0.25 * rmin) + 1))
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (d, d))

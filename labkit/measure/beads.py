@@ -210,7 +210,9 @@ def hough_settings(img, rmin, rmax, min_dist=1.6):
     f = np.asarray(img, dtype=np.float32)
     # smoothing: 1 px on clean frames, an eighth of the smallest radius on noisy ones. The noise is the
     # robust spread of differences of neighbouring pixels (/sqrt 2; edges are too few to move a median),
-    # against the frame's contrast (1st to 99th percentile); statistics on every 8th row and column.
+    # against the frame's contrast (1st to 99th percentile); statistics on every 8th row and column. (This is
+    # scipy.stats.median_abs_deviation(d, scale="normal"), written out: scipy's costs 0.33 ms more a call, measured
+    # on this machine, 1 % of the 30 ms a frame budget; every other robust spread in labkit calls scipy's.)
     d = (f[::8, 1::8] - f[::8, 0:-1:8]).ravel()
     noise = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / np.sqrt(2)
     p005, p01, p99, p995 = (float(v) for v in np.percentile(f[::8, ::8], [0.5, 1, 99, 99.5]))

@@ -630,6 +630,7 @@ def segment_crack_image(image, *, width_px=None):
     (True, False)
     """
     import cv2
+    from scipy.stats import median_abs_deviation
     from skimage.measure import label, regionprops
 
     a = np.asarray(image, dtype=np.float32)
@@ -647,7 +648,7 @@ def segment_crack_image(image, *, width_px=None):
     k = int(6 * w) | 1
     bgd = cv2.medianBlur(u8, min(k, 255))
     d = bgd.astype(np.float32) - cv2.GaussianBlur(u8.astype(np.float32), (0, 0), max(w / 4, 0.7))
-    s = 1.4826 * np.median(np.abs(d - np.median(d))) + 1e-6
+    s = median_abs_deviation(d, axis=None, scale="normal") + 1e-6
     m = d > 4 * s
     lab = label(m, connectivity=2)
     out = np.zeros(a.shape, bool)

@@ -157,6 +157,8 @@ def hull_circle(x, y, center, *, n_rays=360):
 
 def _poly_background(img, mask, step=6):
     """Second-order polynomial surface fitted to the pixels outside ``mask`` (subsampled)."""
+    from scipy.stats import median_abs_deviation
+
     rows, cols = img.shape
     yy, xx = np.mgrid[0:rows:step, 0:cols:step]
     sel = ~mask[::step, ::step]
@@ -169,7 +171,7 @@ def _poly_background(img, mask, step=6):
     # a few rounds of clipping against outliers (dust, neighbouring objects)
     for _ in range(2):
         res = z - A @ coef
-        s = 1.4826 * np.median(np.abs(res - np.median(res))) + 1e-12
+        s = median_abs_deviation(res, scale="normal") + 1e-12
         keep = np.abs(res) < 3 * s
         coef = _lsq(A[keep], z[keep])
     X = (np.arange(cols) / cols - 0.5).astype(np.float32)
@@ -264,6 +266,7 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
     (True, True)
     """
     import cv2
+    from scipy.stats import median_abs_deviation
 
     img = np.asarray(frame, dtype=np.float32)
     if img.ndim != 2:
@@ -340,7 +343,7 @@ def segment_packing(frame, *, polarity: str = "auto", smooth_px: float = 1.0, cl
         cx, cy, R = fit_circle(ex[used], ey[used])
     for _ in range(4):
         res = np.hypot(ex - cx, ey - cy) - R
-        s = 1.4826 * np.median(np.abs(res[used] - np.median(res[used]))) + 1e-6
+        s = median_abs_deviation(res[used], scale="normal") + 1e-6
         new = ok & (np.abs(res) < clip_sigma * max(s, 0.1))
         if new.sum() < 8:
             break

@@ -89,6 +89,7 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
         available.
     """
     from scipy.optimize import least_squares
+    from scipy.stats import median_abs_deviation
 
     from labkit._validate import frame_series
 
@@ -141,7 +142,7 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
     # robust spread of its frame-to-frame differences over sqrt 2, which the uptake's slow change hardly moves): on
     # touching beads the radius scatters by 0.25 px a frame, while 2 % of a change from 14 to 18 px is 0.08 px
     dR = np.diff(R)
-    noise = 1.4826 * float(np.median(np.abs(dR - np.median(dR)))) / np.sqrt(2) if len(dR) >= 5 else 0.0
+    noise = float(median_abs_deviation(dR, scale="normal")) / np.sqrt(2) if len(dR) >= 5 else 0.0
     if rmse > max(max_rmse_frac * (R_wet - R_dry), 2.0 * noise):
         reasons.append("large residual")
     # both end states must be seen, not extrapolated: a static bead with one outlying frame otherwise "swells" from

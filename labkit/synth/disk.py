@@ -268,6 +268,8 @@ def envelope_points(pos, rad, c, n_rays=720):
 
 
 def _outline_circle(pos, rad, c, n_rays=720):
+    from scipy.stats import median_abs_deviation
+
     x, y, hit = envelope_points(pos, rad, c, n_rays)
     keep = hit
     for _ in range(5):
@@ -276,7 +278,7 @@ def _outline_circle(pos, rad, c, n_rays=720):
         cx, cy = sol[0] / 2, sol[1] / 2
         R = np.sqrt(sol[2] + cx * cx + cy * cy)
         res = np.hypot(x - cx, y - cy) - R
-        s = 1.4826 * np.median(np.abs(res[keep] - np.median(res[keep]))) + 1e-6
+        s = median_abs_deviation(res[keep], scale="normal") + 1e-6
         new = hit & (np.abs(res) < 3 * max(s, 0.1))
         if np.array_equal(new, keep):
             break
