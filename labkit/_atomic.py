@@ -63,11 +63,50 @@ def check_output_folder(out: str | os.PathLike, *, overwrite: bool = False, inpu
         if s == res or res in s.parents:
             raise ParameterError(f"the output folder {str(out)!r} holds the input {str(src)!r}; choose an output "
                                  "folder outside the input's folder.")
-    if out.is_dir() and any(out.iterdir()) and not overwrite:
-        raise ParameterError(f"{out}/ already holds outputs: choose another output folder or pass --overwrite "
-                             "(overwrite=True), which replaces the folder as a whole.")
+    if out.is_dir() and any(out.iterdir()):
+        if not overwrite:
+            raise ParameterError(f"{out}/ is not empty: choose another output folder, or pass --overwrite "
+                                 "(overwrite=True) to replace an earlier labkit output there as a whole.")
+        if not written_by_labkit(out):
+            # the folder is replaced as a whole: a folder of the user's own files would be deleted with it
+            names = sorted(p.name for p in out.iterdir())
+            raise ParameterError(f"{out}/ holds files labkit did not write ({', '.join(names[:3])}"
+                                 f"{', ...' if len(names) > 3 else ''}), and --overwrite replaces the folder as a "
+                                 "whole: choose another output folder, or empty this one yourself.")
     check_writable(res.parent)                                       # the temporary sibling is made there
     return out
+
+
+MARKER = ".labkit-output"   # written into every output folder that atomic_folder makes
+
+
+def written_by_labkit(folder: str | os.PathLike) -> bool:
+    """True where ``folder`` is an output folder labkit wrote, which ``--overwrite`` may replace.
+
+    Such a folder holds the marker file ``.labkit-output`` (written by :func:`atomic_folder`
+    since 2026-12-23) or, written before the marker, a top-level JSON file naming a
+    ``labkit_version`` (every command's summary or provenance).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     _ = (Path(d) / "notes.txt").write_text("mine")
+    ...     before = written_by_labkit(d)
+    ...     _ = (Path(d) / MARKER).write_text("labkit")
+    ...     before, written_by_labkit(d)
+    (False, True)
+    """
+    folder = Path(folder)
+    if (folder / MARKER).is_file():
+        return True
+    for p in folder.glob("*.json"):
+        try:
+            if '"labkit_version"' in p.read_text(encoding="utf-8", errors="replace")[:200_000]:
+                return True
+        except OSError:
+            continue
+    return False
 
 
 def check_writable(path: str | os.PathLike) -> None:
@@ -151,6 +190,10 @@ def atomic_folder(out: str | os.PathLike, *, overwrite: bool = False, inputs: tu
     os.chmod(tmp, 0o777 & ~umask)
     try:
         yield tmp
+        from labkit import __version__
+
+        (tmp / MARKER).write_text(f"written by labkit {__version__}; `--overwrite` may replace this folder as a "
+                                  "whole\n", encoding="utf-8")
         raise_if_interrupted()          # a Ctrl-C that was swallowed on the way: keep the earlier out
         if out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=parent))

@@ -325,6 +325,22 @@ def test_overwrite_with_fewer_outputs_leaves_no_stale_file(scratch):
     assert files(a) == files(b)
 
 
+def test_overwrite_keeps_a_folder_of_the_users_own_files(scratch):
+    # --overwrite replaces an output folder as a whole; a folder labkit did not write (a new user's notes, found by
+    # a trial run 2026-12-23: deleted before) is refused, its file kept; an earlier labkit output is replaced
+    mine = scratch["d"] / "users_folder"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("mine")
+    args = ["analyze", NC, "--frames", "0:3", "--workers", "1", "--overlays", "0"]
+    r = CliRunner().invoke(main, [*args, "-o", str(mine), "--overwrite"])
+    assert r.exit_code == 2 and "did not write (notes.txt)" in r.output, r.output
+    assert (mine / "notes.txt").read_text() == "mine" and sorted(p.name for p in mine.iterdir()) == ["notes.txt"]
+    ours = scratch["d"] / "labkits_folder"
+    assert CliRunner().invoke(main, [*args, "-o", str(ours)]).exit_code == 0
+    assert (ours / ".labkit-output").is_file()
+    assert CliRunner().invoke(main, [*args, "-o", str(ours), "--overwrite"]).exit_code == 0
+
+
 def test_one_inf_pixel_fails_its_frame_only(scratch):
     # one inf pixel in frame 1 of 3: frames 0 and 2 are measured, frame 1 is reported (issue 18)
     out = scratch["d"] / "inf_out"

@@ -285,8 +285,8 @@ def test_a_single_image_keeps_its_beads(tmp_path):
     assert q["n"] == 12 and abs(q["median"] - 20) < 0.2 and q["q25"] <= q["median"] <= q["q75"]
     assert res.summary["radius_um_last_frame"] == q
     out = res.write(tmp_path / "one")
-    assert sorted(p.name for p in out.iterdir()) == ["beads.csv", "detections.csv", "overlay_first.png", "radii.png",
-                                                      "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".labkit-output", "beads.csv", "detections.csv",
+                                                      "overlay_first.png", "radii.png", "summary.json"]
 
 
 def test_a_blank_first_frame_does_not_choose_the_path():
