@@ -43,6 +43,7 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     from labkit._atomic import check_output_folder
     from labkit.cli._format import measured
     from labkit.cli._options import agg, progress_bar
+    from labkit.measure.beads import _span
     from labkit.workflows.beadsizing import size_beads
 
     check_output_folder(out, overwrite=overwrite, inputs=(stack,))
@@ -61,21 +62,31 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     lo, hi = s["radius_range_um"]
     how = s["radius_range_source"] + (", widened to the first frame's refined radii" if s.get("radius_range_widened")
                                       else "")
-    click.echo(f"bead radii {lo:.3g}-{hi:.3g} um ({how}), polarity {s['polarity']}, gap model "
+    pol = "decided per bead" if s["polarity"] == "auto" else s["polarity"]       # (a given range, no --polarity)
+    click.echo(f"bead radii {_span(lo, hi)} um ({how}), polarity {pol}, gap model "
                f"{'on' if s['gap_model'] else 'off'}")
     short = f", {s['n_short']} shorter than {s['min_track']} frames" if s["n_short"] else ""
     if s["n_frames"] == 1:                        # one image: its radii are the measurement (no history to fit)
         q = s["radius_um_first_frame"]
         size = (f"radius median {q['median']:.3g} um (quartiles {q['q25']:.3g}-{q['q75']:.3g} um)" if q["n"]
                 else "no bead kept")
-        click.echo(f"1 frame: {q['n']} beads{short}, {size}; no swelling fit (it needs a time-lapse); "
+        click.echo(f"1 frame: {q['n']} bead{'s' * (q['n'] != 1)}{short}, {size}; no swelling fit (it needs a "
+                   "time-lapse); "
                    f"outputs in {out}/")
         return
-    click.echo(f"{s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
-               f"{s['n_good']} good fits: bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "
+    head = f"{s['n_frames']} frames: {s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
+    if not s["n_good"]:
+        q = s["radius_um_last_frame"]
+        size = (f"last frame's radius median {q['median']:.3g} um (quartiles {q['q25']:.3g}-{q['q75']:.3g} um)"
+                if q["n"] else "no bead on the last frame")
+        click.echo(f"{head}no good swelling fit (the reasons are in beads.csv), {size}; outputs in {out}/")
+        return
+    click.echo(f"{head}{s['n_good']} good fit{'s' * (s['n_good'] != 1)}: "
+               f"bead R_wet = {measured(s['R_wet_um']['mean'], s['R_wet_um']['std'], 'um')}, "
                f"S = {measured(s['S']['mean'], s['S']['std'])}, "
                f"D_wet = {measured(s['D_wet_cm2_s']['mean'], s['D_wet_cm2_s']['std'], 'cm^2/s')} "
-               f"(mean +- std of the good fits); outputs in {out}/")
+               f"({'mean +- std of the good fits' if s['n_good'] > 1 else 'one bead'}); outputs in {out}/")
+
 
 
 beads.labkit_flags = {"radius_range_um": "--radius-range", "min_track": "--min-track"}

@@ -1909,7 +1909,7 @@ def drop_short_tracks(tracks, *, min_track):
                   "min_track": int(min_track)}
 
 
-def radius_range_warnings(det, radius_range_px):
+def radius_range_warnings(det, radius_range_px, *, pixel_size_um=None):
     """Warnings (strings) when the detections suggest the expected radius range is wrong.
 
     Hough only proposes circles inside the range; the refined radii are free. If the median
@@ -1927,6 +1927,8 @@ def radius_range_warnings(det, radius_range_px):
         only; without it, all rows are one frame).
     radius_range_px : (float, float)
         The expected radius range ``(lo, hi)``, px. Not validated.
+    pixel_size_um : float, optional
+        Where given, the warnings give radii in um too (the user's unit with ``--radius-range``).
 
     Returns
     -------
@@ -1979,11 +1981,12 @@ def radius_range_warnings(det, radius_range_px):
     med = float(np.nanmedian(r))
     out = []
     hint = "check --radius-range and --pixel-size."
+    rng = _px_um(lo, hi, pixel_size_um)
     if not lo <= med <= hi:
-        out.append(f"the median bead radius, {med:.1f} px, lies outside the expected range {lo:.1f}-{hi:.1f} px: "
-                   + hint)
+        out.append(f"the median bead radius, {_px_um(med, None, pixel_size_um)}, lies outside the expected range "
+                   f"{rng}: " + hint)
     elif np.mean(r < 0.9 * lo) > 1 / 3 or np.mean(r > 1.1 * hi) > 1 / 3:
-        out.append(f"a third of the bead radii lie beyond 10 % of the expected range {lo:.1f}-{hi:.1f} px: " + hint)
+        out.append(f"a third of the bead radii lie beyond 10 % of the expected range {rng}: " + hint)
     frames = det.groupby("frame") if "frame" in det else [(0, det)]
     n_all = n_over = 0
     for _, g in frames:
@@ -1992,5 +1995,30 @@ def radius_range_warnings(det, radius_range_px):
         n_all += len(x)
     if n_all and n_over > n_all / 3:
         out.append(f"{n_over} of {n_all} circles overlap a neighbour by more than a fifth of their radii: the beads "
-                   f"are probably larger than the expected range {lo:.1f}-{hi:.1f} px; " + hint)
+                   f"are probably larger than the expected range {rng}; " + hint)
     return out
+
+
+def _px_um(lo, hi=None, pixel_size_um=None):
+    """``"8.0-20.0 px = 4.0-10.0 um"``: a radius or a range in px, and in um where the pixel size is known.
+
+    >>> _px_um(8, 20, 0.5), _px_um(15.5)
+    ('8.0-20.0 px = 4.0-10.0 um', '15.5 px')
+    """
+    px = _span(lo, hi) + " px"
+    if not pixel_size_um:
+        return px
+    return f"{px} = {_span(lo * pixel_size_um, None if hi is None else hi * pixel_size_um)} um"
+
+
+def _span(lo, hi=None):
+    """``"25.3-98.0"``: a value or both ends of a range with one decimal (none from 100 on, two significant digits
+    below 1), the same for both ends.
+
+    >>> _span(25.3, 98), _span(120, 480), _span(0.5, 3.2), _span(5.41)
+    ('25.3-98.0', '120-480', '0.50-3.20', '5.4')
+    """
+    import math
+
+    d = 0 if lo >= 100 else 1 if lo >= 1 else 1 - math.floor(math.log10(lo)) if lo > 0 else 1
+    return f"{lo:.{d}f}" if hi is None else f"{lo:.{d}f}-{hi:.{d}f}"

@@ -216,7 +216,7 @@ def _extend_to_small_beads(a, lo, hi, r_med, pol, min_radius_px):
     return min(lo, max(min_radius_px, float(np.percentile(small[:, 2], 5))))
 
 
-def check_radius_range(frame, radius_range_px, *, polarity="auto"):
+def check_radius_range(frame, radius_range_px, *, polarity="auto", pixel_size_um=None):
     """Warnings (strings) when a given radius range disagrees with the scale measured from the frame.
 
     Parameters
@@ -227,6 +227,8 @@ def check_radius_range(frame, radius_range_px, *, polarity="auto"):
         The expected radii, px.
     polarity : {"auto", "bright", "dark"}
         Passed to `estimate_bead_scale`: restrict its trials to one polarity, or try both.
+    pixel_size_um : float, optional
+        Where given, the warning gives radii in um too (the user's unit with ``--radius-range``).
 
     Returns
     -------
@@ -250,9 +252,11 @@ def check_radius_range(frame, radius_range_px, *, polarity="auto"):
     if lo <= s.radius_px <= hi:
         return []
     which = "too small" if s.radius_px > hi else "too large"
-    return [f"the radius range {lo:.1f}-{hi:.1f} px is {which}: the frame's beads measure {s.radius_px:.1f} px "
-            f"(range {s.radius_range_px[0]:.1f}-{s.radius_range_px[1]:.1f} px); check --radius-range and "
-            "--pixel-size, or omit --radius-range to use the measured scale."]
+    from labkit.measure.beads import _px_um
+
+    return [f"the radius range {_px_um(lo, hi, pixel_size_um)} is {which}: the frame's beads measure "
+            f"{_px_um(s.radius_px, None, pixel_size_um)} (range {_px_um(*s.radius_range_px, pixel_size_um)}); "
+            "check --radius-range and --pixel-size, or omit --radius-range to use the measured scale."]
 
 
 def _example_image():

@@ -85,8 +85,10 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
         deviation of its frame-to-frame differences over sqrt 2: a misfit, not the
         measurement's scatter), R_dry or R_wet lies outside the measured radii by more
         than three times that noise (an end state extrapolated, not observed) or
-        differ by less, a parameter sits at its bound, or fewer than 6 frames are
-        available.
+        differ by less, R_wet comes out below R_dry (S < 1: the bounds allow it, so that
+        such a fit is seen and flagged rather than forced), a parameter sits at its bound,
+        or fewer than 6 frames are available. A poor fit keeps its parameters (for
+        diagnosis); only good fits enter `labkit.size_beads`' summary.
     """
     from scipy.optimize import least_squares
     from scipy.stats import median_abs_deviation
@@ -137,7 +139,8 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
     at_bound = np.any(np.isclose(res.x, lo, rtol=1e-6) | np.isclose(res.x, hi, rtol=1e-6))
     reasons = []
     if sd[2] / D > max_rel_sd:
-        reasons.append(f"D uncertain ({100 * sd[2] / D:.0f} %)")
+        rel = 100 * sd[2] / D
+        reasons.append(f"D uncertain ({rel:.0f} %)" if rel < 1000 else "D uncertain (over 1000 %)")
     # a residual is large when it exceeds both max_rmse_frac of the radius change and twice the track's own noise (the
     # robust spread of its frame-to-frame differences over sqrt 2, which the uptake's slow change hardly moves): on
     # touching beads the radius scatters by 0.25 px a frame, while 2 % of a change from 14 to 18 px is 0.08 px
@@ -152,6 +155,8 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
         reasons.append("end state not observed")
     if abs(R_wet - R_dry) < tol:                                     # a "change" within the noise
         reasons.append("no change beyond the noise")
+    elif R_wet < R_dry:                                              # S = R_wet / R_dry < 1: not a swelling bead
+        reasons.append("R_wet below R_dry")
     if at_bound:
         reasons.append("parameter at a bound")
     return {"R_dry_um": float(R_dry), "R_wet_um": float(R_wet), "S": float(R_wet / R_dry),

@@ -58,7 +58,10 @@ def overlay(img, det, *, line_px=None):
 
 
 def fits_figure(det, beads, *, max_beads=24):
-    """A grid of radius-against-time panels with the fitted swelling curve (poor fits in red)."""
+    """A grid of radius-against-time panels with the fitted swelling curve (poor fits in red, "poor" in the title).
+
+    At most ``max_beads`` panels, the first tracks by particle number; the figure's title
+    says how many of how many are shown (``beads.csv`` holds every fit)."""
     import matplotlib.pyplot as plt
 
     from labkit.measure.swelling import swelling_radius
@@ -77,10 +80,14 @@ def fits_figure(det, beads, *, max_beads=24):
             sw = g.radius_um.iloc[-3:].median() > g.radius_um.iloc[:3].median()
             ax.plot(t, swelling_radius(t, b.R_dry_um, b.R_wet_um, b.D_wet_cm2_s * 1e8, b.t0_s, sw),
                     color="tab:blue" if b.good else "tab:red", lw=1)
-        ax.set_title(f"#{pid} S={b.S:.3f}" if np.isfinite(b.S) else f"#{pid}", fontsize=7)
+        poor = "" if b.good else " (poor)"
+        ax.set_title(f"#{pid} S={b.S:.3f}{poor}" if np.isfinite(b.S) else f"#{pid}{poor}", fontsize=7,
+                     color="k" if b.good else "tab:red")
         ax.tick_params(labelsize=6)
     for ax in axes.flat[len(ids):]:
         ax.axis("off")
+    if len(beads) > len(ids):
+        fig.suptitle(f"the first {len(ids)} of {len(beads)} tracks (every fit is in beads.csv)", fontsize=8)
     fig.supxlabel("time (s)", fontsize=8)
     fig.supylabel("radius (um)", fontsize=8)
     return fig

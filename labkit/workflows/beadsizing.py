@@ -214,11 +214,15 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         raise ParameterError(f"gap_model must be 'auto', True or False, got {gap_model!r}.")
     st, src = as_stack(stack, channel=channel, pixel_size_um=pixel_size_um, interval_s=interval_s, frames=frames,
                        crop=crop, z=z)
-    if not st.pixel_size_um or not st.interval_s:
-        raise ParameterError("size_beads needs pixel_size_um (um/px) and interval_s (s/frame) when the file's "
-                             "metadata lacks them (--pixel-size, --interval).")
-    px, dt = st.pixel_size_um, st.interval_s
     n_frames = len(st)
+    name = str(src) if src is not None else "the stack"
+    # a single image has no time axis: it needs the pixel size only
+    missing = [m for m, ok in (("its pixel size: pixel_size_um (--pixel-size, um/px)", st.pixel_size_um),
+                               ("its frame interval: interval_s (--interval, s/frame)", st.interval_s or n_frames == 1))
+               if not ok]
+    if missing:
+        raise ParameterError(f"{name} has no calibration in its metadata; give " + " and ".join(missing) + ".")
+    px, dt = st.pixel_size_um, st.interval_s or None
     side_um = min(st.frame_shape) * px                              # no bead, and no background, is larger
     if flatten_um is not None and flatten_um > max(st.frame_shape) * px:
         raise ParameterError(f"flatten_um must be at most the frame's size, {max(st.frame_shape) * px:.4g} um, got "
@@ -226,7 +230,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     if min_track is None:
         # a tenth of the stack, at least 3, at most the stack (a single image keeps its beads)
         min_track = min(n_frames, max(3, -(-n_frames // 10)))
-    warnings = []
+    warnings = list(getattr(st, "notes", ()))                         # what reading the file noted (--frames cut)
     flat = None if flatten_um is None else flatten_um / px
     cache = {}                                                       # frame 0's detections by gap-model setting
 
@@ -273,7 +277,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                                  f"um (one pixel to half the frame), got {lo:g} {hi:g}; omit it to measure the bead "
                                  "scale from the frames.")
         rng_px = (lo / px, hi / px)
-        warnings += check_radius_range(st[0], rng_px, polarity=polarity)
+        range_warned = check_radius_range(st[0], rng_px, polarity=polarity, pixel_size_um=px)
+        warnings += range_warned
         range_source, widened = "given", False
     if gap_model == "auto":
         # touching flat beads come out about 6 % large without the gap model (the contact edge in the middle of
@@ -300,11 +305,20 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         if progress:
             progress(1)
     det = pd.concat(rows, ignore_index=True)
-    name = str(src) if src is not None else "the stack"
     if det.empty:
-        raise ParameterError(f"no beads found in {name} with radii {lo:.3g}-{hi:.3g} um; check radius_range_um "
-                             "(--radius-range) and pixel_size_um (--pixel-size).")
-    warnings += radius_range_warnings(det, rng_px)
+        scale = ""
+        if range_source == "given":                                  # what the frames' beads measure, if anything
+            try:
+                e = estimate_bead_scale(st[0], polarity=polarity)
+                scale = (f" (the first frame's beads measure about {e.radius_px * px:.3g} um, {e.polarity}: try "
+                         f"--radius-range {e.radius_range_px[0] * px:.3g} {e.radius_range_px[1] * px:.3g}, or omit "
+                         "it)")
+            except ParameterError:
+                scale = " (nor does the first frame show a bead scale of its own)"
+        raise ParameterError(f"no beads found in {name} with radii {lo:.3g}-{hi:.3g} um{scale}; check "
+                             "radius_range_um (--radius-range) and pixel_size_um (--pixel-size).")
+    if range_source == "measured" or not range_warned:               # (a given range's error said once)
+        warnings += radius_range_warnings(det, rng_px, pixel_size_um=px)
     # the search range: half the beads' median radius (half the range's bottom, if that is larger; touching beads'
     # centres lie two radii apart, so half a radius links no neighbour): a bead whose radius jumps by 20 % between
     # two frames at the start of its uptake stays one track (half the range's bottom alone, 3.5 px for beads of
@@ -312,7 +326,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     det = track_beads(det, search_range_px=0.5 * max(rng_px[0], float(np.nanmedian(det["radius_px"]))))
     det, counts = drop_short_tracks(det, min_track=min_track)
     det = det.copy()
-    det["time_s"] = np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()]
+    det["time_s"] = (np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()] if dt else 0.0)
     det["radius_um"] = det["radius_px"] * px
     det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um", "partial"]].sort_values(
         ["particle", "frame"])

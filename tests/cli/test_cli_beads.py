@@ -1,6 +1,7 @@
 """Tests of bead sizing, tracking and swelling fits (labkit.measure.beads, .swelling, `labkit beads`)."""
 
 import json
+import re
 
 import numpy as np
 import pandas as pd
@@ -101,6 +102,17 @@ def test_a_static_bead_with_one_outlying_frame_does_not_swell():
     assert not f["good"] and "end state not observed" in f["reason"]  # ... and says so
 
 
+def test_a_shrinking_bead_fitted_as_swelling_is_flagged_not_given_s_below_one():
+    # a new user's trial run (2026-12-23) found S = 0.75 in beads.csv on the disc video: the bounds let R_wet fall
+    # below R_dry (so that such a fit is seen, not forced). A bead drying from 67 to 51.5 um forced to the swelling
+    # model: its S < 1 must come with a reason, and the fit not be good
+    t = np.linspace(0, 150, 50)
+    R = swelling_radius(t, 51.5, 67.0, 86.0, 12.0, False) + np.random.default_rng(1).normal(0, 0.1, 50)
+    f = fit_swelling(t, R, direction="swelling")
+    assert f["S"] < 1 and not f["good"] and "R_wet below R_dry" in f["reason"]
+    assert fit_swelling(t, R)["good"]                                # read as drying (auto), the same track is good
+
+
 def test_flat_history_is_flagged():
     f = fit_swelling(np.arange(10.0), np.full(10, 30.0))
     assert not f["good"]
@@ -155,3 +167,34 @@ def test_beads_cli_rejects_a_bad_flatten_length(tmp_path):
                                   "50", "--flatten", "-5", "-o", str(tmp_path / "OUT")])
     assert r.exit_code == 2 and "--flatten" in r.output
     assert not (tmp_path / "OUT").exists()
+
+
+def test_beads_cli_speaks_the_users_units(tmp_path):
+    # a new user's trial run (2026-12-23): a single photo demanded --interval; a range given in um was judged in px
+    # only, twice; a range too small for any bead said "no beads found" without the scale the frames show; --frames
+    # past the end was cut short silently. One image of 12 beads of radius 20 px (beadscale's example), 0.5 um a px
+    from labkit.measure.beadscale import _example_image
+
+    p = tmp_path / "one.tif"
+    tifffile.imwrite(p, (_example_image() * 1000).astype(np.uint16))
+    r = CliRunner().invoke(main, ["beads", str(p), "--pixel-size", "0.5", "-o", str(tmp_path / "A")])
+    assert r.exit_code == 0, r.output                                # no --interval needed for one image
+    assert "1 frame: 12 beads, radius median 10" in r.output          # 20 px x 0.5 um
+    r = CliRunner().invoke(main, ["beads", str(p), "-o", str(tmp_path / "B")])
+    assert r.exit_code == 2 and "has no calibration" in r.output and "--pixel-size" in r.output
+    assert "--interval" not in r.output                              # (a single image has no time axis)
+    # a range of 6-9 um (12-18 px) below beads of 10 um (refined radii are free: found): one warning, in um too
+    r = CliRunner().invoke(main, ["beads", str(p), "--pixel-size", "0.5", "--radius-range", "6", "9", "-o",
+                                  str(tmp_path / "C")])
+    ranges = [ln for ln in r.output.splitlines() if ln.startswith("warning:") and "range" in ln]
+    assert len(ranges) == 1 and "12.0-18.0 px = 6.0-9.0 um is too small" in ranges[0], r.output
+    # a range where no bead is (1-2 um): the error says what the frame's beads measure
+    r = CliRunner().invoke(main, ["beads", str(p), "--pixel-size", "0.5", "--radius-range", "1", "2", "-o",
+                                  str(tmp_path / "D")])
+    assert r.exit_code == 2 and re.search(r"beads measure about 10(\.\d)? um", r.output), r.output
+    # --frames past the end of a 3-frame stack: said, not silent
+    tifffile.imwrite(tmp_path / "three.tif", (np.stack([_example_image()] * 3) * 1000).astype(np.uint16))
+    r = CliRunner().invoke(main, ["beads", str(tmp_path / "three.tif"), "--pixel-size", "0.5", "--interval", "1",
+                                  "--frames", "0:10", "-o", str(tmp_path / "E")])
+    assert r.exit_code == 0 and "reaches past the 3 frames" in r.output, r.output
+    assert "3 frames: 12 tracks, 12 kept" in r.output
