@@ -144,7 +144,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         Given: checked against the measured scale
         (a warning when it is too small or too large).
     pixel_size_um, interval_s : float, optional
-        Calibration, overriding the file's metadata; required where it has none.
+        Calibration, overriding the file's metadata; required where it has none (a single image needs
+        no interval).
     polarity : {"auto", "bright", "dark"}
         bright: fluorescent beads on dark; dark: brightfield beads on bright.
     edge : {"auto", "plateau", "rim"}
