@@ -74,6 +74,9 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
                    "time-lapse); "
                    f"outputs in {out}/")
         return
+    if s.get("n_recovered"):
+        short += (f", {s['n_joined']} joined to another" if s.get("n_joined") else "") + \
+            f"; {s['n_recovered']} missed detections recovered at their tracks' predictions"
     head = f"{s['n_frames']} frames: {s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
     if not s["n_good"]:
         q = s["radius_um_last_frame"]

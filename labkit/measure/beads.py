@@ -80,7 +80,7 @@ import numpy as np
 from labkit.errors import ParameterError
 
 __all__ = ["detect_beads", "drop_short_tracks", "hough_candidates", "hough_settings", "noise_sigma",
-           "radius_range_warnings", "refine_circles", "separation_seeds", "track_beads"]
+           "radius_range_warnings", "recover_missed", "refine_circles", "separation_seeds", "track_beads"]
 
 
 _HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is this many px
@@ -1136,7 +1136,7 @@ def _accept(ref, cand, rmin, rmax, depth=None):
 
 
 def _arc_circles(img, cand, polarity, n_rays=64, n_alt=1, noise=None):
-    """Circles through the part of a bead's edge that is seen: ``(x, y, r, n_inliers, arc_deg, rms)`` per candidate.
+    """Circles through the part of a bead's edge that is seen: ``(x, y, r, n_inliers, arc_deg, rms, z)`` per candidate.
 
     A bead at the edge of a vignetted field, or a sphere shaded on one side, shows a sharp edge on part of its
     circumference only; on the rest its level fades into the background, so the half-level rays of
@@ -1150,12 +1150,14 @@ def _arc_circles(img, cand, polarity, n_rays=64, n_alt=1, noise=None):
     _K_SNR standard deviations of the descent in the frame's noise ``noise``, `noise_sigma` by default: in noise
     alone, three descents a ray would put 25-33 of 64 rays on some circle), and a ray is an inlier where any of its
     descents lies on the circle (`_consensus_circle`'s ``alt``). ``arc_deg`` is the arc
-    the inliers span (360 less the largest angular gap between them, about the fitted centre). NaN rows where fewer
-    than 12 rays remain or no circle is found.
+    the inliers span (360 less the largest angular gap between them, about the fitted centre); ``z`` the median
+    over the inlier rays of the descent at their edge point over its standard deviation in the frame's noise (the
+    ``sd_d`` below: an edge contrast as a Gaussian z, as `refine_circles`' ``snr`` is for whole beads). NaN rows
+    where fewer than 12 rays remain or no circle is found.
     """
     import cv2
 
-    out = np.full((len(cand), 6), np.nan)
+    out = np.full((len(cand), 7), np.nan)
     if len(cand) == 0:
         return out
     g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), 1.5)
@@ -1202,7 +1204,12 @@ def _arc_circles(img, cand, polarity, n_rays=64, n_alt=1, noise=None):
         a = np.sort(np.arctan2(used[inl, 1] - yc, used[inl, 0] - xc))
         gap = np.max(np.diff(np.concatenate([a, a[:1] + 2 * np.pi])))
         res = np.hypot(used[inl, 0] - xc, used[inl, 1] - yc) - rc
-        out[b] = xc, yc, rc, inl.sum(), np.degrees(2 * np.pi - gap), np.sqrt(np.mean(res**2))
+        # the descent at each inlier's edge point (its ray's step whose midpoint it is)
+        ray = np.flatnonzero(strong)[inl]
+        step = np.clip(np.rint(np.hypot(used[inl, 0] - x0, used[inl, 1] - y0) / r0 / (t[1] - t[0])
+                               - t[0] / (t[1] - t[0]) - 0.5).astype(int), 0, d.shape[1] - 1)
+        z = float(np.median(-d[ray, step])) / sd_d if sd_d > 0 else np.inf
+        out[b] = xc, yc, rc, inl.sum(), np.degrees(2 * np.pi - gap), np.sqrt(np.mean(res**2)), z
     return out
 
 
@@ -1488,6 +1495,34 @@ def _covered(mask, x, y, r):
         cv2.circle(disk, (round(xi), round(yi)), round(ri), 255, -1)
     n = int(np.count_nonzero(mask))
     return float(np.count_nonzero(mask & disk)) / n if n else 0.0
+
+
+def _forward_model_sizes(img, xi, yi, ri, partial, forward_model, others=None):
+    """`detect_beads`' forward model (``forward_model`` "auto" or "always") on the circles ``(xi, yi, ri)`` of one
+    frame: ``(use, r)``, which circles it sizes and their radii. ``others``: the frame's other circles ``(K, 3)``,
+    for the gaps (`recover_missed`'s circles among the found ones)."""
+    # a bead whose profile has a rim (dye at its surface, refraction): the half-level and flank
+    # edges are pulled by the rim; the forward model of the whole profile is not (see forward_fit_radii)
+    # only beads clear of their neighbours (gap over 0.15 r): the profile runs to 1.5 r, and touching
+    # neighbours fill too many of its rays for the trimmed mean (touching rings: the flank edge is better);
+    # the others are not fitted at all (a dense packing has few clear beads: most of the cost saved)
+    ox, oy, orr = (np.zeros(0),) * 3 if others is None or len(others) == 0 else np.asarray(others, float).T
+    ax, ay, ar = np.concatenate([xi, ox]), np.concatenate([yi, oy]), np.concatenate([ri, orr])
+    gap = np.hypot(xi[:, None] - ax[None, :], yi[:, None] - ay[None, :]) - (ri[:, None] + ar[None, :])
+    gap[np.arange(len(xi)), np.arange(len(xi))] = np.inf
+    use = (gap.min(axis=1, initial=np.inf) > 0.15 * ri) & ~np.asarray(partial, bool)   # (partly seen: no profile)
+    if not use.any():
+        return use, np.zeros(0)
+    q = forward_fit_radii(img, np.column_stack([xi[use], yi[use], ri[use]]), only_rimmed=forward_model == "auto")
+    # a rim: at least a tenth of the core's contrast beyond it, of the same sign (a halo outside a
+    # brightfield bead is not a rim: the model has none outside the edge)
+    rimmed = q[:, 2] * np.sign(q[:, 1]) > 0.1 * np.abs(q[:, 1])
+    if forward_model == "always":
+        rimmed[:] = True
+    sane = (np.abs(q[:, 3] - ri[use]) < 0.1 * ri[use]) & (q[:, 5] < 0.3 * ri[use]) & (q[:, 4] < ri[use])
+    sel = np.flatnonzero(use)
+    use[sel[~(rimmed & sane)]] = False
+    return use, q[rimmed & sane, 3]
 
 
 def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
@@ -1777,30 +1812,8 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     r = r.copy()
     model = np.zeros(len(r), bool)
     if len(idx) and forward_model != "never" and not filled:   # (a filled mask has no bead profile)
-        # a bead whose profile has a rim (dye at its surface, refraction): the half-level and flank
-        # edges are pulled by the rim; the forward model of the whole profile is not (see forward_fit_radii)
-        # only beads clear of their neighbours (gap over 0.15 r): the profile runs to 1.5 r, and touching
-        # neighbours fill too many of its rays for the trimmed mean (touching rings: the flank edge is better);
-        # the others are not fitted at all (a dense packing has few clear beads: most of the cost saved)
-        xi, yi, ri = x[idx], y[idx], r[idx]
-        gap = np.hypot(xi[:, None] - xi[None, :], yi[:, None] - yi[None, :]) - (ri[:, None] + ri[None, :])
-        np.fill_diagonal(gap, np.inf)
-        use = (gap.min(axis=1, initial=np.inf) > 0.15 * ri) & ~partial[idx]   # (a partly seen bead: no whole profile)
-        if use.any():
-            q = forward_fit_radii(img, np.column_stack([xi[use], yi[use], ri[use]]),
-                                  only_rimmed=forward_model == "auto")
-            # a rim: at least a tenth of the core's contrast beyond it, of the same sign (a halo outside a
-            # brightfield bead is not a rim: the model has none outside the edge)
-            rimmed = q[:, 2] * np.sign(q[:, 1]) > 0.1 * np.abs(q[:, 1])
-            if forward_model == "always":
-                rimmed[:] = True
-            sane = (np.abs(q[:, 3] - ri[use]) < 0.1 * ri[use]) & (q[:, 5] < 0.3 * ri[use]) & (q[:, 4] < ri[use])
-            sel = np.flatnonzero(use)
-            use[sel[~(rimmed & sane)]] = False
-            q = q[rimmed & sane]
-        else:
-            q = np.zeros((0, 6))
-        r[idx[use]] = q[:, 3]
+        use, rq = _forward_model_sizes(img, x[idx], y[idx], r[idx], partial[idx], forward_model)
+        r[idx[use]] = rq
         model[idx[use]] = True
     return _with_path(pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx],
                                     "hough_radius_px": cand[idx, 2], "n_edge": n_edge[idx].astype(int),
@@ -1907,6 +1920,246 @@ def drop_short_tracks(tracks, *, min_track):
     kept = tracks[tracks["particle"].isin(long)]
     return kept, {"n_tracks": len(n), "n_kept": len(long), "n_short": len(n) - len(long),
                   "min_track": int(min_track)}
+
+
+_REC_CENTRE = 0.1  # recover_missed: a recovered circle's centre lies within this fraction of the track's radius of its
+#                   prediction (`_predict`). Measured on the disc video's 78 kept tracks, each found circle against
+#                   the prediction from the track's other frames: within 0.030 / 0.062 / 0.093 r (75th / 90th / 95th
+#                   percentile) inside the spans, 0.038 / 0.104 / 0.142 r at their ends (156 circles)
+_REC_RADIUS = 0.05  # ... and its radius within this fraction of the predicted radius. Measured there: 0.014 / 0.034 /
+#                     0.060 inside the spans, 0.020 / 0.049 / 0.093 at their ends; a swelling bead's radius changes by
+#                     under 1 % a frame (the 30 % of test_beads_scale.py's stacks over 50 frames), which the
+#                     interpolation carries over
+_REC_ARC_RAYS = 16  # ... and an arc's circle is supported by at least this many of 64 rays (a quarter; a blind
+#                     detection's partly seen bead needs _ARC_MIN_RAYS, 20, its centre and radius free). Measured on
+#                     the disc video: of 3520 predictions moved off the discs into the gaps (clear of every circle by
+#                     half the summed radii; frames 5, 35, 50, 59, both polarities), 1 passed on 14, 16 or 18 rays, none
+#                     on 20; at 20 the tracks over all 60 frames came to 51, at 16 to 55
+
+
+def _predict(f, v, m, k=3):
+    """A track's value on frame ``m`` from its found frames ``f`` (sorted, ``m`` not among them) and values ``v``:
+    ``(value, lo, hi)``. The medians of the values of the ``k`` found frames before ``m`` and of the ``k`` after it,
+    each placed at the median of its frames, interpolated linearly to ``m`` (inside the span; a drift or a swelling
+    carries over), or the one side's median outside it; ``lo`` and ``hi`` the smaller and the larger of the two
+    sides' medians (the one side's outside the span). A median of three is not moved by one circle pulled off by
+    glare: on the disc video a track's last circle before a glare band lay 9 px off its others (frame 45 of the disc
+    at (356, 775)), the disc's arc on frame 47 within 4 px of their median."""
+    b, a = f < m, f > m
+    sides = [(np.median(f[b][-k:]), np.median(v[b][-k:]))] if b.any() else []
+    sides += [(np.median(f[a][:k]), np.median(v[a][:k]))] if a.any() else []
+    if len(sides) == 1:
+        return (float(sides[0][1]),) * 3
+    (f0, v0), (f1, v1) = sides
+    return float(v0 + (v1 - v0) * (m - f0) / (f1 - f0)), float(min(v0, v1)), float(max(v0, v1))
+
+
+def _search_at(img, pred, rmin, rmax, polarities, edge, noise):
+    """The bead at each predicted circle ``pred`` of one frame (``(B, 5)``: x, y, r and the radius's ``lo``, ``hi``
+    of `_predict`, px), or NaN rows: ``(x, y, r, n_edge, rms, partial)`` (see `recover_missed`)."""
+    out = np.full((len(pred), 6), np.nan)
+    best = np.full(len(pred), -1.0)                                  # rays of the best circle kept so far
+    r_lo, r_hi = (1 - _REC_RADIUS) * pred[:, 3], (1 + _REC_RADIUS) * pred[:, 4]
+    pred = pred[:, :3]
+
+    def near_prior(x, y, r):
+        return (np.hypot(x - pred[:, 0], y - pred[:, 1]) <= _REC_CENTRE * pred[:, 2]) & (r >= r_lo) & (r <= r_hi)
+
+    for pol in polarities:
+        # the whole edge: `refine_circles` from the prediction (twice where it can matter, `_refine_twice`, as
+        # `detect_beads` refines), with `detect_beads`' checks of a bead (`_accept`:
+        # edge rays, contrast, rms, edge contrast of _K_SNR, one interior, the centre near the candidate's), on at
+        # least _ARC_MIN_RAYS rays, as a partly seen bead (`_accept`'s 12 rays: on the disc video, predictions moved
+        # off the discs into the gaps between them, clear of every circle by half the summed radii, passed on 4 of
+        # 1760 on frames 5, 35, 50 and 59, on 12-18 rays; on 20, one, a disc no detection had found on frame 5)
+        ref, _ = _refine_twice(img, pred, pol, edge, np.zeros(len(pred), bool), False, rmin, rmax, noise)
+        ok = _accept(ref, pred, rmin, rmax) & (ref[:, 3] >= _ARC_MIN_RAYS) & (ref[:, 3] > best)
+        ok &= near_prior(ref[:, 0], ref[:, 1], ref[:, 2])
+        out[ok] = np.column_stack([ref[ok, 0], ref[ok, 1], ref[ok, 2], ref[ok, 3], ref[ok, 6], np.zeros(ok.sum())])
+        best[ok] = ref[ok, 3]
+    whole = best >= 0
+    for pol in polarities:
+        # part of the edge (a glare band across the bead), where no whole edge passed (as `detect_beads` tries the
+        # arcs on the seeds that fail every check): `_arc_circles`' consensus circle, each ray offering its
+        # _ARC_ALT steepest descents, on _REC_ARC_RAYS rays over _ARC_MIN_DEG, its inliers' median descent at least
+        # _K_SNR standard deviations of the frame's noise
+        a = np.full((len(pred), 7), np.nan)
+        a[~whole] = _arc_circles(img, pred[~whole], pol, n_alt=_ARC_ALT, noise=noise)
+        with np.errstate(invalid="ignore"):
+            ok = (a[:, 3] >= _REC_ARC_RAYS) & (a[:, 4] >= _ARC_MIN_DEG) & (a[:, 6] >= _K_SNR)
+            ok &= near_prior(a[:, 0], a[:, 1], a[:, 2]) & (a[:, 3] > best) & ~whole
+        out[ok] = np.column_stack([a[ok, 0], a[ok, 1], a[ok, 2], a[ok, 3], a[ok, 5], np.ones(ok.sum())])
+        best[ok] = a[ok, 3]
+    return out
+
+
+def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="auto", memory=3, n_frames=None):
+    """Beads a track misses on some frames, looked for where the track says they are.
+
+    For each track, on each frame it misses inside its span, and outward from its first and last frames (frame by
+    frame, while the predicted circle lies wholly inside the frame, until ``memory`` frames in a row find nothing),
+    the bead is searched for at the track's prediction: its centre and radius, the medians over its 3 found frames
+    before the missed one and its 3 after, interpolated linearly (outside the span: the medians over its 3 found
+    frames nearest, recovered ones included; `_predict`). From that circle, `refine_circles` (the whole edge, with
+    `detect_beads`' checks of a bead) and `_arc_circles` (the consensus circle of the rays' steepest descents, each
+    ray offering its _ARC_ALT steepest: a glare band across the bead hides only the rays it covers, with a partly
+    seen bead's support, at least ``_REC_ARC_RAYS`` (16) rays over _ARC_MIN_DEG (120) degrees, and an edge contrast
+    of at least _K_SNR standard deviations of the frame's noise; tried where no whole edge passes, which needs
+    _ARC_MIN_RAYS, 20, rays; of either polarity, the circle on more rays). It is kept where its centre lies within
+    ``_REC_CENTRE`` (0.1) of the radius of the predicted centre, its radius within ``_REC_RADIUS`` (5 %) of the
+    predicted radius (inside a gap: of the range between the two sides' radii, as a bead that swells
+    or dries in the gap does so monotonically; a linear interpolation across the onset of its swelling misses it by
+    more), and its centre is not within half the summed radii of another circle of that
+    frame (found or recovered: one circle per bead, the rule of `detect_beads`' ring seeds; touching rings overlap
+    in projection by up to a fifth). A bead that is not there has no edge at the predicted circle, and nothing is
+    recovered.
+
+    Parameters
+    ----------
+    frames : sequence of (M, N) array_like, or callable
+        The frames, ``frames[i]`` (a `labkit.io` stack, a ``(T, M, N)`` array), or a function of the frame index.
+    tracks : pandas.DataFrame
+        Linked detections: ``frame``, ``particle``, ``x_px``, ``y_px``, ``radius_px`` (px); other columns are kept.
+    radius_range_px : (float, float)
+        The radius range of the detection, px (a recovered circle whole-edged also passes its radius check: 0.7 of
+        its bottom to 1.3 of its top).
+    polarity : {"auto", "bright", "dark"}, optional
+        The beads' polarity; ``"auto"`` (default) tries both (rings: their rims may be brighter or darker than what
+        surrounds them, as `detect_beads`' rings' path tries both).
+    edge : {"auto", "plateau", "rim"}, optional
+        `refine_circles`' edge.
+    memory : int, optional
+        Outward from a track's ends, the search stops after this many frames in a row without the bead (default 3,
+        `track_beads`' memory: a link across a longer gap is not made either).
+    n_frames : int, optional
+        The number of frames; default ``len(frames)``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``tracks`` with the recovered rows added (the track's ``particle``; ``n_edge``, ``edge_rms_px`` their
+        circle's, ``partial`` True for the arcs' circles) and a boolean column ``recovered``, sorted by
+        ``particle`` and ``frame``. Where ``tracks`` has a ``recovered`` column already (a second round), its flags
+        are kept.
+
+    See Also
+    --------
+    track_beads : Links the detections.
+    labkit.size_beads : Calls this after linking and dropping the short tracks, then links again.
+
+    Examples
+    --------
+    A bright disk found on frames 0, 1 and 3 of four, missed on frame 2 (it is there):
+
+    >>> import pandas as pd
+    >>> from labkit.synth import render_beads
+    >>> frames = [render_beads(np.array([[60.0, 50.0]]), np.array([15.0]), np.ones(1), (100, 120), seed=s)[0]
+    ...           for s in range(4)]
+    >>> tr = pd.DataFrame({"frame": [0, 1, 3], "particle": 0, "x_px": 60.0, "y_px": 50.0, "radius_px": 15.0})
+    >>> out = recover_missed(frames, tr, radius_range_px=(10, 20), polarity="bright")
+    >>> out.frame.tolist(), out.recovered.tolist()
+    ([0, 1, 2, 3], [False, False, True, False])
+    """
+    import pandas as pd
+
+    get = frames if callable(frames) else (lambda i: frames[i])
+    n = len(frames) if n_frames is None else int(n_frames)
+    rmin, rmax = (float(v) for v in radius_range_px)
+    pols = ("bright", "dark") if polarity == "auto" else (polarity,)
+    tr = tracks.copy()
+    if "recovered" not in tr:                                        # (a second round keeps the first's flags)
+        tr["recovered"] = False
+    tr["recovered"] = tr["recovered"].astype(bool)
+    if tr.empty:
+        return tr
+    found = {int(p): g.sort_values("frame") for p, g in tr.groupby("particle")}
+    circles = {int(i): g[["x_px", "y_px", "radius_px"]].to_numpy(float) for i, g in tr.groupby("frame")}
+    new = []
+    cache = {}
+
+    def frame(i):
+        if i not in cache:
+            cache.clear()                                            # (one frame kept: a stack may be large)
+            img = np.asarray(get(i), dtype=np.float32)
+            cache[i] = (img, noise_sigma(img))
+        return cache[i]
+
+    def search(i, preds):
+        """Search frame ``i`` at ``preds`` (rows ``(particle, x, y, r, r_lo, r_hi)``); the rows of the beads found."""
+        img, noise = frame(i)
+        p = np.asarray(preds, float).reshape(-1, 6)
+        res = _search_at(img, p[:, 1:], rmin, rmax, pols, edge, noise)
+        hit = []
+        before = circles.get(i, np.zeros((0, 3)))
+        for k in np.argsort(-np.nan_to_num(res[:, 3], nan=-1), kind="stable"):   # most edge rays first
+            if not np.isfinite(res[k, 0]):
+                continue
+            x, y, r = res[k, :3]
+            have = circles.get(i, np.zeros((0, 3)))
+            # one circle per bead: no centre within half the summed radii of another circle of the frame (the ring
+            # seeds' rule; touching rings overlap in projection by more than a fifth: on frame 33 of the disc video
+            # a disc's recovered circle lay at 0.80 of the summed radii of its neighbour's, pulled large by glare)
+            if np.any(np.hypot(have[:, 0] - x, have[:, 1] - y) < 0.5 * (have[:, 2] + r)):
+                continue
+            circles[i] = np.vstack([have, [[x, y, r]]])
+            row = {"frame": i, "particle": int(p[k, 0]), "x_px": x, "y_px": y, "radius_px": r,
+                   "n_edge": int(res[k, 3]), "edge_rms_px": res[k, 4], "partial": bool(res[k, 5]), "recovered": True}
+            hit.append(row)
+        whole = [q for q in hit if not q["partial"]]
+        if whole:
+            # sized as `detect_beads` sizes the beads it finds whole: the forward model where the profile has a rim
+            # and the bead is clear of its neighbours (its neighbours: the frame's circles found before)
+            xr, yr, rr = (np.array([q[c] for q in whole]) for c in ("x_px", "y_px", "radius_px"))
+            use, rq = _forward_model_sizes(img, xr, yr, rr, np.zeros(len(whole), bool), "auto", others=before)
+            for q, v in zip([q for q, u in zip(whole, use, strict=True) if u], rq, strict=True):
+                q["radius_px"] = float(v)
+        new.extend(hit)
+        return hit
+
+    # inside the spans: every missed frame at once, frame by frame
+    todo = {}
+    for pid, g in found.items():
+        f = g.frame.to_numpy()
+        x, y, r = (g[c].to_numpy(float) for c in ("x_px", "y_px", "radius_px"))
+        for m in np.setdiff1d(np.arange(f[0], f[-1] + 1), f):
+            todo.setdefault(int(m), []).append((pid, _predict(f, x, m)[0], _predict(f, y, m)[0], *_predict(f, r, m)))
+    for i in sorted(todo):
+        search(i, todo[i])
+    # outward from the ends, one frame a step, from the nearest frame found (recovered ones included)
+    h, w = frame(0)[0].shape if n else (0, 0)
+    # (particle, direction): (the last frame it was found on that way, the frames missed in a row since)
+    state = {(pid, d): (int(g.frame.iloc[0 if d < 0 else -1]), 0) for pid, g in found.items() for d in (-1, 1)}
+    got = {pid: g[["frame", "x_px", "y_px", "radius_px"]].to_numpy(float) for pid, g in found.items()}
+    while state:
+        todo = {}
+        for (pid, d), (last, miss) in state.items():
+            m = last + d * (miss + 1)
+            if not 0 <= m < n:
+                continue
+            a = got[pid]
+            a = a[np.argsort(a[:, 0])]
+            x, y, r = (_predict(a[:, 0], a[:, c], m)[0] for c in (1, 2, 3))
+            if x - r < 0 or y - r < 0 or x + r > w - 1 or y + r > h - 1:
+                continue                                             # (not wholly inside the frame)
+            todo.setdefault(m, []).append((pid, d, x, y, r))
+        nxt = {}
+        for m in sorted(todo):
+            hit = {row["particle"] for row in search(m, [(pid, x, y, r, r, r) for pid, _, x, y, r in todo[m]])}
+            for pid, d, *_ in todo[m]:
+                last, miss = state[(pid, d)]
+                if pid in hit:
+                    row = next(q for q in reversed(new) if q["particle"] == pid and q["frame"] == m)
+                    got[pid] = np.vstack([got[pid], [[m, row["x_px"], row["y_px"], row["radius_px"]]]])
+                    nxt[(pid, d)] = (m, 0)
+                elif miss + 1 < memory:
+                    nxt[(pid, d)] = (last, miss + 1)
+        state = nxt
+    if new:
+        tr = pd.concat([tr, pd.DataFrame(new)], ignore_index=True)
+        for c, v in (("n_edge", 0), ("partial", False)):
+            if c in tr and tr[c].dtype == object:
+                tr[c] = tr[c].fillna(v).astype(type(v))
+    return tr.sort_values(["particle", "frame"], ignore_index=True)
 
 
 def radius_range_warnings(det, radius_range_px, *, pixel_size_um=None):

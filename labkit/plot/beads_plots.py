@@ -9,7 +9,8 @@ __all__ = ["overlay", "fits_figure", "radii_figure"]
 
 def overlay(img, det, *, line_px=None):
     """RGB frame with the detected circles (green; orange where ``partial``: a bead sized by the arc of its edge that
-    is seen) and particle numbers.
+    is seen; cyan where ``recovered``: found at its track's prediction) and particle numbers (beside the circle where
+    the beads are under 10 px in radius, which the number would hide).
 
     Parameters
     ----------
@@ -17,7 +18,7 @@ def overlay(img, det, *, line_px=None):
         Grey frame.
     det : pandas.DataFrame
         Detections with ``x_px, y_px, radius_px`` (px; x the column), and ``particle`` if linked, ``partial``
-        if known (as from `labkit.measure.beads.detect_beads`).
+        and ``recovered`` if known (as from `labkit.measure.beads.detect_beads` and `labkit.size_beads`).
     line_px : int, optional
         Width of the circles' lines, px of the frame. Default: the frame's longer side over 400 (4 px on a
         1600 px frame), so that the circles stay visible when the picture is shrunk to 720 px for a page (a
@@ -47,18 +48,22 @@ def overlay(img, det, *, line_px=None):
         r_med = float(np.median(det["radius_px"])) if len(det) else np.inf
         line_px = min(max(a.shape) / 400, r_med / 4)
     lw = max(1, round(line_px))
+    small = len(det) and float(np.median(det["radius_px"])) < 10         # a number 12 px wide would hide the bead
     for _, d in det.iterrows():
         c = (round(d.x_px * 16), round(d.y_px * 16))
-        colour = (255, 150, 0) if bool(d.get("partial", False)) else (0, 220, 0)
+        colour = ((0, 200, 255) if bool(d.get("recovered", False)) else
+                  (255, 150, 0) if bool(d.get("partial", False)) else (0, 220, 0))
         cv2.circle(rgb, c, round(d.radius_px * 16), colour, lw, cv2.LINE_AA, shift=4)
         if "particle" in d:
-            cv2.putText(rgb, str(int(d.particle)), (int(d.x_px) - 6, int(d.y_px) + 4), cv2.FONT_HERSHEY_SIMPLEX,
-                        0.35, (255, 80, 80), 1, cv2.LINE_AA)
+            at = ((int(d.x_px + 0.8 * d.radius_px), int(d.y_px - 0.8 * d.radius_px)) if small else
+                  (int(d.x_px) - 6, int(d.y_px) + 4))
+            cv2.putText(rgb, str(int(d.particle)), at, cv2.FONT_HERSHEY_SIMPLEX, 0.35, (255, 80, 80), 1, cv2.LINE_AA)
     return rgb
 
 
 def fits_figure(det, beads, *, max_beads=24):
-    """A grid of radius-against-time panels with the fitted swelling curve (poor fits in red, "poor" in the title).
+    """A grid of radius-against-time panels with the fitted swelling curve (poor fits in red, "poor" in the title;
+    rows recovered at the track's prediction, which the fit leaves out, as open grey circles).
 
     At most ``max_beads`` panels, the first tracks by particle number; the figure's title
     says how many of how many are shown (``beads.csv`` holds every fit)."""
@@ -74,7 +79,10 @@ def fits_figure(det, beads, *, max_beads=24):
     for ax, pid in zip(axes.flat, ids, strict=False):
         g = det[det.particle == pid]
         b = beads[beads.particle == pid].iloc[0]
-        ax.plot(g.time_s, g.radius_um, ".", ms=3, color="k")
+        rec = g["recovered"].to_numpy(bool) if "recovered" in g else np.zeros(len(g), bool)
+        ax.plot(g.time_s[~rec], g.radius_um[~rec], ".", ms=3, color="k")
+        if rec.any():                            # found at the track's prediction: not in the fit
+            ax.plot(g.time_s[rec], g.radius_um[rec], "o", ms=3, mfc="none", mew=0.6, color="0.5")
         if np.isfinite(b.R_wet_um):
             t = np.linspace(g.time_s.min(), g.time_s.max(), 200)
             sw = g.radius_um.iloc[-3:].median() > g.radius_um.iloc[:3].median()

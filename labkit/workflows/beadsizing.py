@@ -23,14 +23,18 @@ class BeadAnalysis(Result):
         One row per bead and frame: ``frame``, ``time_s``, ``particle``,
         ``x_px``, ``y_px``, ``radius_px``, ``radius_um``, ``partial`` (True where
         the bead's edge was seen on part of its circumference only, and its
-        circle fitted to that arc: its radius is less certain).
+        circle fitted to that arc: its radius is less certain), ``recovered``
+        (True where the detection missed the bead and `labkit.measure.beads.recover_missed`
+        found it at its track's prediction).
     beads : pandas.DataFrame
         One row per tracked bead: ``R_dry_um``, ``R_wet_um``, ``S``,
         ``D_wet_cm2_s``, ``t0_s``, fit quality and ``good``.
     summary : dict
         Means and spreads of R_wet, S and D_wet over the good fits, counts
         (``n_tracks``, ``n_beads`` kept, ``n_short`` dropped, ``min_track``,
-        ``n_good``), calibration, the radius range used (``radius_range_um``,
+        ``n_recovered`` rows recovered, ``n_joined`` tracks joined to another by them:
+        ``n_tracks = n_beads + n_short + n_joined``; ``n_good``), calibration, the radius
+        range used (``radius_range_um``,
         ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
         where a measured range was widened to the first frame's refined radii), the ``polarity``,
         ``gap_model`` (whether touching beads were sized by the gap model), the
@@ -166,7 +170,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     min_track : int, optional
         Tracks spanning fewer frames are dropped from ``detections`` and ``beads``
         (and counted in the summary); default a tenth of the stack, at least 3
-        and at most the number of frames (a single image keeps every bead).
+        and at most the number of frames (a single image keeps every bead). The kept
+        tracks' missed frames (inside their span, and outward from their ends while the
+        bead is wholly inside the frame) are then searched at each track's prediction
+        (`labkit.measure.beads.recover_missed`), and the rows linked and filtered again,
+        twice.
     gap_model : {"auto", True, False}
         Size touching beads by a model of the blurred gap at each contact
         (`labkit.measure.beads.detect_beads`, ``gap_model``). ``"auto"`` (default):
@@ -205,7 +213,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     import pandas as pd
 
     from labkit.errors import ParameterError
-    from labkit.measure.beads import detect_beads, drop_short_tracks, radius_range_warnings, track_beads
+    from labkit.measure.beads import detect_beads, drop_short_tracks, radius_range_warnings, recover_missed, track_beads
     from labkit.measure.beadscale import check_radius_range, estimate_bead_scale
     from labkit.measure.swelling import fit_swelling
 
@@ -324,15 +332,39 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     # centres lie two radii apart, so half a radius links no neighbour): a bead whose radius jumps by 20 % between
     # two frames at the start of its uptake stays one track (half the range's bottom alone, 3.5 px for beads of
     # 14-19 px, split 170 of 204 swelling beads in two)
-    det = track_beads(det, search_range_px=0.5 * max(rng_px[0], float(np.nanmedian(det["radius_px"]))))
+    search_px = 0.5 * max(rng_px[0], float(np.nanmedian(det["radius_px"])))
+    det = track_beads(det, search_range_px=search_px)
     det, counts = drop_short_tracks(det, min_track=min_track)
+    # the beads a kept track misses on some frames (a glare band across a disc, a failed check), looked for at the
+    # track's prediction (`recover_missed`), then linked again: a track recovered up to the frame where another
+    # starts on the same bead becomes one. Twice: the gaps of the tracks joined by the first link are then inside
+    # one track's span and searched for at its interpolated prediction (on the disc video: 37 tracks over all 60
+    # frames without, 56 after one round, 57 after two, 57 after three)
+    n_kept0, n_short_later = counts["n_tracks"] - counts["n_short"], 0
+    for _ in range(2 if n_frames > 1 else 0):
+        det = recover_missed(st, det, radius_range_px=rng_px, polarity="auto" if rings else polarity, edge=edge,
+                             n_frames=n_frames)
+        det = track_beads(det.drop(columns="particle"), search_range_px=search_px)
+        det, c = drop_short_tracks(det, min_track=min_track)
+        n_short_later += c["n_short"]
     det = det.copy()
+    if "recovered" not in det:
+        det["recovered"] = False
+    n_recovered = int(det["recovered"].sum())
+    # tracks joined by the recovered rows (kept tracks before recovery, less those dropped after it as short, less
+    # the tracks kept at the end): the summary's counts add up, n_tracks = n_beads + n_short + n_joined
+    n_joined = n_kept0 - n_short_later - int(det["particle"].nunique())
     det["time_s"] = (np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()] if dt else 0.0)
     det["radius_um"] = det["radius_px"] * px
-    det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um", "partial"]].sort_values(
-        ["particle", "frame"])
+    det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um", "partial",
+               "recovered"]].sort_values(["particle", "frame"])
     fits = []
     for pid, g in det.groupby("particle"):
+        # the fit uses the rows the detection found: a recovered row was looked for within 5 % of the track's own
+        # prediction, so it carries the track's history (and a glare band's bias) back into its fit. A bead crossed
+        # by a dark band on frames 10-13 of 40 (test_beads_recover.py): its D_wet +18.8 % with them, within the
+        # intact beads' error without
+        g = g[~g["recovered"]] if (~g["recovered"]).sum() >= 6 else g
         f = fit_swelling(g["time_s"].to_numpy(), g["radius_um"].to_numpy(), direction=direction)
         first = g.iloc[0]
         fits.append({"particle": int(pid), "x_px": first.x_px, "y_px": first.y_px, "R_dry_um": f["R_dry_um"],
@@ -347,8 +379,10 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
             {"mean": float(good[col].mean()) if len(good) else None, "std": None}
 
     summary = {"labkit_version": version(), "input": str(src.resolve()) if src is not None else "<array>",
-               "n_frames": n_frames, "n_beads": len(bt), "n_tracks": counts["n_tracks"], "n_short": counts["n_short"],
-               "min_track": counts["min_track"], "n_good": len(good), "pixel_size_um": px, "interval_s": dt,
+               "n_frames": n_frames, "n_beads": len(bt), "n_tracks": counts["n_tracks"],
+               "n_short": counts["n_short"] + n_short_later,
+               "min_track": counts["min_track"], "n_recovered": n_recovered, "n_joined": n_joined, "n_good": len(good),
+               "pixel_size_um": px, "interval_s": dt,
                "radius_range_um": [lo, hi], "radius_range_source": range_source,
                "radius_range_widened": widened, "polarity": polarity, "gap_model": bool(gap_model),
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,

@@ -374,27 +374,33 @@ def test_disc_video_tracked_over_all_60_frames(disc_video_60):
     # descents, so a glare band's edges hide only the rays it covers; a ring's accepted circle off its arc's
     # consensus circle on more rays is replaced by it): 54-73 circles a frame, DISCS0 found on frames 30, 45 and 59:
     # 64, 62 and 57 (2, 1 and 1 off), 78 tracks kept, 37 over all 60 frames, 54 first to last, median within-track
-    # radius std 1.06 px. The bounds lie between the last two runs (the discs under the glare stripes are still
-    # missed, 10-20 a frame on frames 45-59 after the short tracks are dropped)
+    # radius std 1.06 px. Measured now (track-guided recovery, `recover_missed`: each kept track's missed frames
+    # searched at its prediction, two rounds of recovery and linking): 62-74 circles a frame, 317 rows recovered,
+    # DISCS0 found on frame 59: 61 (1 off), 74 tracks kept, 57 over all 60 frames, 62 first to last, median
+    # within-track radius std 1.07 px. The bounds lie between the last two runs (the discs under the glare stripes
+    # are still missed on some frames: their arcs lie off the tracks' circles by more than the recovery accepts)
     res, n, last = disc_video_60
     det = res.detections
     counts = det.groupby("frame").size().reindex(range(n), fill_value=0)
     assert counts.between(45, 80).all()                              # 45: 0.9 of the fewest measured before (50)
     f59, off59, n59 = _hits(det[det.frame == n - 1], DISCS0, 30, 0, last.shape)   # 30 px: half a radius
-    assert f59 >= 54 and off59 < 0.05 * n59                          # 54: between 51 (before) and 57
+    assert f59 >= 59 and off59 < 0.05 * n59                          # 59: between 57 (before) and 61
     g = det.groupby("particle")
-    assert (g.frame.nunique() == n).sum() >= 35                      # 35: between 33 (before) and 37
-    assert ((g.frame.min() == 0) & (g.frame.max() == n - 1)).sum() >= 51   # between 49 (before) and 54
-    assert g.radius_px.std().median() < 1.13                         # between 1.06 (now) and 1.20 (before)
+    assert (g.frame.nunique() == n).sum() >= 47                      # 47: between 37 (before) and 57
+    assert ((g.frame.min() == 0) & (g.frame.max() == n - 1)).sum() >= 58   # between 54 (before) and 62
+    assert g.radius_px.std().median() < 1.13                         # between 1.06 (before) and 1.20 (earlier)
+    assert det.recovered.sum() == res.summary["n_recovered"] > 0
 
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 37 of the about 70 discs tracked over all 60 frames (the "
-                   "discs crossed by the glare stripes of frames 30-59 are missed, 10-20 a frame: docs/beads.md)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 57 of the about 70 discs tracked over all 60 frames with "
+                   "track-guided recovery (37 without; discs crossed by the glare stripes of frames 30-59 are still "
+                   "missed on some frames: docs/beads.md)")
 def test_disc_video_most_discs_tracked_over_the_whole_video(disc_video_60):
     # the issue's target: the discs stay in view (they barely move), so tracks should span the video: at least 90 %
-    # of the 72 discs of frame 0's list (DISCS0) tracked over all 60 frames. Measured 2026-12-23: 33, then 37
+    # of the 72 discs of frame 0's list (DISCS0) tracked over all 60 frames. Measured 2026-12-23: 33, then 37,
+    # then 57 (track-guided recovery)
     res, n, _ = disc_video_60
     g = res.detections.groupby("particle")
     assert (g.frame.nunique() == n).sum() >= 0.9 * len(DISCS0)
