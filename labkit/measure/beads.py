@@ -75,12 +75,16 @@ Images are ``(row, col)``; ``x`` is the column, ``y`` the row, pixel centres at 
 
 from __future__ import annotations
 
+import functools
+import warnings
+
 import numpy as np
 
 from labkit.errors import ParameterError
 
-__all__ = ["detect_beads", "drop_short_tracks", "hough_candidates", "hough_settings", "noise_sigma",
-           "radius_range_warnings", "recover_missed", "refine_circles", "separation_seeds", "track_beads"]
+__all__ = ["detect_beads", "drop_short_tracks", "exact_profile_radii", "hough_candidates", "hough_settings",
+           "noise_sigma", "radius_range_warnings", "recover_missed", "refine_circles", "separation_seeds",
+           "track_beads"]
 
 
 _HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is this many px
@@ -122,6 +126,17 @@ _SEED_OVERLAP = 0.2  # where more than this fraction of the seeds' circles overl
 #                      of their summed radii, the seeds failed and Hough's circles are used (measured: 0-0.13 on the
 #                      real images and the benchmark's frames; 0.26-0.33 on packed dark beads with bright lensing
 #                      cores and gaps of 0.5-5.5 px, 0.75-0.80 on touching ones)
+_SMALL_Q = 6.0  # plain beads whose radius is under this many blur widths are sized by `small_bead_radii`: refine's
+#                 half level, relative to the interior at 0.5-0.7 r, is then biased out by over 0.5 % of the radius
+#                 on the exact profile of a blurred disk (+0.034 blurs at 5, +0.003 at 7.5; docs/beads.md)
+_SMALL_QMIN = 1.2  # ... and over this many (a disk a little over a blur across is nearly the blur's own profile:
+#                    its radius and blur trade; the sweep's smallest, radius 5 px at blur 3 px, is 1.6 with the 1 px
+#                    smoothing; a circle on the crack photo, no bead, fitted 0.45)
+_SMALL_RMS = 0.03  # ... with a fit's rms residual under this fraction of its contrast (measured: 0.0005-0.002 on
+#                    synthetic disks, 0.002-0.007 (10th-90th percentile) on fluorescent_beads_sparse.bmp)
+_SMALL_TOL = 0.3  # ... where the fitted radius lies within this fraction of the refined one (refine's bias on the
+#                   exact profile: 15 % of the radius at 2 blurs, +0.306 blurs; 20 % measured at radius 5 px, blur
+#                   2.2 px)
 _ARC_MIN_DEG = 120.0  # a partly seen bead (its edge found on part of its circumference only: the vignetting's edge,
 #                       a shaded side) is kept when its edge is a circle over at least this arc (a third of it) ...
 _ARC_ALT = 3  # on the rings' path, each ray of a partly seen ring offers its this many steepest descents to the
@@ -1002,6 +1017,335 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     return out
 
 
+@functools.lru_cache(maxsize=1)
+def _blurred_disk_table():
+    """The profile of a unit-contrast disk of radius ``Q`` blurred by a unit Gaussian, at ``Q + d`` from its
+    centre, on a grid of ``(Q, d)`` (``Q`` 0.5-15, ``d`` -16 to 8, steps 0.025): ``(table, q0, d0, step)``.
+
+    The level at distance ``u`` from the centre is the probability that a Gaussian point about ``u`` falls in
+    the disk: a Rice law's CDF, ``P(chi'^2_2(u^2) <= Q^2)`` (`scipy.special.chndtr`). Interpolated linearly
+    (`_blurred_disk`), its error is under ``step^2 / 8`` times the profile's curvature (at most 0.4 per blur
+    squared): 3e-5 of the contrast.
+    """
+    from scipy.special import chndtr
+
+    step = 0.025
+    q = np.arange(0.5, 15.0 + step / 2, step)
+    d = np.arange(-16.0, 8.0 + step / 2, step)
+    qq, dd = np.meshgrid(q, d, indexing="ij")
+    return chndtr(qq**2, 2, np.maximum(qq + dd, 0.0) ** 2), q[0], d[0], step
+
+
+def _blurred_disk(Q, d, grad=False):
+    """`_blurred_disk_table`'s profile at radii over blur ``Q`` and offsets ``d`` from the edge, in blurs
+    (arrays of one shape; clamped to the table), interpolated bilinearly; with ``grad``, ``(F, dF/dQ, dF/dd)``,
+    the derivatives the bilinear interpolant's (constant along each axis within a cell of the table)."""
+    tab, q0, d0, step = _blurred_disk_table()
+    nd = tab.shape[1]
+    fq = np.clip((Q - q0) / step, 0, tab.shape[0] - 1.000001)
+    fd = np.clip((d - d0) / step, 0, nd - 1.000001)
+    iq, idd = fq.astype(np.intp), fd.astype(np.intp)
+    wq, wd = fq - iq, fd - idd
+    k = iq * nd + idd
+    flat = tab.reshape(-1)
+    f00, f01, f10, f11 = (np.take(flat, k + o) for o in (0, 1, nd, nd + 1))
+    e0, e1 = f01 - f00, f11 - f10                                    # along d, at the cell's two Q
+    lo = f00 + wd * e0
+    hi = f10 + wd * e1
+    F = lo + wq * (hi - lo)
+    if not grad:
+        return F
+    return F, (hi - lo) / step, (e0 + wq * (e1 - e0)) / step
+
+
+def _ray_median(p):
+    """Median over axis 1 of ``p`` (B, A, T), by a sort (`numpy.median` partitions each of the B T short rows
+    separately, several times slower here)."""
+    s = np.sort(p, axis=1)
+    n = p.shape[1]
+    return 0.5 * (s[:, (n - 1) // 2] + s[:, n // 2])
+
+
+def _edge_blur(y, t, r):
+    """Background (median beyond 1.35 r), contrast (the centre's level above it) and blur, px, of median radial
+    profiles ``y`` (B, T) at radius fractions ``t`` of ``r``: the blur from the 25-75 % crossings outward from
+    0.3 r (``1.349 sigma`` for a blurred step; fewer on a small disk: 25 % small at a radius of 2 blurs on the
+    exact profile), half the radius where they are not found."""
+    b0 = np.median(y[:, t > 1.35], axis=1)
+    a0 = y[:, 0] - b0
+    z = (y - b0[:, None]) / np.where(a0 != 0, a0, 1.0)[:, None]
+    after = t[None, :] >= 0.3
+    k75 = np.argmax((z < 0.75) & after, axis=1)
+    k25 = np.argmax((z < 0.25) & after, axis=1)
+    return b0, a0, np.where(k25 > k75, (t[k25] - t[k75]) * r / 1.349, 0.5 * r)
+
+
+def small_bead_radii(img, circles, *, others=None, n_rays=64, step_px=0.25, smooth_px=1.0, n_iter=30, max_q=None):
+    """Radii of plain beads from the exact profile of a blurred disk: for beads a few blur widths across.
+
+    The mean over ``n_rays`` rays from each circle's centre (0 to 1.6 radii, ``step_px``
+    apart, on the frame smoothed as `refine_circles` smooths it; the samples near ``others`` left out)
+    is fitted, all beads at once by
+    Levenberg-Marquardt, with ``b + a F(r; R, sigma)``: background, contrast, radius and blur free, ``F``
+    the profile of a uniform disk of radius ``R`` blurred by an isotropic Gaussian of width ``sigma``
+    (`_blurred_disk`, a Rice law's CDF). The blur absorbs the smoothing, the pixels' integration and the
+    rays' interpolation. Where the radius is under `_SMALL_Q` blurs, the interior at 0.5-0.7 r that
+    `refine_circles` levels its edge by lies on the blurred edge's shoulder, and its radii come out large
+    (+0.29 px at radius 6 px and blur 1.6 px); this model has no interior level to take.
+
+    Parameters
+    ----------
+    img : (M, N) ndarray
+        The frame.
+    circles : (B, 3) ndarray
+        Rows ``(x, y, r)``, px, from `refine_circles`.
+    others : (K, 3) ndarray or None
+        The frame's other beads' circles (may include ``circles``: a circle whose centre lies within
+        half a bead's radius of its own is ignored for it). A ray's samples within a neighbour's
+        radius plus two blurs (estimated from the 25-75 % crossings of the bead's median profile,
+        at least 2 px) of its centre are left out of the bead's mean profile, and radii with no
+        sample left out of the fit: a neighbour's blurred edge otherwise raises the background.
+        None (default): no neighbour.
+    n_rays : int
+        Rays per bead.
+    step_px : float
+        Spacing of the samples along a ray, px (at the largest circle's scale).
+    smooth_px : float
+        Gaussian smoothing of the frame before sampling, px.
+    n_iter : int
+        Levenberg-Marquardt iterations, at most.
+    max_q : float or None
+        Fit only the beads whose profile's 25-75 % crossings (relative to the centre's level and the
+        level beyond 1.35 r; ``1.349 sigma`` for a blurred step) give a radius under 1.5 times this
+        many blurs, the others' rows NaN; None (default): all. The crossings' blur is at most 25 %
+        small at a radius of 2 blurs, above 2 % small from 5 on, on the exact profile.
+
+    Returns
+    -------
+    (B, 5) ndarray
+        Rows ``(b, a, R, sigma, rms)``: background, contrast (negative for dark beads), radius and blur, px,
+        and the fit's rms residual over ``|a|``.
+
+    Examples
+    --------
+    >>> from labkit.synth import render_beads
+    >>> img, _ = render_beads(np.array([[30.3, 29.6]]), np.array([6.0]), np.ones(1), (60, 60), blur_px=1.6,
+    ...                       photons=0, read_noise=0)
+    >>> q = small_bead_radii(img, np.array([[30.3, 29.6, 6.3]]))
+    >>> bool(abs(q[0, 2] - 6.0) < 0.05)
+    True
+    """
+    import cv2
+
+    c = np.asarray(circles, dtype=float).reshape(-1, 3)
+    B = len(c)
+    if B == 0:
+        return np.zeros((0, 5))
+    img32 = np.asarray(img, dtype=np.float32)
+    ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
+    T = int(np.clip(np.ceil(1.6 * float(c[:, 2].max()) / step_px), 16, 400))
+    t = np.linspace(0.0, 1.6, T)
+    result = np.full((B, 5), np.nan)
+    if max_q is not None:
+        # a first look, on a quarter of the rays of the frame unsmoothed (the smoothing's blur added): most beads
+        # are many blurs across, and are not sampled again
+        _, a, s = _edge_blur(_ray_median(_ray_profiles(img32, c[:, 0], c[:, 1], c[:, 2], ang[::4], t[::2])),
+                             t[::2], c[:, 2])
+        fit = (a != 0) & (c[:, 2] < 1.5 * max_q * np.hypot(s, smooth_px))
+        if not fit.any():
+            return result
+    else:
+        fit = np.ones(B, bool)
+    c = c[fit]
+    B = len(c)
+    g = cv2.GaussianBlur(img32, (0, 0), smooth_px)
+    prof = _ray_profiles(g, c[:, 0], c[:, 1], c[:, 2], ang, t)                # (B, A, T)
+    b0, a0, sig0 = _edge_blur(_ray_median(prof), t, c[:, 2])
+    if others is not None and len(others):
+        from scipy.spatial import cKDTree
+
+        o = np.asarray(others, dtype=float).reshape(-1, 3)
+        margin = np.maximum(2 * sig0, 2.0)
+        reach = 1.6 * c[:, 2] + margin + o[:, 2].max()
+        nb = cKDTree(o[:, :2]).query_ball_point(c[:, :2], reach)
+        hit = np.zeros(prof.shape, bool)
+        bi = np.repeat(np.arange(B), [len(ks) for ks in nb])
+        ok_ = np.concatenate([np.asarray(ks, dtype=np.intp) for ks in nb]) if len(bi) else np.zeros(0, np.intp)
+        self_ = np.hypot(o[ok_, 0] - c[bi, 0], o[ok_, 1] - c[bi, 1]) < 0.5 * c[bi, 2]      # the bead itself
+        bi, ok_ = bi[~self_], ok_[~self_]
+        # the stretch of each ray within a neighbour's radius plus the margin: ray p = c + rho u meets the disk
+        # |p - o| < R' where rho^2 - 2 rho u.(o - c) + |o - c|^2 - R'^2 < 0 (pairs (bead, neighbour) in bead order)
+        dx, dy = o[ok_, 0] - c[bi, 0], o[ok_, 1] - c[bi, 1]
+        beta = np.cos(ang)[None, :] * dx[:, None] + np.sin(ang)[None, :] * dy[:, None]            # (P, A)
+        disc = beta**2 - (dx**2 + dy**2 - (o[ok_, 2] + margin[bi]) ** 2)[:, None]
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        lo, hi = beta - sq, beta + sq
+        # only the (pair, ray)s whose stretch meets the sampled part of the ray, a ray's stretches joined
+        pi, ai = np.nonzero((disc > 0) & (hi > 0) & (lo < c[bi, 2, None] * t[-1]))
+        row = bi[pi] * len(ang) + ai
+        order = np.argsort(row, kind="stable")
+        row, pi, ai = row[order], pi[order], ai[order]
+        if len(row):
+            rho = c[bi[pi], 2, None] * t[None, :]                                              # (K, T)
+            near = (rho > lo[pi, ai, None]) & (rho < hi[pi, ai, None])
+            starts = np.flatnonzero(np.r_[True, row[1:] != row[:-1]])
+            hit.reshape(-1, len(t))[row[starts]] = np.logical_or.reduceat(near, starts, axis=0)
+        clean = ~hit
+        n_clean = clean.sum(axis=1)
+        y = np.where(n_clean > 0, np.sum(np.where(clean, prof, 0.0), axis=1) / np.maximum(n_clean, 1), 0.0)
+        wt = (n_clean > 0).astype(float)
+        enough = np.sum((n_clean >= 4) & (t > 1.35)[None, :], axis=1) >= 3   # a background left to fit
+    else:
+        enough = np.ones(B, bool)
+        y = prof.mean(axis=1, dtype=float)
+        wt = np.ones_like(y)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)              # (no clean sample beyond 1.35 r: kept)
+        bo = np.nanmedian(np.where((wt > 0) & (t > 1.35)[None, :], y, np.nan), axis=1)
+    b0 = np.where(np.isfinite(bo), bo, b0)
+    q = np.column_stack([b0, a0, np.ones(B), np.full(B, 1.5) / c[:, 2]])
+
+    def resid(q, y, wt):
+        """Weighted residuals ``(B, T)`` of the parameters ``q`` (B, 4) and their Jacobian ``(B, 4, T)``: the
+        table's derivatives by the chain rule (``Q = R / s``, ``d = (t - R) / s``, radii in units of ``r``)."""
+        s = np.maximum(np.abs(q[:, 3:4]), 1e-3)
+        R, a = q[:, 2:3], q[:, 1:2]
+        F, FQ, Fd = _blurred_disk(np.broadcast_to(R / s, y.shape), (t[None, :] - R) / s, grad=True)
+        J = np.stack([wt, F * wt, a * (FQ - Fd) / s * wt,
+                      -a * (FQ * R + Fd * (t[None, :] - R)) / s**2 * np.sign(q[:, 3:4]) * wt], axis=1)
+        return (q[:, 0:1] + a * F - y) * wt, J
+
+    # Levenberg-Marquardt as in forward_fit_radii, with the analytic Jacobian, on the beads not yet converged
+    lam = np.full(B, 1e-3)
+    res, J = resid(q, y, wt)
+    cost = np.sum(res**2, axis=1)
+    act = np.arange(B)
+    eye = np.eye(4)[None]
+    for _ in range(n_iter):
+        Ja, ra = J[act], res[act]
+        A = np.matmul(Ja, Ja.transpose(0, 2, 1))
+        gvec = np.matmul(Ja, ra[:, :, None])[:, :, 0]
+        D = A * eye * lam[act, None, None] + 1e-12 * eye
+        qn = q[act] - np.linalg.solve(A + D, gvec[..., None])[..., 0]
+        rn, Jn = resid(qn, y[act], wt[act])
+        cn = np.sum(rn**2, axis=1)
+        better = cn < cost[act]
+        # converged: a step that lowers the cost by under 1e-5 of it (on the fluorescent images the radii then lie
+        # within 0.001 px of those converged to 1e-9, but one dense bead's 0.02 px; 1e-4: 0.0014 px), or lambda past
+        # 1e3 (a run of refused steps)
+        done = (better & (cost[act] - cn < 1e-5 * cost[act])) | (~better & (lam[act] * 4 > 1e3))
+        b_ = act[better]
+        q[b_], res[b_], J[b_], cost[b_] = qn[better], rn[better], Jn[better], cn[better]
+        lam[act] = np.where(better, lam[act] / 3, lam[act] * 4)
+        act = act[~done]
+        if not len(act):
+            break
+    rms = np.sqrt(cost / np.maximum(wt.sum(axis=1), 1)) / np.maximum(np.abs(q[:, 1]), 1e-12)
+    out = np.column_stack([q[:, 0], q[:, 1], q[:, 2] * c[:, 2], np.abs(q[:, 3]) * c[:, 2], rms])
+    out[~enough] = np.nan
+    result[fit] = out
+    return result
+
+
+def _min_gap(x, y, r):
+    """Each circle's smallest gap to another, ``|c_i - c_j| - r_i - r_j``, px (inf for none within ``2 max r``)."""
+    from scipy.spatial import cKDTree
+
+    g = np.full(len(x), np.inf)
+    if len(x) < 2:
+        return g
+    pr = cKDTree(np.column_stack([x, y])).query_pairs(2 * float(np.max(r)), output_type="ndarray")
+    if len(pr):
+        i, j = pr[:, 0], pr[:, 1]
+        d = np.hypot(x[i] - x[j], y[i] - y[j]) - r[i] - r[j]
+        np.minimum.at(g, i, d)
+        np.minimum.at(g, j, d)
+    return g
+
+
+def _small_passes(img, x, y, r, skip, polarity):
+    """`small_bead_radii` on one frame's beads ``(x, y, r)`` that touch no other circle, where its fit is sane:
+    ``(radii, taken)``, the radii with the fit's where ``taken``.
+
+    A fit is taken where it puts the radius at `_SMALL_QMIN`-`_SMALL_Q` blurs, within `_SMALL_TOL` of the refined
+    one, with an rms residual under `_SMALL_RMS` of the contrast and a contrast of the beads' sign (``polarity``'s;
+    for "auto", the fitted beads' majority). Beads in ``skip`` (rims, the forward model's, partly seen) are not
+    fitted. Twice: refine's large radii make close neighbours touch, which the first pass's radii may part.
+    """
+    r = np.array(r, dtype=float)
+    taken = np.zeros(len(r), bool)
+    tried = np.array(skip, dtype=bool)
+    for _ in range(2):
+        use = (_min_gap(x, y, r) > 0) & ~tried
+        if not use.any():
+            break
+        sel = np.flatnonzero(use)
+        tried = tried | use
+        qs = small_bead_radii(img, np.column_stack([x[sel], y[sel], r[sel]]), others=np.column_stack([x, y, r]),
+                              max_q=_SMALL_Q)
+        with np.errstate(invalid="ignore"):
+            ok = (qs[:, 2] < _SMALL_Q * qs[:, 3]) & (qs[:, 2] > _SMALL_QMIN * qs[:, 3]) & (qs[:, 4] < _SMALL_RMS)
+            ok &= np.abs(qs[:, 2] - r[sel]) < _SMALL_TOL * r[sel]
+            sg = {"bright": 1.0, "dark": -1.0}.get(polarity, np.sign(np.median(qs[ok, 1])) if ok.any() else 0.0)
+            ok &= np.sign(qs[:, 1]) == sg
+        if not ok.any():
+            break
+        r[sel[ok]] = qs[ok, 2]
+        taken[sel[ok]] = True
+    return r, taken
+
+
+def exact_profile_radii(frame, beads, *, polarity="auto", flatten_px=None):
+    """Radii of one frame's small, clear beads from the exact profile of a blurred disk; NaN for the others.
+
+    What `detect_beads` does with ``small_model`` (`small_bead_radii` on the plain beads that touch no other
+    circle, kept where its radius lies at 1.2-6 blur widths, within 30 % of the refined one, with an rms
+    residual under 3 % of the contrast and the beads' sign of contrast), on detections made without it, and
+    returned instead of applied: `labkit.size_beads` applies it per track, to every frame of a track or to
+    none, so that no track is sized by two methods.
+
+    Parameters
+    ----------
+    frame : (M, N) ndarray
+        The frame the beads were detected on.
+    beads : pandas.DataFrame
+        Its `detect_beads` table (``x_px``, ``y_px``, ``radius_px``, ``rim``, ``model``, ``partial``),
+        detected with ``small_model=False``. Every row counts as a neighbour.
+    polarity : {"auto", "bright", "dark"}
+        The beads' contrast; "auto": the fitted beads' majority.
+    flatten_px : float or None
+        As given to `detect_beads`: the frame is flattened the same way before the fit.
+
+    Returns
+    -------
+    (n,) ndarray
+        The fitted radius, px, per row of ``beads``; NaN where the bead is not plain, touches another
+        circle, or its fit is not taken, and on every row of filled rims (``beads.attrs["filled"]``).
+
+    Examples
+    --------
+    >>> from labkit.synth import render_beads
+    >>> img, _ = render_beads(np.array([[30.3, 29.6]]), np.array([6.0]), np.ones(1), (60, 60), blur_px=1.6,
+    ...                       photons=0, read_noise=0)
+    >>> d = detect_beads(img, radius_range_px=(4, 9), small_model=False)
+    >>> bool(abs(exact_profile_radii(img, d)[0] - 6.0) < 0.05)
+    True
+    """
+    import cv2
+
+    img = np.asarray(frame, dtype=np.float32)
+    if flatten_px:
+        img = img - cv2.GaussianBlur(img, (0, 0), float(flatten_px))
+    if not len(beads):
+        return np.zeros(0)
+    if beads.attrs.get("filled"):                                    # filled rims: the rim band's middle, as there
+        return np.full(len(beads), np.nan)
+    x, y, r = (beads[k].to_numpy(dtype=float) for k in ("x_px", "y_px", "radius_px"))
+    skip = beads["partial"].to_numpy(bool) | beads["rim"].to_numpy(bool) | beads["model"].to_numpy(bool)
+    rf, taken = _small_passes(img, x, y, r, skip, polarity)
+    return np.where(taken, rf, np.nan)
+
+
 def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_model=False, overlap=0.5,
                    noise=None, partial=False, depth=None, prior=None):
     """Refine the candidates and keep the beads (see `detect_beads`): arrays, the accepted ``idx`` and which circles
@@ -1526,7 +1870,7 @@ def _forward_model_sizes(img, xi, yi, ri, partial, forward_model, others=None):
 
 
 def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
-                 forward_model="auto", candidates="auto", gap_model=False):
+                 forward_model="auto", candidates="auto", gap_model=False, small_model=True):
     """Beads in one frame: centres and sub-pixel radii, px, one row per bead.
 
     Candidates (distance-transform seeds, filled rims or Hough's circles), the ray refinement
@@ -1590,6 +1934,18 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         seen as flat disks: on the synthetic 1280 x 720 monolayer of the benchmark the
         median radius error falls from 1.15 to 0.17 px, while on the shaded spheres of
         ``dense_beads_poly.jpg`` 86 circles are kept instead of 105, hence off by default.
+    small_model : bool, optional
+        Default True: plain beads (no rim, not ``model``, not partly seen, touching no other
+        circle) whose radius is under 6 blur widths are sized by `small_bead_radii`, the exact
+        profile of a blurred disk, where its fit is sane (radius 1.2-6 blurs, within 30 % of
+        the refined one, rms residual under 3 % of the contrast, contrast of the beads' sign):
+        the refined radius is large there (+0.29 px at radius 6 px and blur 1.6 px). The rule
+        is per bead: on a stack, a bead clear on some frames and touching on others would be
+        sized by two methods along its track, so `labkit.size_beads` detects with False and
+        applies the fit per track (`exact_profile_radii`). Not with ``gap_model`` (the setting
+        for packings, whose beads touch). False: the refined radii (also
+        `labkit.measure.beadscale.estimate_bead_scale`'s trials on shrunk
+        frames).
 
     Returns
     -------
@@ -1601,7 +1957,8 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
           centres at integers.
         - ``radius_px`` (float): the radius, px: the refined edge's, corrected for the blur
           (``sigma^2 / (2 R)``); the forward model's outer radius where ``model``; for the
-          filled rims, half-way across the rim's gradient band.
+          filled rims, half-way across the rim's gradient band; `small_bead_radii`'s for
+          plain beads under 6 blurs across (see ``small_model``).
         - ``hough_radius_px`` (float): the candidate's radius, px (Hough's, a seed's depth,
           or the multiple of it the refinement was retried from).
         - ``n_edge`` (int): rays whose edge the circle fit used, of 64 (at least 12; 0
@@ -1614,6 +1971,9 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
           that is seen (at least 120 degrees on at least 20 rays; ``n_edge`` counts those
           rays, ``edge_rms_px`` their rms): its radius is less certain (2-6 % small on the
           synthetic half-lit beads of ``tests/measure/test_beads_partial.py``).
+
+        ``attrs["filled"]`` is True where the beads are filled rims (radii half-way across the
+        rim's band; `exact_profile_radii` fits none of them).
 
     Raises
     ------
@@ -1815,10 +2175,16 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         use, rq = _forward_model_sizes(img, x[idx], y[idx], r[idx], partial[idx], forward_model)
         r[idx[use]] = rq
         model[idx[use]] = True
-    return _with_path(pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx],
-                                    "hough_radius_px": cand[idx, 2], "n_edge": n_edge[idx].astype(int),
-                                    "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool), "model": model[idx],
-                                    "partial": partial[idx]}), path)
+    if len(idx) and not filled and small_model and not gap_model:
+        # plain beads a few blur widths across, touching none: the exact blurred disk's radius (`_small_passes`)
+        r[idx] = _small_passes(img, x[idx], y[idx], r[idx], partial[idx] | rim[idx].astype(bool) | model[idx],
+                               polarity)[0]
+    out = _with_path(pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx],
+                                   "hough_radius_px": cand[idx, 2], "n_edge": n_edge[idx].astype(int),
+                                   "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool), "model": model[idx],
+                                   "partial": partial[idx]}), path)
+    out.attrs["filled"] = filled                # (filled rims' radii are the rim's band's middle: no small-bead fit)
+    return out
 
 
 def _with_path(df, path):

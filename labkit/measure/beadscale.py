@@ -155,8 +155,10 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
         small = _shrink(_centre_crop(a, _CROP * r), fac)
         rs = r / fac
         for pol in pols:
+            # (refine's radii: on the shrunk frames beads are a few blurs across, and the blurred-disk fit of
+            # small_model moved the crack photo's range from 10.4-22.7 px to 17.2-22.7 px)
             d = detect_beads(small, radius_range_px=(rs / _STEP, rs * _STEP), polarity=pol, flatten_px=_FLAT * rs,
-                             candidates="hough")
+                             candidates="hough", small_model=False)
             strong = ((d.n_edge >= 32) & (d.edge_rms_px <= 0.05 * d.radius_px)).to_numpy().copy()
             if strong.sum() > 1:
                 # beads do not overlap: of two strong circles overlapping by more than a fifth of their summed

@@ -25,7 +25,9 @@ class BeadAnalysis(Result):
         the bead's edge was seen on part of its circumference only, and its
         circle fitted to that arc: its radius is less certain), ``recovered``
         (True where the detection missed the bead and `labkit.measure.beads.recover_missed`
-        found it at its track's prediction).
+        found it at its track's prediction), ``exact_profile``
+        (True on every frame of a track sized by the exact blurred disk, see
+        `size_beads`' ``small_model``; False on every frame of the others).
     beads : pandas.DataFrame
         One row per tracked bead: ``R_dry_um``, ``R_wet_um``, ``S``,
         ``D_wet_cm2_s``, ``t0_s``, fit quality and ``good``.
@@ -37,7 +39,8 @@ class BeadAnalysis(Result):
         range used (``radius_range_um``,
         ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
         where a measured range was widened to the first frame's refined radii), the ``polarity``,
-        ``gap_model`` (whether touching beads were sized by the gap model), the
+        ``gap_model`` (whether touching beads were sized by the gap model),
+        ``n_exact_profile`` (tracks sized by the exact blurred disk), the
         radii of the kept beads on the first and the last frame
         (``radius_um_first_frame``, ``radius_um_last_frame``: ``n``, ``median``,
         ``q25``, ``q75``, um) and warnings (``summary.json``). On a single image
@@ -131,7 +134,7 @@ def _n_clear(det):
 
 def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
                flatten_um=None, channel=None, direction="auto", min_track=None, frames=None, crop=None, z=None,
-               gap_model="auto", progress=None) -> BeadAnalysis:
+               gap_model="auto", small_model=True, progress=None) -> BeadAnalysis:
     """Size and track swelling (or drying) beads, and fit R_dry, R_wet, S and D_wet per bead.
 
     Parameters
@@ -182,6 +185,15 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         that overlap no neighbour by more than a fifth (on shaded spheres the dips
         between beads are their limbs, not gaps, and its
         circles fail the checks); the choice is ``summary["gap_model"]``.
+    small_model : bool, optional
+        Default True: a track whose bead is a few blur widths across, clear of its
+        neighbours and fitted by the exact profile of a blurred disk on every one of its
+        frames (`labkit.measure.beads.exact_profile_radii`) takes the fit's radii on all
+        of them; every other track keeps the refined radii on all of them (detections'
+        ``exact_profile``, ``summary["n_exact_profile"]`` tracks). The refined radius of such
+        beads is large (+0.29 px at radius 6 px and blur 1.6 px); sized by one method
+        along each track, the swelling fit is not biased by a switch of method. False:
+        the refined radii throughout.
     progress : callable, optional
         Called with 1 after each frame.
 
@@ -213,7 +225,14 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     import pandas as pd
 
     from labkit.errors import ParameterError
-    from labkit.measure.beads import detect_beads, drop_short_tracks, radius_range_warnings, recover_missed, track_beads
+    from labkit.measure.beads import (
+        detect_beads,
+        drop_short_tracks,
+        exact_profile_radii,
+        radius_range_warnings,
+        recover_missed,
+        track_beads,
+    )
     from labkit.measure.beadscale import check_radius_range, estimate_bead_scale
     from labkit.measure.swelling import fit_swelling
 
@@ -245,7 +264,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
 
     def detect(i, gm, candidates="auto"):
         return detect_beads(st[i], radius_range_px=rng_px, polarity=polarity, edge=edge, flatten_px=flat,
-                            gap_model=gm, candidates=candidates)
+                            gap_model=gm, candidates=candidates, small_model=False)
 
     def frame0(gm):
         if gm not in cache:
@@ -309,6 +328,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         df = frame0(gap_model).copy() if i == 0 else detect(i, gap_model, "rings" if rings else "auto")
         if rings is None and len(df):
             rings = df.attrs.get("candidates") == "rings"
+        # the exact blurred disk's radius of the small clear beads, applied below per track
+        df["exact_radius_px"] = (exact_profile_radii(st[i], df, polarity=polarity, flatten_px=flat) if small_model
+                                 else np.full(len(df), np.nan))
         df["frame"] = i
         rows.append(df)
         if progress:
@@ -354,10 +376,21 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     # tracks joined by the recovered rows (kept tracks before recovery, less those dropped after it as short, less
     # the tracks kept at the end): the summary's counts add up, n_tracks = n_beads + n_short + n_joined
     n_joined = n_kept0 - n_short_later - int(det["particle"].nunique())
+    # one method along each track: a track whose bead was fitted by the exact blurred disk on every one of its
+    # frames (small in blur units, clear of its neighbours, the fit sane) takes those radii on all of them; any
+    # other keeps the refined radii on all of them. A bead clear when dry and touching when swollen, sized by the
+    # fit on its early frames and by refine on its late ones (the per-bead rule of detect_beads), came out with S
+    # about 0.03 high (docs/beads.md). All frames, not nearly all: a frame left unfitted would have to be sized by
+    # refine (two methods again) or dropped from the track (its fit then resting on frames the fit's failures chose);
+    # a recovered row has no such fit (`recover_missed` sizes as detect_beads does without it), so its track keeps
+    # the refined radii
+    exact = det["exact_radius_px"].notna().groupby(det["particle"]).transform("all").to_numpy()
+    det["exact_profile"] = exact
+    det.loc[exact, "radius_px"] = det.loc[exact, "exact_radius_px"]
     det["time_s"] = (np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()] if dt else 0.0)
     det["radius_um"] = det["radius_px"] * px
     det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um", "partial",
-               "recovered"]].sort_values(["particle", "frame"])
+               "recovered", "exact_profile"]].sort_values(["particle", "frame"])
     fits = []
     for pid, g in det.groupby("particle"):
         # the fit uses the rows the detection found: a recovered row was looked for within 5 % of the track's own
@@ -385,6 +418,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                "pixel_size_um": px, "interval_s": dt,
                "radius_range_um": [lo, hi], "radius_range_source": range_source,
                "radius_range_widened": widened, "polarity": polarity, "gap_model": bool(gap_model),
+               "n_exact_profile": int(det.groupby("particle").exact_profile.first().sum()),
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
                "flatten_um": flatten_um, "warnings": warnings,
                "radius_um_first_frame": _quartiles(det.radius_um[det.frame == 0]),

@@ -345,14 +345,12 @@ def test_the_path_taken_is_recorded_and_can_be_given_again():
         == "hough"
 
 
-@pytest.mark.xfail(strict=True, reason="small beads blurred over a fifth of their radius come out large: the interior, "
-                   "sampled at 0.5-0.7 r, lies on the blurred edge's shoulder: the half level is low (docs/beads.md)")
 def test_small_blurred_beads_are_sized_within_a_tenth_of_a_pixel():
     # found 2026-12-23 by a sweep of radius and blur on noise-free flat disks (63 beads of radius 6 px on a grid of
-    # 2.6 radii): blur 0.8, 1.2, 1.6, 2.2 px give median errors +0.07, +0.15, +0.29, +0.69 px; at radius 12 px,
-    # +0.00 to +0.06 px up to a blur of 2.2 px and +0.24 px at 3 px. Re-levelling the interior by a blurred step's
-    # shoulder (iterated) halved the errors but did not remove them (the 1-D step is not a blurred disk at these
-    # sizes); forward_model="always" gives +0.05 to +0.68 px there. Target: within 0.1 px at blur 1.6 px
+    # 2.6 radii): refine_circles alone gave median errors of +0.07, +0.15, +0.29, +0.69 px at blur 0.8, 1.2, 1.6,
+    # 2.2 px (its interior level, at 0.5-0.7 r, lies on the blurred edge's shoulder). With small_bead_radii (the
+    # exact blurred disk's profile, fitted where the radius is under 6 blurs): +0.004, +0.006, +0.008, +0.015 px
+    # (the same grid on 166 x 220 px). Tolerance 0.1 px: the target, twelve times the error measured at 1.6 px
     rng = np.random.default_rng(0)
     ys, xs = np.arange(9.0, 115.0, 15.6), np.arange(9.0, 139.0, 15.6)
     pos = np.array([[x, y] for y in ys for x in xs]) + rng.uniform(-1, 1, (len(ys) * len(xs), 2))

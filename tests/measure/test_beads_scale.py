@@ -9,7 +9,7 @@ from scipy.spatial import cKDTree
 
 import labkit
 from labkit.errors import ParameterError
-from labkit.measure.beads import detect_beads, drop_short_tracks, track_beads
+from labkit.measure.beads import detect_beads, drop_short_tracks, exact_profile_radii, track_beads
 from labkit.measure.beadscale import _example_image, check_radius_range, estimate_bead_scale
 from labkit.synth import render_beads
 from labkit.synth.swelling import swelling_stack
@@ -271,6 +271,65 @@ def test_swelling_beads_that_come_to_touch_without_a_range(gap_model):
         assert abs(s_mean - 1.3) < 0.01 and res.summary["n_good"] >= 3
     else:
         assert abs(s_mean - 1.3) > 0.03
+
+
+def _swelling_small_bright_beads(R_wet=7.8, S=1.3, D_um2_s=5.0, t0_s=3.0, blur_px=1.6, n_t=30, seed=0):
+    """Bright beads swelling from radius R_wet / S = 6 px to R_wet = 7.8 px at blur 1.6 px (4-5 blurs across,
+    where refine's radius is large), one frame a second: on a grid of 30 x 45 px, either one bead (jittered by up
+    to 1 px) or a pair of beads of radius R_wet whose centres lie 2 R_wet apart: they touch once swollen."""
+    from labkit.measure.swelling import swelling_radius
+
+    rng = np.random.default_rng(seed)
+    pos, r_wet, pair = [], [], []
+    for iy, yc in enumerate(np.arange(20, 200, 30.0)):
+        for ix, xc in enumerate(np.arange(20, 300, 45.0)):
+            if (ix + iy) % 2:
+                pos += [[xc, yc], [xc + 2 * R_wet, yc]]
+                r_wet += [R_wet, R_wet]
+                pair += [True, True]
+            else:
+                pos.append([xc + rng.uniform(-1, 1), yc + rng.uniform(-1, 1)])
+                r_wet.append(R_wet + rng.uniform(-0.3, 0.3))
+                pair.append(False)
+    pos, r_wet, pair = np.array(pos), np.array(r_wet), np.array(pair)
+    frames = []
+    for t in np.arange(n_t, dtype=float):
+        r = np.array([swelling_radius(np.array([t]), w / S, w, D_um2_s, t0_s)[0] for w in r_wet])
+        img, _ = render_beads(pos, r, np.ones(len(pos)), (210, 320), blur_px=blur_px, photons=3000, read_noise=0.01,
+                              seed=int(t) + 100 * seed)
+        frames.append(img)
+    return np.stack(frames).astype(np.float32), pos, r_wet, pair
+
+
+def test_small_swelling_beads_are_sized_by_one_method_along_each_track():
+    # a bead sized by the exact blurred disk while clear and by refine once it touches a neighbour would take
+    # refine's bias (+0.2-0.3 px at 4-5 blurs across) on its late frames only: per bead in detect_beads (the
+    # prototype), the pairs' S came out 1.330, against 1.270 with refine on every frame. Measured here (63 beads,
+    # gap model off, so that the per-bead rule would mix): the 21 single beads are sized by the fit on all their
+    # frames, S = 1.3011 (mean; each within 0.0093), R_wet +0.005 px; the 42 paired beads by refine on all
+    # their frames, S = 1.270 (refine's dry radii are the more biased). Tolerance: S within 0.01, the issue's
+    # target; the radii compared with the two methods' exactly (the same calls on the same frames)
+    frames, pos, _, pair = _swelling_small_bright_beads()
+    res = labkit.size_beads(frames, pixel_size_um=1.0, interval_s=1.0, polarity="bright", gap_model=False)
+    det = res.detections
+    assert res.summary["n_beads"] == len(pos)
+    assert (det.groupby("particle").exact_profile.nunique() == 1).all()
+    d, k = cKDTree(pos).query(res.beads[["x_px", "y_px"]].to_numpy())
+    assert np.all(d < 2) and len(set(k)) == len(pos)
+    tracks = res.beads.assign(pair=pair[k]).merge(det.groupby("particle").exact_profile.first().reset_index())
+    assert (tracks.exact_profile == ~tracks.pair).all()              # the single beads fitted, the pairs not
+    single = tracks[~tracks.pair & tracks.good]
+    assert len(single) == (~pair).sum() and abs(single.S.mean() - 1.3) < 0.01
+    # each track's radii are one method's on its first frame (every bead clear) and its last (the pairs touch)
+    rng_px = tuple(res.summary["radius_range_um"])
+    for f in (0, len(frames) - 1):
+        ref = detect_beads(frames[f], radius_range_px=rng_px, polarity="bright", small_model=False)
+        fit = exact_profile_radii(frames[f], ref, polarity="bright")
+        got = det[det.frame == f]
+        dd, j = cKDTree(ref[["x_px", "y_px"]].to_numpy()).query(got[["x_px", "y_px"]].to_numpy())
+        assert np.all(dd < 1e-9)
+        want = np.where(got.exact_profile, fit[j], ref.radius_px.to_numpy()[j])
+        np.testing.assert_allclose(got.radius_px, want, rtol=0, atol=1e-9)
 
 
 def test_a_single_image_keeps_its_beads(tmp_path):
