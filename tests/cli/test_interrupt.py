@@ -29,6 +29,9 @@ def _start(args, tmp_path):
 def _interrupt_after(proc, seconds):
     time.sleep(seconds)
     if proc.poll() is not None:
+        # a command that failed before the signal is a failure, not a fast machine (a refused output folder turned
+        # these tests into skips once, 2026-12-23)
+        assert proc.returncode == 0, f"the command failed before the interrupt: {proc.stderr.read().strip()}"
         pytest.skip(f"the command finished in under {seconds} s: nothing to interrupt")
     t0 = time.perf_counter()
     proc.send_signal(signal.SIGINT)
@@ -41,8 +44,10 @@ def _interrupt_after(proc, seconds):
 
 
 def _earlier(out: Path) -> dict:
+    """An earlier labkit output in ``out`` (its marker file, which lets ``--overwrite`` replace it) and its files."""
     out.mkdir()
     (out / "summary.json").write_text(json.dumps({"marker": "earlier run"}))
+    (out / ".labkit-output").write_text("written by labkit\n")
     return {p.name: p.read_bytes() for p in out.iterdir()}
 
 
