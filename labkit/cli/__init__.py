@@ -27,6 +27,7 @@ class _Group(click.Group):
 
         warnings.showwarning = _one_line_warning
         signal.signal(signal.SIGINT, _on_sigint)
+        sys.unraisablehook = _quiet_interrupt_hook
         kwargs.setdefault("standalone_mode", True)
         try:
             return super().main(*args, standalone_mode=False, **{k: v for k, v in kwargs.items()
@@ -54,6 +55,13 @@ class _Group(click.Group):
         except Exception as exc:                                     # a bug: one line, the traceback on demand
             import os
 
+            from labkit._atomic import _INTERRUPTED
+
+            if _INTERRUPTED[0]:
+                # a Ctrl-C swallowed in a C callback makes the code around it fail (numba compiling when the
+                # signal lands: llvmlite's object cache then raises "no compiled object yet"): an interrupt, not a bug
+                click.echo("labkit: interrupted; the output folder is left as it was.", err=True)
+                sys.exit(130)
             if os.environ.get("LABKIT_DEBUG"):
                 raise
             click.echo(f"labkit: internal error: {type(exc).__name__}: {' '.join(str(exc).split())[:300]} "
@@ -74,6 +82,14 @@ def _on_sigint(signum, frame):
 
     note_interrupt()
     raise KeyboardInterrupt
+
+
+def _quiet_interrupt_hook(unraisable):
+    """``sys.unraisablehook``: a KeyboardInterrupt that Python cannot raise (the SIGINT handler's, inside a C
+    callback; recorded by `_on_sigint`) is not printed as a traceback; anything else goes to the default hook."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        return
+    sys.__unraisablehook__(unraisable)
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):

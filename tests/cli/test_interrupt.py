@@ -100,3 +100,29 @@ def test_ctrl_c_during_a_sweep_keeps_what_finished_and_it_resumes(tmp_path):
     if len(done):
         kept = final.set_index("key").loc[done.key, "finished_at"]
         assert (kept.to_numpy() == done.finished_at.to_numpy()).all()       # stored runs were not run again
+
+
+def test_ctrl_c_swallowed_in_a_c_callback_is_reported_as_an_interrupt(tmp_path):
+    # CI on a fresh venv (2026-12-23): SIGINT landed while numba compiled `simulate`'s kernels; llvmlite's callback
+    # printed the handler's KeyboardInterrupt as "Exception ignored ... Traceback", then the compile failed with
+    # RuntimeError "no compiled object yet", reported as "internal error ... a bug in labkit". The same sequence,
+    # without numba: the recorded interrupt makes it an interrupt (exit 130, one line, no traceback)
+    code = """
+import sys, click
+from labkit.cli import main
+from labkit._atomic import note_interrupt
+
+@click.command()
+def boom():
+    note_interrupt()                                  # what the SIGINT handler records before it raises
+    class Unraisable:                                 # what Python hands its hook for an exception in a C callback
+        exc_type, exc_value, exc_traceback, err_msg, object = KeyboardInterrupt, KeyboardInterrupt(), None, None, None
+    sys.unraisablehook(Unraisable)
+    raise RuntimeError("no compiled object yet")
+
+main.add_command(boom)
+main(["boom"])
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 130, r.stderr
+    assert r.stderr.strip() == "labkit: interrupted; the output folder is left as it was."
