@@ -91,5 +91,4 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
                f"({'mean +- std of the good fits' if s['n_good'] > 1 else 'one bead'}); outputs in {out}/")
 
 
-
 beads.labkit_flags = {"radius_range_um": "--radius-range", "min_track": "--min-track"}
