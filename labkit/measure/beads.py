@@ -2303,6 +2303,22 @@ _REC_ARC_RAYS = 16  # ... and an arc's circle is supported by at least this many
 #                     on 20; at 20 the tracks over all 60 frames came to 51, at 16 to 55
 
 
+_REC_TEMPLATE = 0.9  # ... and where neither passes, the bead's own patch from the track's nearest frame found by the
+#                      detection (`_template_at`) matches with a masked normalised correlation of at least this, its
+#                      peak inside the offsets and the scales searched. Measured on the disc video (frames 5, 35, 50,
+#                      59): the found discs against their own patch of the frame before, 0.994 / 0.996 / 0.999 (1st /
+#                      5th percentile / median, 248 discs); patches of 20 found discs a frame matched at 40 points a
+#                      frame in the gaps (clear of every circle by half the summed radii, the test of
+#                      _REC_ARC_RAYS): 1937 of 1950 with no peak inside, the other 13 at most 0.49 (each missed
+#                      bead tries up to three windows, see `recover_missed`); the discs missed under glare stripes
+#                      0.87-0.999
+_TPL_SCALES = (0.94, 0.97, 1.0, 1.03, 1.06)  # `_template_at`'s patch scales: a swelling bead grows by under 1 % a
+#                                              frame (see _REC_RADIUS), so a patch up to 6 frames away is within
+#                                              reach, and the best scale is refined between its neighbours (parabola)
+_TPL_MASK = 1.05  # ... its mask: the disk within this many radii of the patch's circle (the bead and its edge's blur,
+#                   not its neighbours': touching beads' centres lie two radii apart)
+
+
 def _predict(f, v, m, k=3):
     """A track's value on frame ``m`` from its found frames ``f`` (sorted, ``m`` not among them) and values ``v``:
     ``(value, lo, hi)``. The medians of the values of the ``k`` found frames before ``m`` and of the ``k`` after it,
@@ -2359,6 +2375,53 @@ def _search_at(img, pred, rmin, rmax, polarities, edge, noise):
     return out
 
 
+def _template_at(img, src, circle, pred):
+    """The bead of circle ``circle`` (x, y, r, px) of frame ``src``, looked for in ``img`` about the predicted circle
+    ``pred`` (x, y, r): ``(x, y, r, score)``, NaN where the best match is not a peak inside the search.
+
+    The patch of ``src`` about ``circle``, resampled at each of _TPL_SCALES about its centre, is matched to ``img``
+    (``cv2.matchTemplate``, normalised correlation coefficient, masked to the disk of _TPL_MASK radii) at every
+    offset of the predicted centre up to ``_REC_CENTRE`` of its radius; the best offset and scale are refined by a
+    parabola through their neighbours. The circle found is the patch's circle moved there and scaled: a bead whose
+    edge a glare band or a bar hides, whose interior and rim still look as on the frame its track found it on.
+    ``score`` is the correlation at the best offset and scale; NaN where that lies on the border of the offsets or
+    at an end of the scales (no peak: the bead's match lies farther off than the prediction allows)."""
+    import cv2
+
+    x0, y0, r0 = (float(v) for v in circle)
+    px, py, pr = (float(v) for v in pred)
+    src = np.asarray(src, np.float32)
+    img = np.asarray(img, np.float32)
+    s_max = int(np.ceil(_REC_CENTRE * pr))
+    flags = cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP
+    maps = []
+    for s in _TPL_SCALES:
+        h = int(np.ceil(_TPL_MASK * r0 * s)) + 1
+        # the patch: src at (x0 + (u - h) / s, y0 + (v - h) / s) for u, v in 0..2h; the search window: img at
+        # (px - h - s_max + u, ...), so an offset (i, j) of the match puts the patch's centre at (px + i - s_max, ...)
+        tpl = cv2.warpAffine(src, np.array([[1 / s, 0, x0 - h / s], [0, 1 / s, y0 - h / s]]), (2 * h + 1,) * 2,
+                             flags=flags)
+        win = cv2.warpAffine(img, np.array([[1.0, 0, px - h - s_max], [0, 1.0, py - h - s_max]]),
+                             (2 * (h + s_max) + 1,) * 2, flags=flags)
+        yy, xx = np.mgrid[-h:h + 1, -h:h + 1]
+        mask = (np.hypot(xx, yy) <= _TPL_MASK * r0 * s).astype(np.float32)
+        maps.append(np.nan_to_num(cv2.matchTemplate(win, tpl, cv2.TM_CCOEFF_NORMED, mask=mask), nan=-1.0))
+    maps = np.stack(maps)
+    k, j, i = np.unravel_index(np.argmax(maps), maps.shape)
+    n = maps.shape[1]
+    if not (0 < k < len(_TPL_SCALES) - 1 and 0 < i < n - 1 and 0 < j < n - 1):
+        return np.nan, np.nan, np.nan, np.nan
+
+    def vertex(a, b, c):                                             # the parabola's vertex, from -0.5 to 0.5
+        d = a - 2 * b + c
+        return float(np.clip(0.5 * (a - c) / d, -0.5, 0.5)) if d < 0 else 0.0
+
+    m = maps[k]
+    di, dj = vertex(m[j, i - 1], m[j, i], m[j, i + 1]), vertex(m[j - 1, i], m[j, i], m[j + 1, i])
+    ds = vertex(maps[k - 1, j, i], maps[k, j, i], maps[k + 1, j, i]) * (_TPL_SCALES[k + 1] - _TPL_SCALES[k])
+    return px + i + di - s_max, py + j + dj - s_max, r0 * (_TPL_SCALES[k] + ds), float(m[j, i])
+
+
 def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="auto", memory=3, n_frames=None):
     """Beads a track misses on some frames, looked for where the track says they are.
 
@@ -2371,7 +2434,13 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
     ray offering its _ARC_ALT steepest: a glare band across the bead hides only the rays it covers, with a partly
     seen bead's support, at least ``_REC_ARC_RAYS`` (16) rays over _ARC_MIN_DEG (120) degrees, and an edge contrast
     of at least _K_SNR standard deviations of the frame's noise; tried where no whole edge passes, which needs
-    _ARC_MIN_RAYS, 20, rays; of either polarity, the circle on more rays). It is kept where its centre lies within
+    _ARC_MIN_RAYS, 20, rays; of either polarity, the circle on more rays). Where neither passes, the bead's patch
+    from the track's nearest frame the detection found it on is matched about that frame's circle moved by the
+    track's motion (`_template_at`: a masked normalised correlation over offsets up to ``_REC_CENTRE`` of the radius
+    and scales of 0.94-1.06, kept at _REC_TEMPLATE, 0.9, or more): the circle found is the patch's circle moved and
+    scaled, where the edge is hidden (glare stripes across a disc, a bar across half of it) or the track's circles
+    follow either edge of a rim, so that its prediction misses the edge paths' windows. An edge path's circle is
+    kept where its centre lies within
     ``_REC_CENTRE`` (0.1) of the radius of the predicted centre, its radius within ``_REC_RADIUS`` (5 %) of the
     predicted radius (inside a gap: of the range between the two sides' radii, as a bead that swells
     or dries in the gap does so monotonically; a linear interpolation across the onset of its swelling misses it by
@@ -2404,7 +2473,8 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
     -------
     pandas.DataFrame
         ``tracks`` with the recovered rows added (the track's ``particle``; ``n_edge``, ``edge_rms_px`` their
-        circle's, ``partial`` True for the arcs' circles) and a boolean column ``recovered``, sorted by
+        circle's, ``partial`` True for the arcs' and the patches' circles, ``n_edge`` 0 and ``edge_rms_px`` NaN for
+        the patches') and a boolean column ``recovered``, sorted by
         ``particle`` and ``frame``. Where ``tracks`` has a ``recovered`` column already (a second round), its flags
         are kept.
 
@@ -2442,6 +2512,11 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
     circles = {int(i): g[["x_px", "y_px", "radius_px"]].to_numpy(float) for i, g in tr.groupby("frame")}
     new = []
     cache = {}
+    # each track's rows the detection found (not recovered): the patches `_template_at` matches; and its rows the
+    # predictions use (the found ones, and outward from its ends those recovered on the way)
+    seen = {pid: g[~g["recovered"]][["frame", "x_px", "y_px", "radius_px"]].to_numpy(float) for pid, g in found.items()}
+    got = {pid: g[["frame", "x_px", "y_px", "radius_px"]].to_numpy(float) for pid, g in found.items()}
+    src_cache = {}
 
     def frame(i):
         if i not in cache:
@@ -2455,6 +2530,45 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
         img, noise = frame(i)
         p = np.asarray(preds, float).reshape(-1, 6)
         res = _search_at(img, p[:, 1:], rmin, rmax, pols, edge, noise)
+        for k in np.flatnonzero(~np.isfinite(res[:, 0])):
+            # neither the whole edge nor an arc: the bead's patch from its track's nearest frame the detection found
+            # on (the earlier of two as near), matched about its circle there moved to this frame (`_template_at`)
+            a = seen[int(p[k, 0])]
+            if not len(a):
+                continue
+            j = int(np.argmin(np.abs(a[:, 0] - i) + 1e-3 * (a[:, 0] > i)))
+            q = a[j]
+            # about the patch's circle moved by the track's motion from its frame to this one: the track's
+            # prediction here less its prediction there (`_predict`, from its other rows), over the rows the
+            # detection found, and over those the predictions use (outward from an end, the rows recovered on the
+            # way follow a drift the found ones end before: the disc at (836, 382) of the disc video, found up to
+            # frame 18, lay 8 px off by frame 41), and unmoved (where the track's circles jump, the motion they give
+            # is off: the disc at (188, 530), 22 px between its circles of frames 57 and 58), the best match of the
+            # three. A track's circles may follow either edge of a rim, whose centres differ by up to a fifth of the
+            # radius (the disc video: 8-21 px between a track's prediction and its nearest circle at 43-63 px): the
+            # patch is looked for where its own circle went, not at the median of the others
+            if int(q[0]) not in src_cache:
+                if len(src_cache) >= 8:                              # (a few frames kept: a stack may be large)
+                    src_cache.pop(next(iter(src_cache)))
+                src_cache[int(q[0])] = np.asarray(get(int(q[0])), dtype=np.float32)
+            x, y, r, score = np.nan, np.nan, np.nan, -np.inf
+            tried = []
+            for b in (a, got[int(p[k, 0])], None):
+                at = q[1:].copy()
+                if b is not None:
+                    b = b[np.argsort(b[:, 0], kind="stable")]
+                    rest = b[b[:, 0] != q[0]]
+                if b is not None and len(rest):
+                    at[:2] += [_predict(b[:, 0], b[:, c], i)[0] - _predict(rest[:, 0], rest[:, c], q[0])[0]
+                               for c in (1, 2)]
+                if any(np.hypot(*(at[:2] - t)) < 1.0 for t in tried):
+                    continue                                         # (the same window, within a pixel)
+                tried.append(at[:2])
+                m = _template_at(img, src_cache[int(q[0])], q[1:], at)
+                if np.nan_to_num(m[3], nan=-np.inf) > score:
+                    x, y, r, score = m
+            if score >= _REC_TEMPLATE:
+                res[k] = x, y, r, 0, np.nan, 1
         hit = []
         before = circles.get(i, np.zeros((0, 3)))
         for k in np.argsort(-np.nan_to_num(res[:, 3], nan=-1), kind="stable"):   # most edge rays first
@@ -2495,7 +2609,6 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
     h, w = frame(0)[0].shape if n else (0, 0)
     # (particle, direction): (the last frame it was found on that way, the frames missed in a row since)
     state = {(pid, d): (int(g.frame.iloc[0 if d < 0 else -1]), 0) for pid, g in found.items() for d in (-1, 1)}
-    got = {pid: g[["frame", "x_px", "y_px", "radius_px"]].to_numpy(float) for pid, g in found.items()}
     while state:
         todo = {}
         for (pid, d), (last, miss) in state.items():

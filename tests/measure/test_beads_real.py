@@ -377,33 +377,42 @@ def test_disc_video_tracked_over_all_60_frames(disc_video_60):
     # radius std 1.06 px. Measured now (track-guided recovery, `recover_missed`: each kept track's missed frames
     # searched at its prediction, two rounds of recovery and linking): 62-74 circles a frame, 317 rows recovered,
     # DISCS0 found on frame 59: 61 (1 off), 74 tracks kept, 57 over all 60 frames, 62 first to last, median
-    # within-track radius std 1.07 px. The bounds lie between the last two runs (the discs under the glare stripes
-    # are still missed on some frames: their arcs lie off the tracks' circles by more than the recovery accepts)
+    # within-track radius std 1.07 px. Measured now (where neither edge path passes, the disc's patch from its
+    # track's nearest frame found, matched about that frame's circle moved by the track's motion, `_template_at`):
+    # 72-74 circles a frame, 536 rows recovered, DISCS0 found on frame 59: 70 (2 off, the tray's hardware below
+    # the discs), 74 tracks kept, 72 over all 60 frames (70 of DISCS0's discs and 2 tracks on the hardware), 72
+    # first to last, median within-track radius std 1.07 px. The bounds lie between the last two runs
     res, n, last = disc_video_60
     det = res.detections
     counts = det.groupby("frame").size().reindex(range(n), fill_value=0)
     assert counts.between(45, 80).all()                              # 45: 0.9 of the fewest measured before (50)
     f59, off59, n59 = _hits(det[det.frame == n - 1], DISCS0, 30, 0, last.shape)   # 30 px: half a radius
-    assert f59 >= 59 and off59 < 0.05 * n59                          # 59: between 57 (before) and 61
+    assert f59 >= 65 and off59 < 0.05 * n59                          # 65: between 61 (before) and 70
     g = det.groupby("particle")
-    assert (g.frame.nunique() == n).sum() >= 47                      # 47: between 37 (before) and 57
-    assert ((g.frame.min() == 0) & (g.frame.max() == n - 1)).sum() >= 58   # between 54 (before) and 62
+    assert (g.frame.nunique() == n).sum() >= 64                      # 64: between 57 (before) and 72
+    assert ((g.frame.min() == 0) & (g.frame.max() == n - 1)).sum() >= 67   # between 62 (before) and 72
     assert g.radius_px.std().median() < 1.13                         # between 1.06 (before) and 1.20 (earlier)
     assert det.recovered.sum() == res.summary["n_recovered"] > 0
 
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 57 of the about 70 discs tracked over all 60 frames with "
-                   "track-guided recovery (37 without; discs crossed by the glare stripes of frames 30-59 are still "
-                   "missed on some frames: docs/beads.md)")
 def test_disc_video_most_discs_tracked_over_the_whole_video(disc_video_60):
     # the issue's target: the discs stay in view (they barely move), so tracks should span the video: at least 90 %
     # of the 72 discs of frame 0's list (DISCS0) tracked over all 60 frames. Measured 2026-12-23: 33, then 37,
-    # then 57 (track-guided recovery)
+    # then 57 (track-guided recovery), then 72 (the recovery's patches, `_template_at`). The count is over all
+    # tracks, and 2 of the 72 lie on the tray's hardware below the discs, so DISCS0's own discs are counted too:
+    # 70 of the 72 tracked over all 60 frames (a frame-0 circle within 30 px, half a radius, on a full track)
     res, n, _ = disc_video_60
-    g = res.detections.groupby("particle")
-    assert (g.frame.nunique() == n).sum() >= 0.9 * len(DISCS0)
+    det = res.detections
+    g = det.groupby("particle")
+    full = g.frame.nunique() == n
+    assert full.sum() >= 0.9 * len(DISCS0)
+    f0 = det[det.frame == 0]
+    xy = np.array(DISCS0, float)
+    d = np.hypot(f0.x_px.to_numpy()[:, None] - xy[:, 0], f0.y_px.to_numpy()[:, None] - xy[:, 1])
+    on_full = full.reindex(f0.particle).to_numpy()[d.argmin(axis=0)] & (d.min(axis=0) < 30)
+    assert on_full.sum() >= 0.9 * len(DISCS0)
 
 
 @needs_real

@@ -70,6 +70,33 @@ def test_a_bead_that_is_not_there_is_not_recovered():
     assert not out.recovered.any() and len(out) == len(tracks)
 
 
+def test_a_track_whose_circles_follow_another_edge_is_recovered_by_its_patch(monkeypatch):
+    # bead 0 missed on the frames of GAP, and its track's circles on the 3 frames either side of the two nearest
+    # (6-8, 15-17) moved by 0.15 of its radius, as a track's circles do that follow the other edge of a rim (the
+    # disc video: 8-21 px off at radii 43-63 px): the prediction, their median, lies farther from the bead than
+    # the edge paths accept (_REC_CENTRE, 0.1), so they recover nothing; the bead's patch from the nearest frame
+    # found (9 or 14, exact), looked for about its own circle moved by the track's motion (`_template_at`), finds
+    # it at its true circle. Measured over seeds 4-6: centres within 0.063 px, radii -0.08 to +0.52 % (the
+    # parabola between the patch's scales); on seeds 5 and 6, the frames where bead 0 swells by 10-14 % from the
+    # patch's frame (past the scales' 6 %) are not recovered (nothing is matched there); seed 4 recovers all four
+    import labkit.measure.beads as beads
+
+    frames, c = _stack()
+    tracks = c[~((c.particle == 0) & c.frame.isin(GAP))].copy()
+    off = (tracks.particle == 0) & tracks.frame.isin([6, 7, 8, 15, 16, 17])
+    tracks.loc[off, "x_px"] += 0.15 * tracks.loc[off, "radius_px"]
+    out = recover_missed(frames, tracks, radius_range_px=(10.0, 22.0), polarity="bright")
+    rec = out[out.recovered].sort_values("frame")
+    assert rec.particle.eq(0).all() and rec.frame.tolist() == list(GAP) and rec.partial.all()
+    t = c[(c.particle == 0) & c.frame.isin(GAP)].sort_values("frame")
+    # 0.2 px and 1 %: three times the largest measured
+    assert np.all(np.hypot(rec.x_px.to_numpy() - t.x_px.to_numpy(), rec.y_px.to_numpy() - t.y_px.to_numpy()) < 0.2)
+    assert np.all(np.abs(rec.radius_px.to_numpy() / t.radius_px.to_numpy() - 1) < 0.01)
+    # the patch's path is what recovers it: without it (no correlation reaches 1.01), nothing is
+    monkeypatch.setattr(beads, "_REC_TEMPLATE", 1.01)
+    assert not recover_missed(frames, tracks, radius_range_px=(10.0, 22.0), polarity="bright").recovered.any()
+
+
 def test_size_beads_recovers_a_bead_crossed_by_a_band():
     # size_beads on the stack with bead 0 crossed by a band on 4 frames: `detect_beads` misses it there, so without
     # recovery its track splits in two (a gap longer than the linking's memory of 3) and the fit of the longer half
