@@ -76,7 +76,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
         return
     if s.get("n_recovered"):
         short += (f", {s['n_joined']} joined to another" if s.get("n_joined", 0) > 0 else "") + \
-            f"; {s['n_recovered']} missed detections recovered at their tracks' predictions"
+            f"; {s['n_recovered']} missed detections recovered at their tracks' predictions" + \
+            (f" ({s['n_patch']} by the bead's patch from another frame)" if s.get("n_patch") else "")
     head = f"{s['n_frames']} frames: {s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
     if not s["n_good"]:
         q = s["radius_um_last_frame"]

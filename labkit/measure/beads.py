@@ -2474,7 +2474,9 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
     pandas.DataFrame
         ``tracks`` with the recovered rows added (the track's ``particle``; ``n_edge``, ``edge_rms_px`` their
         circle's, ``partial`` True for the arcs' and the patches' circles, ``n_edge`` 0 and ``edge_rms_px`` NaN for
-        the patches') and a boolean column ``recovered``, sorted by
+        the patches'), a boolean column ``recovered`` and a boolean column ``patch`` (True for the rows recovered by
+        the bead's patch: their circle is the patch frame's, moved and scaled by the match, not fitted to an edge
+        of this frame), sorted by
         ``particle`` and ``frame``. Where ``tracks`` has a ``recovered`` column already (a second round), its flags
         are kept.
 
@@ -2503,9 +2505,10 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
     rmin, rmax = (float(v) for v in radius_range_px)
     pols = ("bright", "dark") if polarity == "auto" else (polarity,)
     tr = tracks.copy()
-    if "recovered" not in tr:                                        # (a second round keeps the first's flags)
-        tr["recovered"] = False
-    tr["recovered"] = tr["recovered"].astype(bool)
+    for c in ("recovered", "patch"):
+        if c not in tr:                                              # (a second round keeps the first's flags)
+            tr[c] = False
+        tr[c] = tr[c].astype(bool)
     if tr.empty:
         return tr
     found = {int(p): g.sort_values("frame") for p, g in tr.groupby("particle")}
@@ -2583,7 +2586,8 @@ def recover_missed(frames, tracks, *, radius_range_px, polarity="auto", edge="au
                 continue
             circles[i] = np.vstack([have, [[x, y, r]]])
             row = {"frame": i, "particle": int(p[k, 0]), "x_px": x, "y_px": y, "radius_px": r,
-                   "n_edge": int(res[k, 3]), "edge_rms_px": res[k, 4], "partial": bool(res[k, 5]), "recovered": True}
+                   "n_edge": int(res[k, 3]), "edge_rms_px": res[k, 4], "partial": bool(res[k, 5]), "recovered": True,
+                   "patch": bool(res[k, 3] == 0)}                  # (the patches' rows have no edge rays)
             hit.append(row)
         whole = [q for q in hit if not q["partial"]]
         if whole:

@@ -25,7 +25,9 @@ class BeadAnalysis(Result):
         the bead's edge was seen on part of its circumference only, and its
         circle fitted to that arc: its radius is less certain), ``recovered``
         (True where the detection missed the bead and `labkit.measure.beads.recover_missed`
-        found it at its track's prediction), ``exact_profile``
+        found it at its track's prediction), ``patch`` (True where that recovery
+        matched the bead's patch from another frame: the circle is that frame's, moved
+        and scaled by the match, not fitted to this frame's edge), ``exact_profile``
         (True on every frame of a track sized by the exact blurred disk, see
         `size_beads`' ``small_model``; False on every frame of the others).
     beads : pandas.DataFrame
@@ -34,7 +36,8 @@ class BeadAnalysis(Result):
     summary : dict
         Means and spreads of R_wet, S and D_wet over the good fits, counts
         (``n_tracks``, ``n_beads`` kept, ``n_short`` dropped, ``min_track``,
-        ``n_recovered`` rows recovered, ``n_joined`` tracks joined to another by them:
+        ``n_recovered`` rows recovered (``n_patch`` of them by the bead's patch),
+        ``n_joined`` tracks joined to another by them:
         ``n_tracks = n_beads + n_short + n_joined``; ``n_good``), calibration, the radius
         range used (``radius_range_um``,
         ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
@@ -370,8 +373,10 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         det, c = drop_short_tracks(det, min_track=min_track)
         n_short_later += c["n_short"]
     det = det.copy()
-    if "recovered" not in det:
-        det["recovered"] = False
+    for c in ("recovered", "patch"):
+        if c not in det:
+            det[c] = False
+        det[c] = det[c].astype(bool)
     n_recovered = int(det["recovered"].sum())
     # tracks joined by the recovered rows (kept tracks before recovery, less those dropped after it as short, less
     # the tracks kept at the end): the summary's counts add up, n_tracks = n_beads + n_short + n_joined
@@ -390,7 +395,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     det["time_s"] = (np.asarray(st.times().time, dtype=float)[det["frame"].to_numpy()] if dt else 0.0)
     det["radius_um"] = det["radius_px"] * px
     det = det[["frame", "time_s", "particle", "x_px", "y_px", "radius_px", "radius_um", "partial",
-               "recovered", "exact_profile"]].sort_values(["particle", "frame"])
+               "recovered", "patch", "exact_profile"]].sort_values(["particle", "frame"])
     fits = []
     for pid, g in det.groupby("particle"):
         # the fit uses the rows the detection found: a recovered row was looked for within 5 % of the track's own
@@ -414,7 +419,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     summary = {"labkit_version": version(), "input": str(src.resolve()) if src is not None else "<array>",
                "n_frames": n_frames, "n_beads": len(bt), "n_tracks": counts["n_tracks"],
                "n_short": counts["n_short"] + n_short_later,
-               "min_track": counts["min_track"], "n_recovered": n_recovered, "n_joined": n_joined, "n_good": len(good),
+               "min_track": counts["min_track"], "n_recovered": n_recovered,
+               "n_patch": int(det["patch"].sum()), "n_joined": n_joined, "n_good": len(good),
                "pixel_size_um": px, "interval_s": dt,
                "radius_range_um": [lo, hi], "radius_range_source": range_source,
                "radius_range_widened": widened, "polarity": polarity, "gap_model": bool(gap_model),

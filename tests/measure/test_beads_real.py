@@ -393,6 +393,7 @@ def test_disc_video_tracked_over_all_60_frames(disc_video_60):
     assert ((g.frame.min() == 0) & (g.frame.max() == n - 1)).sum() >= 67   # between 62 (before) and 72
     assert g.radius_px.std().median() < 1.13                         # between 1.06 (before) and 1.20 (earlier)
     assert det.recovered.sum() == res.summary["n_recovered"] > 0
+    assert det.patch.sum() == res.summary["n_patch"] > 0 and (det.recovered & det.partial)[det.patch].all()
 
 
 @needs_real

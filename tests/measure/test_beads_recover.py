@@ -55,6 +55,7 @@ def test_a_bead_missed_by_its_track_is_recovered_where_it_is(how):
     out = recover_missed(img, tracks, radius_range_px=(10.0, 22.0), polarity="bright")
     rec = out[out.recovered].sort_values("frame")
     assert rec.particle.eq(0).all() and rec.frame.tolist() == list(hidden)
+    assert not rec.patch.any()                                       # the edge paths find it (not the patch's)
     t = c[(c.particle == 0) & c.frame.isin(hidden)].sort_values("frame")
     assert np.all(np.hypot(rec.x_px.to_numpy() - t.x_px.to_numpy(), rec.y_px.to_numpy() - t.y_px.to_numpy()) < 0.5)
     assert np.all(np.abs(rec.radius_px.to_numpy() / t.radius_px.to_numpy() - 1) < 0.04)
@@ -87,7 +88,7 @@ def test_a_track_whose_circles_follow_another_edge_is_recovered_by_its_patch(mon
     tracks.loc[off, "x_px"] += 0.15 * tracks.loc[off, "radius_px"]
     out = recover_missed(frames, tracks, radius_range_px=(10.0, 22.0), polarity="bright")
     rec = out[out.recovered].sort_values("frame")
-    assert rec.particle.eq(0).all() and rec.frame.tolist() == list(GAP) and rec.partial.all()
+    assert rec.particle.eq(0).all() and rec.frame.tolist() == list(GAP) and rec.partial.all() and rec.patch.all()
     t = c[(c.particle == 0) & c.frame.isin(GAP)].sort_values("frame")
     # 0.2 px and 1 %: three times the largest measured
     assert np.all(np.hypot(rec.x_px.to_numpy() - t.x_px.to_numpy(), rec.y_px.to_numpy() - t.y_px.to_numpy()) < 0.2)
