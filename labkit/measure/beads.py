@@ -15,7 +15,9 @@
    circles need a Hough candidate within half their radius, and circles that touch no other (the
    hardware around a tray) are dropped. A seed's depth is
    a lower bound of its bead's radius (a dim or shaded bead keeps only its centre in the mask):
-   seeds whose rays find no edge are refined again from 1.6 and 2.5 times their depth. Where more
+   seeds whose rays find no edge are refined again from 1.6 and 2.5 times their depth. A second pass adds the
+   seeds of two more masks (a local threshold over a smaller neighbourhood; at 0.65 of the local range, which
+   splits small beads from the big ones they touch: `_extra_seeds`, `_more_seeds`). Where more
    than a fifth of the seeds' circles overlap a neighbour by more than a fifth of their summed
    radii, the mask is not one filled region per bead (a dark bead with a bright lensing core is a
    ring in it) and Hough's candidates are used instead. A filled rim's bead with an intensity edge
@@ -75,7 +77,9 @@ Images are ``(row, col)``; ``x`` is the column, ``y`` the row, pixel centres at 
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import threading
 import warnings
 
 import numpy as np
@@ -146,6 +150,37 @@ _ARC_MIN_RAYS = 20  # ... on at least this many of 64 rays (an arc of 112 degree
 #                     its radius lies within 0.8 of the 5th to 1.25 of the 95th percentile of the wholly seen
 #                     beads' radii. Measured on dense_beads_mono.jpg: 3 circles added, each on a dim bead at the
 #                     vignetting's edge; at 110 degrees and 16 rays 2 more, one a small circle inside a dim bead
+
+
+
+_SMOOTHED = threading.local()   # `_smoothed`'s cache, on within `detect_beads` only (per thread)
+
+
+@contextlib.contextmanager
+def _smoothing_cache():
+    """Within it, `_smoothed` computes each smoothed copy of a frame once (`detect_beads`: `refine_circles` and
+    `_arc_circles` run up to 14 times on one frame, each smoothing the whole of it by 1 or 1.5 px)."""
+    prev = getattr(_SMOOTHED, "cache", None)
+    _SMOOTHED.cache = {} if prev is None else prev
+    try:
+        yield
+    finally:
+        _SMOOTHED.cache = prev
+
+
+def _smoothed(img, smooth_px):
+    """``img`` (float32) smoothed by a Gaussian of ``smooth_px``; cached within `_smoothing_cache` (the same array
+    object, which the cache holds, so that its id stays its own; callers only read the result)."""
+    import cv2
+
+    cache = getattr(_SMOOTHED, "cache", None)
+    key = (id(img), float(smooth_px))
+    if cache is not None and key in cache and cache[key][0] is img:
+        return cache[key][1]
+    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), float(smooth_px))
+    if cache is not None:
+        cache[key] = (img, g)
+    return g
 
 
 def _u8(img, lo, hi):
@@ -368,33 +403,81 @@ def separation_seeds(img, rmin, rmax, polarity):
     return _seeds(img, rmin, rmax, polarity)[0]
 
 
-def _seeds(img, rmin, rmax, polarity):
-    """`separation_seeds` and the beads' mask (uint8, 255 in beads)."""
+def _seeds(img, rmin, rmax, polarity, extra=False):
+    """`separation_seeds` and the beads' mask (uint8, 255 in beads); with ``extra``, also `_extra_seeds`' candidates."""
     import cv2
 
     f = np.asarray(img, dtype=np.float32)
     g = cv2.GaussianBlur(f, (0, 0), max(1.0, rmin / 6))
     if polarity == "dark":
         g = -g
-    # a local threshold, half-way between the darkest and the brightest level within 1.5 rmax (a gap and
-    # a bead's interior are both that close to every point of a packing): vignetting and uneven light
-    # move both. Computed on the frame shrunk until rmax is about 8 px (smooth fields: cheap there).
-    fac = max(1.0, rmax / 8)
-    small = cv2.resize(g, None, fx=1 / fac, fy=1 / fac, interpolation=cv2.INTER_AREA) if fac > 1 else g
-    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * int(1.5 * rmax / fac) + 1,) * 2)
-    lo_f, hi_f = cv2.erode(small, k), cv2.dilate(small, k)
-    lo_f = cv2.GaussianBlur(lo_f, (0, 0), rmax / fac)
-    hi_f = cv2.GaussianBlur(hi_f, (0, 0), rmax / fac)
-    if fac > 1:
-        lo_f = cv2.resize(lo_f, (g.shape[1], g.shape[0]), interpolation=cv2.INTER_LINEAR)
-        hi_f = cv2.resize(hi_f, (g.shape[1], g.shape[0]), interpolation=cv2.INTER_LINEAR)
+    lo_f, hi_f = _local_range(g, rmax)
     # where the local range is under a quarter of the frame's (1st-99th percentile), there is no bead edge
     # to split (flat background, the dark surround of a vignetted field): no mask
     p1, p99 = (float(v) for v in np.percentile(g[::4, ::4], [1, 99]))
     mask = ((g > 0.5 * (lo_f + hi_f)) & (hi_f - lo_f > 0.25 * (p99 - p1))).astype(np.uint8) * 255
+    cand = _dt_peaks(mask, rmin)
+    if not extra:
+        return cand, mask
+    return cand, mask, _extra_seeds(g, rmin, rmax, p99 - p1)
+
+
+def _local_range(g, R):
+    """The darkest and brightest levels of ``g`` (float32) within 1.5 ``R`` of each point, smoothed over ``R``."""
+    import cv2
+
+    # a local threshold, half-way between the darkest and the brightest level within 1.5 rmax (a gap and
+    # a bead's interior are both that close to every point of a packing): vignetting and uneven light
+    # move both. Computed on the frame shrunk until R is about 8 px (smooth fields: cheap there).
+    fac = max(1.0, R / 8)
+    small = cv2.resize(g, None, fx=1 / fac, fy=1 / fac, interpolation=cv2.INTER_AREA) if fac > 1 else g
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * int(1.5 * R / fac) + 1,) * 2)
+    lo_f, hi_f = cv2.erode(small, k), cv2.dilate(small, k)
+    lo_f = cv2.GaussianBlur(lo_f, (0, 0), R / fac)
+    hi_f = cv2.GaussianBlur(hi_f, (0, 0), R / fac)
+    if fac > 1:
+        lo_f = cv2.resize(lo_f, (g.shape[1], g.shape[0]), interpolation=cv2.INTER_LINEAR)
+        hi_f = cv2.resize(hi_f, (g.shape[1], g.shape[0]), interpolation=cv2.INTER_LINEAR)
+    return lo_f, hi_f
+
+
+def _dt_peaks(mask, rmin):
+    """Peaks ``(x, y, depth)`` of the distance transform of ``mask``, at least 0.6 rmin apart and 0.5 rmin deep."""
+    import cv2
+
     dt = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
     pk = _peak_local_max(dt, max(2, int(0.6 * rmin)), 0.5 * rmin)
-    return np.column_stack([pk[:, 1], pk[:, 0], dt[pk[:, 0], pk[:, 1]]]).astype(float).reshape(-1, 3), mask
+    return np.column_stack([pk[:, 1], pk[:, 0], dt[pk[:, 0], pk[:, 1]]]).astype(float).reshape(-1, 3)
+
+
+def _extra_seeds(g, rmin, rmax, frame_range):
+    """More seeds ``(x, y, depth)`` for the beads that the mask of `_seeds` misses (`_more_seeds`).
+
+    Two masks of ``g`` (`_seeds`' smoothed frame, beads bright) with a local threshold over a smaller neighbourhood,
+    1.5 ``sqrt(rmin rmax)`` (the range's geometric middle) instead of 1.5 ``rmax``: a bead dimmer than the brightest
+    ones within 1.5 ``rmax`` (vignetting, a shaded sphere deeper in a pile) falls under `_seeds`' half level but not
+    under this one; and the same threshold at 0.65 of the local range instead of 0.5, which splits a small bead from
+    the big ones it touches (merged with them at the half level: no peak of its own). Computed on the frame shrunk
+    until ``rmin`` is about 7 px (the distance map's peaks stay 4 px apart there; a quarter of the time at full size).
+    Measured on dense_beads_poly.jpg (each mask's seeds alone added to `_seeds`', at full size, before the rules of
+    `_more_seeds`): the smaller neighbourhood 9 listed beads more, the level 0.65 (over 1.5 rmax) 6, 4 of them the
+    same; the level 0.35 (for dim beads) 6, but 3 false circles on the lit part of dim beads of dense_beads_mono.jpg,
+    so not used. Shrunk, the two masks take 17 ms there, and the second pass finds 1 listed bead fewer than at full
+    size (128 against 129, both with 6 false).
+    """
+    import cv2
+
+    q = max(1, int(rmin // 7))
+    gs = cv2.resize(g, None, fx=1 / q, fy=1 / q, interpolation=cv2.INTER_AREA) if q > 1 else g
+    lo, hi = _local_range(gs, float(np.sqrt(rmin * rmax)) / q)
+    out = []
+    for level in (0.5, 0.65):
+        m = ((gs > lo + level * (hi - lo)) & (hi - lo > 0.25 * frame_range)).astype(np.uint8) * 255
+        c = _dt_peaks(m, rmin / q)
+        c *= q
+        c[:, :2] += 0.5 * (q - 1)                                    # the shrunk pixel's centre, in the frame's px
+        out.append(c)
+    return np.concatenate(out)
 
 
 def _peak_local_max(a, min_distance, threshold):
@@ -716,14 +799,13 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     >>> bool(np.all(np.abs(out[:, 2] - rad) < 0.2) and np.all(np.abs(out[:, :2] - pos) < 0.2))
     True
     """
-    import cv2
 
     if len(cand) == 0:
         return np.zeros((0, 9)), polarity
     # one sample of the smoothed frame: white noise of sigma per pixel, smoothed by a Gaussian of s px, keeps
     # sigma / (2 sqrt(pi) s)
     sig_g = (noise_sigma(img) if noise_grey is None else float(noise_grey)) / (2 * np.sqrt(np.pi) * smooth_px)
-    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), smooth_px)
+    g = _smoothed(img, smooth_px)
     x0, y0, r0 = cand[:, 0], cand[:, 1], cand[:, 2]
     sample = g[::8, ::8]
     if polarity == "auto":  # 'bright' if the candidates' centres are brighter than the frame's median
@@ -1499,12 +1581,11 @@ def _arc_circles(img, cand, polarity, n_rays=64, n_alt=1, noise=None):
     ``sd_d`` below: an edge contrast as a Gaussian z, as `refine_circles`' ``snr`` is for whole beads). NaN rows
     where fewer than 12 rays remain or no circle is found.
     """
-    import cv2
 
     out = np.full((len(cand), 7), np.nan)
     if len(cand) == 0:
         return out
-    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), 1.5)
+    g = _smoothed(img, 1.5)
     if polarity == "dark":
         g = -g
     ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
@@ -1610,6 +1691,56 @@ def _consensus_circle(pts, thr, alt=None):
         use = np.take_along_axis(cands, j[0][:, None, None], axis=1)[:, 0]
         inl = res[0] < thr
     return (cx, cy, R, inl, use) if inl.sum() >= 3 else None
+
+
+def _more_seeds(img, extra, cand, x, y, r, n_edge, rms, rim, idx, partial, rmin, rmax, polarity, edge, gap_model,
+                noise):
+    """The seeds' second pass (`detect_beads`): `_extra_seeds`' circles added to the first pass's, and the beads
+    selected again from both. Arrays as `_refine_select`'s, the candidates ``cand`` first; returns them extended.
+
+    An extra seed within 0.6 rmin of a first-pass seed (the seeds' own spacing) was refined already; one whose empty
+    disk (its depth) lies inside a kept circle with an edge on at least _ARC_MIN_RAYS rays is that bead's (only to
+    save time: on dense_beads_poly.jpg 38 extra seeds refined instead of 125, the same beads found; a kept circle on
+    fewer rays may lie across two beads, and the seeds inside it are refined). The rest are refined and checked as
+    the seeds are (no partly seen beads: their arcs on the dark surround gave 3 false circles there), and kept with a
+    radius of at least rmin and an edge on at least _ARC_MIN_RAYS rays (the masks of `_extra_seeds` also have peaks
+    in the gaps of a pile, on the grey of beads deeper in it: without either rule one false circle more there, of
+    12 and 18 px). Then the rules of `_refine_select` on all the circles, in order of edge support (partly seen ones
+    exempt from the straddling rule, as they were).
+    """
+    from scipy.spatial import cKDTree
+
+    ex = extra[~np.isfinite(cKDTree(cand[:, :2]).query(extra[:, :2], distance_upper_bound=0.6 * rmin)[0])]
+    if len(ex):
+        ex = ex[_greedy_one_per_bead(ex[:, 0], ex[:, 1], np.full(len(ex), 0.3 * rmin), 1.0)]   # the two masks' twins
+    strong = idx[n_edge[idx] >= _ARC_MIN_RAYS]
+    if len(ex) and len(strong):
+        pairs = cKDTree(ex[:, :2]).sparse_distance_matrix(cKDTree(np.column_stack([x[strong], y[strong]])),
+                                                          float(np.max(r[strong])), output_type="ndarray")
+        i, j, d = pairs["i"], pairs["j"], pairs["v"]
+        inside = np.zeros(len(ex), bool)
+        inside[i[d + ex[i, 2] <= r[strong][j]]] = True
+        ex = ex[~inside]
+    if len(ex) == 0:
+        return cand, x, y, r, n_edge, rms, rim, idx, partial
+    x2, y2, r2, n2, rms2, rim2, idx2, _ = _refine_select(img, ex, rmin, rmax, polarity, edge, True, gap_model,
+                                                          noise=noise)
+    idx2 = idx2[(r2[idx2] >= rmin) & (n2[idx2] >= _ARC_MIN_RAYS)]
+    if len(idx2) == 0:
+        return cand, x, y, r, n_edge, rms, rim, idx, partial
+    n0 = len(x)
+    cat = lambda a, b: np.concatenate([np.asarray(a, float), np.asarray(b, float)])     # noqa: E731
+    cand = np.concatenate([cand, ex])
+    x, y, r, n_edge, rms, rim = cat(x, x2), cat(y, y2), cat(r, r2), cat(n_edge, n2), cat(rms, rms2), cat(rim, rim2)
+    partial = np.concatenate([partial, np.zeros(len(x2), bool)])
+    both = np.concatenate([idx, n0 + idx2])
+    xs, ys, rs = x[both], y[both], r[both]
+    dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+    covers = (dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])
+    both = both[(covers.sum(axis=1) < 2) | partial[both]]
+    both = both[np.argsort(-n_edge[both], kind="stable")]
+    idx = both[_greedy_one_per_bead(x[both], y[both], r[both])]
+    return cand, x, y, r, n_edge, rms, rim, idx, partial
 
 
 def _greedy_one_per_bead(x, y, r, overlap=0.5):
@@ -2017,6 +2148,11 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     ``candidates="filled"``; the ring seeds' circles, one per ring's interior, use the half-sum).
     On the rings' fallback a ring seed's circle needs a Hough candidate within half its radius, and,
     last, circles that touch no other (centres closer than 1.05 times the summed radii) are dropped.
+    With the seeds (``"auto"``'s path or ``"seeds"``, one polarity), a second pass
+    (`_more_seeds`) adds the seeds of two more masks (`_extra_seeds`: a local threshold over a
+    smaller neighbourhood, for beads dimmer than their neighbourhood's brightest, and at 0.65 of the
+    local range, which splits small beads from the big ones they touch), refined and checked alike,
+    kept with a radius of at least rmin on at least 20 rays, and selects again from all the circles.
     Seeds that fail every check are tried once more as partly seen
     beads (`_arc_circles`: the steepest descent of each of 64 rays from 0.4 to 2.2 of the
     seed's depth, the weak ones dropped, a consensus circle through the rest; on the rings'
@@ -2063,6 +2199,15 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     >>> len(detect_beads(np.zeros((50, 60)), radius_range_px=(5, 10)))
     0
     """
+    with _smoothing_cache():
+        return _detect_beads(frame, radius_range_px=radius_range_px, polarity=polarity, edge=edge,
+                             flatten_px=flatten_px, refine=refine, forward_model=forward_model, candidates=candidates,
+                             gap_model=gap_model, small_model=small_model)
+
+
+def _detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
+                  forward_model="auto", candidates="auto", gap_model=False, small_model=True):
+    """`detect_beads` itself (within `_smoothing_cache`)."""
     import pandas as pd
 
     rr = np.asarray(radius_range_px, dtype=float).ravel()
@@ -2109,9 +2254,10 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         mask = None
     else:
         pols = ("bright", "dark") if polarity == "auto" else (polarity,)
-        seeded = [_seeds(img, rmin, rmax, p) for p in pols]
-        cand = np.concatenate([c for c, _ in seeded])
+        seeded = [_seeds(img, rmin, rmax, p, extra=True) for p in pols]
+        cand = np.concatenate([c for c, _, _ in seeded])
         mask = seeded[0][1] if len(pols) == 1 else None
+        extra = seeded[0][2] if len(pols) == 1 and mode in ("auto", "seeds") else np.zeros((0, 3))
         n_seed = len(cand)
         if mode == "both":
             cand = np.concatenate([cand, hough_candidates(img, rmin, rmax)])
@@ -2166,6 +2312,10 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
             path = "rings"
     if mode == "auto":
         path = "seeds" if path == "auto" else path or "auto"
+    if path == "seeds" and len(extra) and len(idx):
+        cand, x, y, r, n_edge, rms, rim, idx, partial = _more_seeds(img, extra, cand, x, y, r, n_edge, rms, rim, idx,
+                                                                    partial, rmin, rmax, polarity, edge, gap_model,
+                                                                    noise)
     if len(cand) == 0:
         return _with_path(pd.DataFrame(columns=cols), path)
     idx = idx[np.lexsort((x[idx], y[idx]))]
