@@ -404,7 +404,8 @@ def separation_seeds(img, rmin, rmax, polarity):
 
 
 def _seeds(img, rmin, rmax, polarity, extra=False):
-    """`separation_seeds` and the beads' mask (uint8, 255 in beads); with ``extra``, also `_extra_seeds`' candidates."""
+    """`separation_seeds` and the beads' mask (uint8, 255 in beads); with ``extra``, also a function of no argument
+    that returns `_extra_seeds`' candidates (computed only where `detect_beads` needs them: `_mask_left_over`)."""
     import cv2
 
     f = np.asarray(img, dtype=np.float32)
@@ -419,7 +420,7 @@ def _seeds(img, rmin, rmax, polarity, extra=False):
     cand = _dt_peaks(mask, rmin)
     if not extra:
         return cand, mask
-    return cand, mask, _extra_seeds(g, rmin, rmax, p99 - p1)
+    return cand, mask, functools.partial(_extra_seeds, g, rmin, rmax, p99 - p1)
 
 
 def _local_range(g, R):
@@ -1693,6 +1694,20 @@ def _consensus_circle(pts, thr, alt=None):
     return (cx, cy, R, inl, use) if inl.sum() >= 3 else None
 
 
+def _mask_left_over(mask, x, y, r, rmin):
+    """True where the beads' mask of `_seeds` (uint8, 255 in beads) holds, outside every circle ``(x, y, r)``, a
+    region deep enough for a seed of `_dt_peaks` (0.5 rmin from its edge): beads the first pass left out, which the
+    second pass of the seeds (`_more_seeds`) is for. Where the circles cover the mask, the pass is skipped (on
+    `benchmarks/bench_beads.py`'s frame of 759 touching beads it found nothing and took 40 of 190 ms, the masks of
+    `_extra_seeds`); a bead that no mask of the first pass holds (a dim one) is then not looked for either."""
+    import cv2
+
+    left = mask.copy()
+    for xc, yc, rc in zip(x, y, r, strict=True):
+        cv2.circle(left, (round(float(xc)), round(float(yc))), round(float(rc)), 0, -1)
+    return bool(cv2.distanceTransform(left, cv2.DIST_L2, 5).max() >= 0.5 * rmin)
+
+
 def _more_seeds(img, extra, cand, x, y, r, n_edge, rms, rim, idx, partial, rmin, rmax, polarity, edge, gap_model,
                 noise):
     """The seeds' second pass (`detect_beads`): `_extra_seeds`' circles added to the first pass's, and the beads
@@ -2152,7 +2167,9 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     (`_more_seeds`) adds the seeds of two more masks (`_extra_seeds`: a local threshold over a
     smaller neighbourhood, for beads dimmer than their neighbourhood's brightest, and at 0.65 of the
     local range, which splits small beads from the big ones they touch), refined and checked alike,
-    kept with a radius of at least rmin on at least 20 rays, and selects again from all the circles.
+    kept with a radius of at least rmin on at least 20 rays, and selects again from all the circles;
+    it runs where the first pass's circles leave a part of the seeds' mask uncovered, deep enough for
+    a seed (`_mask_left_over`).
     Seeds that fail every check are tried once more as partly seen
     beads (`_arc_circles`: the steepest descent of each of 64 rays from 0.4 to 2.2 of the
     seed's depth, the weak ones dropped, a consensus circle through the rest; on the rings'
@@ -2257,7 +2274,7 @@ def _detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatt
         seeded = [_seeds(img, rmin, rmax, p, extra=True) for p in pols]
         cand = np.concatenate([c for c, _, _ in seeded])
         mask = seeded[0][1] if len(pols) == 1 else None
-        extra = seeded[0][2] if len(pols) == 1 and mode in ("auto", "seeds") else np.zeros((0, 3))
+        extra = seeded[0][2] if len(pols) == 1 and mode in ("auto", "seeds") else None
         n_seed = len(cand)
         if mode == "both":
             cand = np.concatenate([cand, hough_candidates(img, rmin, rmax)])
@@ -2312,7 +2329,8 @@ def _detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatt
             path = "rings"
     if mode == "auto":
         path = "seeds" if path == "auto" else path or "auto"
-    if path == "seeds" and len(extra) and len(idx):
+    if path == "seeds" and extra is not None and len(idx) and _mask_left_over(mask, x[idx], y[idx], r[idx], rmin):
+        extra = extra()
         cand, x, y, r, n_edge, rms, rim, idx, partial = _more_seeds(img, extra, cand, x, y, r, n_edge, rms, rim, idx,
                                                                     partial, rmin, rmax, polarity, edge, gap_model,
                                                                     noise)
