@@ -166,12 +166,13 @@ def test_polydisperse_bright_beads_range_reaches_the_small_ones():
     # measured range; most of the clear beads of the hand list are found, fewer than 5 % of the detections are false,
     # and no circle's disk holds another's centre. Measured 2026-12-23: 117 of the 139 clear ones, 6 false of 125; with
     # the seeds' second pass 126, 6 false of 135.
-    # At least 110: the count moved by 7 circles between library versions (OpenCV 4 and scikit-image 0.25 to OpenCV
-    # 5.1 and scikit-image 0.26, nothing pinned), and 110 is still 79 % of the clear ones.
+    # At least 119: 126 less the 7 circles the count moved by between library versions (OpenCV 4 and scikit-image
+    # 0.25 to OpenCV 5.1 and scikit-image 0.26, nothing pinned); above the 117 before the second pass, so losing the
+    # pass fails here.
     s, d = _auto(_frame("dense_beads_poly.jpg"))
     found, false = _score(d, _eye("dense_beads_poly"))
     assert s.radius_range_px[0] < 20
-    assert found["clear"] >= 110
+    assert found["clear"] >= 119
     assert false < 0.05 * len(d)
     assert not _a_disk_holds_another_centre(d)
 
