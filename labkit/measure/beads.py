@@ -1025,13 +1025,12 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     >>> bool(abs(q[0, 3] - 15.2) < 0.05)
     True
     """
-    import cv2
 
     c = np.asarray(circles, dtype=float).reshape(-1, 3)
     B = len(c)
     if B == 0:
         return np.zeros((0, 6))
-    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), smooth_px)
+    g = _smoothed(img, smooth_px)                                    # (the refinement's, within `detect_beads`)
     ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
     rmax = float(c[:, 2].max())
     T = int(np.clip(np.ceil(1.2 * rmax * 4), 16, 400))
@@ -1848,7 +1847,7 @@ def _ring_seeds(img, rmin, rmax, polarity):
     """
     import cv2
 
-    g = cv2.GaussianBlur(np.asarray(img, dtype=np.float32), (0, 0), 1.0)
+    g = _smoothed(img, 1.0)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * int(0.25 * rmin) + 1,) * 2)
     th = cv2.morphologyEx(g, cv2.MORPH_TOPHAT if polarity == "bright" else cv2.MORPH_BLACKHAT, k)
     lo, hi = (float(v) for v in np.percentile(th[::4, ::4], [0, 100]))
