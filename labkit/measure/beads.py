@@ -800,7 +800,6 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     >>> bool(np.all(np.abs(out[:, 2] - rad) < 0.2) and np.all(np.abs(out[:, :2] - pos) < 0.2))
     True
     """
-
     if len(cand) == 0:
         return np.zeros((0, 9)), polarity
     # one sample of the smoothed frame: white noise of sigma per pixel, smoothed by a Gaussian of s px, keeps
@@ -1025,7 +1024,6 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     >>> bool(abs(q[0, 3] - 15.2) < 0.05)
     True
     """
-
     c = np.asarray(circles, dtype=float).reshape(-1, 3)
     B = len(c)
     if B == 0:
@@ -1486,18 +1484,7 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
         pr = np.asarray(prior, float).reshape(-1, 3)
         dd = np.hypot(x[idx, None] - pr[None, :, 0], y[idx, None] - pr[None, :, 1])
         idx = idx[~np.any(dd <= overlap * (r[idx, None] + pr[None, :, 2]), axis=1)]
-    # no straddling: a circle whose disk covers the centres of two smaller accepted circles is drawn
-    # across several beads (their centres within 0.8 of its radius)
-    if len(idx) > 2:
-        xs, ys, rs = x[idx], y[idx], r[idx]
-        dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
-        covers = (dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])
-        idx = idx[covers.sum(axis=1) < 2]
-    idx = idx[np.argsort(-n_edge[idx], kind="stable")]
-    # one circle per bead: drop a circle whose centre lies within the half-sum of radii (``overlap`` of the sum)
-    # of a circle with more edge points (greedy, in order of edge support)
-    keep = _greedy_one_per_bead(x[idx], y[idx], r[idx], overlap)
-    idx = idx[keep]
+    idx = _one_per_bead(idx, x, y, r, n_edge, overlap)
     # partly seen beads (`_arc_circles`): seeds that failed every check, whose sharp edge is a circle over a third of
     # their circumference, with a radius like the wholly seen beads', clear of every kept circle (by _OVERLAP)
     # (the ring seeds', ``depth``, too: on the disc video's frames crossed by glare, 11-14 of 50-66 circles a frame)
@@ -1581,7 +1568,6 @@ def _arc_circles(img, cand, polarity, n_rays=64, n_alt=1, noise=None):
     ``sd_d`` below: an edge contrast as a Gaussian z, as `refine_circles`' ``snr`` is for whole beads). NaN rows
     where fewer than 12 rays remain or no circle is found.
     """
-
     out = np.full((len(cand), 7), np.nan)
     if len(cand) == 0:
         return out
@@ -1747,14 +1733,23 @@ def _more_seeds(img, extra, cand, x, y, r, n_edge, rms, rim, idx, partial, rmin,
     cand = np.concatenate([cand, ex])
     x, y, r, n_edge, rms, rim = cat(x, x2), cat(y, y2), cat(r, r2), cat(n_edge, n2), cat(rms, rms2), cat(rim, rim2)
     partial = np.concatenate([partial, np.zeros(len(x2), bool)])
-    both = np.concatenate([idx, n0 + idx2])
-    xs, ys, rs = x[both], y[both], r[both]
-    dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
-    covers = (dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])
-    both = both[(covers.sum(axis=1) < 2) | partial[both]]
-    both = both[np.argsort(-n_edge[both], kind="stable")]
-    idx = both[_greedy_one_per_bead(x[both], y[both], r[both])]
+    idx = _one_per_bead(np.concatenate([idx, n0 + idx2]), x, y, r, n_edge, exempt=partial)
     return cand, x, y, r, n_edge, rms, rim, idx, partial
+
+
+def _one_per_bead(idx, x, y, r, n_edge, overlap=0.5, exempt=None):
+    """The circles ``idx`` (of the arrays ``x``, ``y``, ``r``, ``n_edge``) that `_refine_select`'s last two rules
+    keep, in order of edge support. No straddling: a circle whose disk covers the centres of two smaller ones (within
+    0.8 of its radius) is drawn across several beads (``exempt``, a boolean array over all circles, spares the partly
+    seen ones). Then one circle per bead: a circle whose centre lies within ``overlap`` of the summed radii of one
+    with more edge points is dropped (`_greedy_one_per_bead`)."""
+    if len(idx) > 2:
+        xs, ys, rs = x[idx], y[idx], r[idx]
+        dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+        keep = ((dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])).sum(axis=1) < 2
+        idx = idx[keep | exempt[idx]] if exempt is not None else idx[keep]
+    idx = idx[np.argsort(-n_edge[idx], kind="stable")]
+    return idx[_greedy_one_per_bead(x[idx], y[idx], r[idx], overlap)]
 
 
 def _greedy_one_per_bead(x, y, r, overlap=0.5):
