@@ -36,6 +36,17 @@ def range_text(lo: float, hi: float, lo_open: bool = False, hi_open: bool = Fals
     return f"{'(' if lo_open else '['}{_fmt(lo)}, {_fmt(hi)}{')' if hi_open else ']'}"
 
 
+def span_text(lo, hi=None):
+    """``"25.3-98.0"``: a value or both ends of a range with one decimal (none from 100 on, two significant digits
+    below 1), the same for both ends.
+
+    >>> span_text(25.3, 98), span_text(120, 480), span_text(0.5, 3.2), span_text(5.41)
+    ('25.3-98.0', '120-480', '0.50-3.20', '5.4')
+    """
+    d = 0 if lo >= 100 else 1 if lo >= 1 else 1 - math.floor(math.log10(lo)) if lo > 0 else 1
+    return f"{lo:.{d}f}" if hi is None else f"{lo:.{d}f}-{hi:.{d}f}"
+
+
 def checked(
     name: str,
     value,

@@ -41,9 +41,9 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     OUT/fits.png; a single image gets neither overlay_last.png nor fits.png.
     """
     from labkit._atomic import check_output_folder
+    from labkit._validate import span_text
     from labkit.cli._format import measured
     from labkit.cli._options import agg, progress_bar
-    from labkit.measure.beads import _span
     from labkit.workflows.beadsizing import size_beads
 
     check_output_folder(out, overwrite=overwrite, inputs=(stack,))
@@ -63,7 +63,7 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
     how = s["radius_range_source"] + (", widened to the first frame's refined radii" if s.get("radius_range_widened")
                                       else "")
     pol = "decided per bead" if s["polarity"] == "auto" else s["polarity"]       # (a given range, no --polarity)
-    click.echo(f"bead radii {_span(lo, hi)} um ({how}), polarity {pol}, gap model "
+    click.echo(f"bead radii {span_text(lo, hi)} um ({how}), polarity {pol}, gap model "
                f"{'on' if s['gap_model'] else 'off'}")
     short = f", {s['n_short']} shorter than {s['min_track']} frames" if s["n_short"] else ""
     if s["n_frames"] == 1:                        # one image: its radii are the measurement (no history to fit)

@@ -84,6 +84,7 @@ import warnings
 
 import numpy as np
 
+from labkit._validate import span_text
 from labkit.errors import ParameterError
 
 __all__ = ["detect_beads", "drop_short_tracks", "exact_profile_radii", "hough_candidates", "hough_settings",
@@ -2903,20 +2904,7 @@ def _px_um(lo, hi=None, pixel_size_um=None):
     >>> _px_um(8, 20, 0.5), _px_um(15.5)
     ('8.0-20.0 px = 4.0-10.0 um', '15.5 px')
     """
-    px = _span(lo, hi) + " px"
+    px = span_text(lo, hi) + " px"
     if not pixel_size_um:
         return px
-    return f"{px} = {_span(lo * pixel_size_um, None if hi is None else hi * pixel_size_um)} um"
-
-
-def _span(lo, hi=None):
-    """``"25.3-98.0"``: a value or both ends of a range with one decimal (none from 100 on, two significant digits
-    below 1), the same for both ends.
-
-    >>> _span(25.3, 98), _span(120, 480), _span(0.5, 3.2), _span(5.41)
-    ('25.3-98.0', '120-480', '0.50-3.20', '5.4')
-    """
-    import math
-
-    d = 0 if lo >= 100 else 1 if lo >= 1 else 1 - math.floor(math.log10(lo)) if lo > 0 else 1
-    return f"{lo:.{d}f}" if hi is None else f"{lo:.{d}f}-{hi:.{d}f}"
+    return f"{px} = {span_text(lo * pixel_size_um, None if hi is None else hi * pixel_size_um)} um"
