@@ -1439,7 +1439,7 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
     contacts = np.broadcast_to(np.asarray(contacts, bool), (len(cand),))
     ref, pol = _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, noise)
     n_edge = ref[:, 3]
-    ok = _accept(ref, cand, rmin, rmax, depth)
+    ok = _accept(ref, cand, rmin, rmax, depth, contacts, img.shape)
     # a seed's depth is a lower bound of its bead's radius: on a dim bead (vignetting) or a shaded sphere
     # the local threshold keeps only its brighter part, and the rays, from 0.5 to 1.5 of the depth, end
     # before the bead's edge (dense_beads_poly.jpg: 27 of 145 seeds with an edge on under 12 rays). Such
@@ -1453,7 +1453,7 @@ def _refine_select(img, cand, rmin, rmax, polarity, edge, contacts=False, gap_mo
         c2 = cand[retry].copy()
         c2[:, 2] = np.clip(c2[:, 2] * f, rmin, rmax)
         ref2, _ = _refine_twice(img, c2, pol, edge, contacts[retry], gap_model, rmin, rmax, noise)
-        ok2 = _accept(ref2, c2, rmin, rmax)
+        ok2 = _accept(ref2, c2, rmin, rmax, seeds=contacts[retry], shape=img.shape)
         ref[retry[ok2]] = ref2[ok2]
         cand = cand.copy()
         cand[retry[ok2]] = c2[ok2]
@@ -1532,21 +1532,37 @@ def _refine_twice(img, cand, polarity, edge, contacts, gap_model, rmin, rmax, no
     return ref, pol
 
 
-def _accept(ref, cand, rmin, rmax, depth=None):
+def _accept(ref, cand, rmin, rmax, depth=None, seeds=None, shape=None):
     """Which refined circles are beads: a radius in range, an edge on at least 12 of 64 rays, an interior (or
     rim) at least 30 % of the frame's contrast, edge points within a tenth of the radius of their circle (rms; a
     circle drawn across several beads scatters more), an edge contrast of at least _K_SNR of its noise, one bead's
     interior, a refined centre near the candidate's: within half the candidate's radius, or for a ring seed
     (``depth``, `_ring_seeds`: a point of a ring's interior at ``depth`` px from the nearest rim pixel) such that the
     seed's empty disk lies inside the refined circle (its centre within ``r - depth`` of the refined one; a seed
-    pushed off-centre by a glint in the interior moves by more than half its radius, and still lies inside)."""
-    x, y, r, n_edge, contrast, _, rms, spread, snr = ref.T
+    pushed off-centre by a glint in the interior moves by more than half its radius, and still lies inside). The
+    seeds of `_seeds` (``seeds``, a boolean array over ``cand``; ``cand[:, 2]`` their depth, or the retry's trial
+    radius) may pass either way, their refined centre inside the frame of ``shape`` (rows, cols): a dim bead beside
+    brighter ones (vignetting, a shaded sphere deeper in a pile) falls under the local threshold on the side facing
+    them, so its seed is the peak of the part left, off-centre and shallow, while its edge is sharp all round
+    (dense_beads_poly.jpg: the bead at (165, 235) px, radius 48, its seed 24 px off-centre at a depth of 20 px; the
+    refined circle within 10 px of the listed one, every other check passed). A refined centre outside the frame is
+    a bead cut by the border, whose rays run along it: without the frame clause the rule added one circle more there,
+    its centre 25 px below the bottom row, radius 82 px, on no listed bead. Not for rim-edged circles (rings: their
+    mask holds the rim's band, and a seed there, where two rims merge near a contact, refined to a ring's circle 8 px
+    off, across the gap, which then took the place of the ring's own: the square lattice of rings with an interior
+    at 0.35 of tests/measure/test_beads.py)."""
+    x, y, r, n_edge, contrast, rim, rms, spread, snr = ref.T
     ok = (r > 0.7 * rmin) & (r < 1.3 * rmax) & (n_edge >= 12) & (contrast > 0.3) & (rms <= 0.1 * r)
     ok &= snr >= _K_SNR
     ok &= spread < _MAX_SPREAD
     moved = np.hypot(x - cand[:, 0], y - cand[:, 1])
-    ok &= moved < 0.5 * cand[:, 2] if depth is None else moved + np.asarray(depth, float) <= r
-    return ok
+    if depth is not None:
+        return ok & (moved + np.asarray(depth, float) <= r)
+    near = moved < 0.5 * cand[:, 2]
+    if seeds is not None and shape is not None:
+        inside = (x >= 0) & (y >= 0) & (x <= shape[1] - 1) & (y <= shape[0] - 1)
+        near |= np.asarray(seeds, bool) & (rim == 0) & inside & (moved + cand[:, 2] <= r)
+    return ok & near
 
 
 def _arc_circles(img, cand, polarity, n_rays=64, n_alt=1, noise=None):

@@ -72,3 +72,24 @@ def test_arc_of_a_half_lit_disk_and_nothing_on_noise():
     assert not np.any((arcs[:, 4] >= 120) & (arcs[:, 3] >= 20))
     out = _arc_circles(img, np.array([[90.0, 80.0, 20.0]]), "bright", n_alt=3)[0]
     assert abs(out[0] - 80.3) < 1 and abs(out[1] - 79.6) < 1 and abs(out[2] - 30) < 1.5
+
+
+@pytest.mark.parametrize("level", [0.35, 0.4])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_dim_bead_beside_bright_ones_is_found_from_its_off_centre_seed(level, seed):
+    # a bead at 0.35-0.4 of its three bright neighbours' level, touching one of them: on its side facing them it
+    # falls under the seeds' local threshold (half-way to the bright level within 1.5 rmax), so its seed is the
+    # peak of the part left, off-centre (27 px at 0.4) and shallow (18 px for a radius of 48); its edge is sharp
+    # all round and its refined circle right (0.05 px), but the centre moves by over half the seed's depth. The
+    # seed's empty disk lies inside the refined circle, which is enough (`_accept`). Measured with seeds 0-3: found
+    # at levels 0.35-0.5 (radius within 0.05 px), missed at 0.3 (and at 0.35-0.4 without the rule), no circle off a
+    # bead.
+    pos = np.array([[80.0, 100.0], [80.0, 200.0], [170.0, 150.0], [268.0, 150.0]])
+    rad = np.array([50.0, 50.0, 50.0, 48.0])
+    img, _ = render_beads(pos, rad, np.array([1.0, 1.0, 1.0, level]), (300, 520), photons=1e5, read_noise=0.01,
+                          background=0.05, seed=seed)
+    d = detect_beads(img, radius_range_px=(20, 60), polarity="bright")
+    dist = np.hypot(d.x_px.to_numpy()[:, None] - pos[None, :, 0], d.y_px.to_numpy()[:, None] - pos[None, :, 1])
+    k = dist.argmin(axis=1)
+    assert len(d) == 4 and (dist.min(axis=1) < 2.0).all() and set(k) == {0, 1, 2, 3}
+    assert np.abs(d.radius_px.to_numpy() - rad[k]).max() < 0.5

@@ -139,7 +139,7 @@ def test_dense_bright_beads_count():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 128 of the 150 beads a person counts found (small beads "
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 129 of the 150 beads a person counts found (small beads "
                    "squeezed between big ones, large dim ones at the top left, and the dim ones at the vignetting's "
                    "edge, missed: docs/beads.md)")
 def test_polydisperse_bright_beads_count():
@@ -149,9 +149,12 @@ def test_polydisperse_bright_beads_count():
     # seeds' second pass (`_more_seeds`) 128 (126 clear, 2 dim), 6 false of 135: one 27 px off its bead at (989, 74),
     # one in a gap at (773, 90), one 14 px off the small bead (1225, 358) in the X-shaped gap at (1221, 344), one on
     # the grey of a bead deeper in the pile at (1077, 358), one across a dim bead and small ones at (1324, 363), one
-    # across two small beads and a gap at (290, 861). Of the 13 clear ones missed, 8 are small (r < 33 px) between big
-    # ones, overlapping them in projection (one, (1235, 930), found when a centre may lie half its radius inside a
-    # larger circle's disk, which the test below forbids); the others dim, at the top left, or cut by the border.
+    # across two small beads and a gap at (290, 861). With a seed's refined centre allowed off by more than half its
+    # depth where the seed's disk lies inside the refined circle (2026-12-24): 129 (127 clear, 2 dim), 6 false of 136,
+    # the bead at (165, 235) added. Of the 12 clear ones missed, 8 are small (r < 33 px) between big ones, overlapping
+    # them in projection (one, (1235, 930), found when a centre may lie half its radius inside a larger circle's disk,
+    # which the test below forbids); the others at the top left or cut by the border (what decides each:
+    # docs/beads.md).
     _, d = _auto(_frame("dense_beads_poly.jpg"))
     eye = _eye("dense_beads_poly")
     found, false = _score(d, eye)
@@ -165,7 +168,8 @@ def test_polydisperse_bright_beads_range_reaches_the_small_ones():
     # what holds on dense_beads_poly.jpg: the smallest beads (radius 13-20 px in the hand list) lie inside the
     # measured range; most of the clear beads of the hand list are found, fewer than 5 % of the detections are false,
     # and no circle's disk holds another's centre. Measured 2026-12-23: 117 of the 139 clear ones, 6 false of 125; with
-    # the seeds' second pass 126, 6 false of 135.
+    # the seeds' second pass 126, 6 false of 135; 2026-12-24, with off-centre seeds whose disk lies inside their
+    # circle, 127, 6 false of 136.
     # At least 119: 126 less the 7 circles the count moved by between library versions (OpenCV 4 and scikit-image
     # 0.25 to OpenCV 5.1 and scikit-image 0.26, nothing pinned); above the 117 before the second pass, so losing the
     # pass fails here.
