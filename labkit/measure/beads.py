@@ -195,16 +195,81 @@ def _u8(img, lo, hi):
     import cv2
 
     a = 255.0 / max(hi - lo, 1e-12)
-    return cv2.convertScaleAbs(np.maximum(img, lo), alpha=a, beta=-lo * a)  # (img - lo) a, saturated to 0..255
+    if img.dtype != np.float32:
+        return cv2.convertScaleAbs(np.maximum(img, lo), alpha=a, beta=-lo * a)  # (img - lo) a, saturated to 0..255
+    # float32 frames: the pixels under lo (rounded to float32, as NumPy rounds it) set to 0 after, the same values
+    # (NaN too: 255) in under half the time (0.33 against 0.73 ms on 1024 x 1024 px, measured; NumPy's maximum is slow)
+    u8 = cv2.convertScaleAbs(img, alpha=a, beta=-lo * a)
+    return cv2.subtract(u8, cv2.compare(img, float(lo), cv2.CMP_LT), dst=u8)   # (255 where under lo: saturates to 0)
 
 
 def _row_nanmedian(a):
     """Median of each row of ``a`` ignoring NaN (NaN where a row is all NaN); faster than ``np.nanmedian``."""
     s = np.sort(a, axis=1)                                           # NaN sort last
-    n = np.sum(~np.isnan(a), axis=1)
-    lo = np.take_along_axis(s, np.maximum((n - 1) // 2, 0)[:, None], axis=1)[:, 0]
-    hi = np.take_along_axis(s, np.maximum(n // 2, 0)[:, None], axis=1)[:, 0]
+    n = np.count_nonzero(~np.isnan(a), axis=1)
+    rows = np.arange(len(a))                                         # (indexing: faster than take_along_axis)
+    lo, hi = s[rows, np.maximum((n - 1) // 2, 0)], s[rows, np.maximum(n // 2, 0)]
     return np.where(n > 0, 0.5 * (lo + hi), np.nan)
+
+
+def _median_last(a):
+    """``np.median(a, axis=-1)`` of a float array, the same values, by one sort of the rows (`numpy.median` partitions
+    each short row around three indices: 4 times slower on the refinement's (beads, rays, 25) interiors)."""
+    if a.shape[-1] == 0:
+        return np.median(a, axis=-1)
+    return _median_sorted(np.sort(a, axis=-1))
+
+
+def _median_sorted(s):
+    """``np.median(a, axis=-1)`` from ``s = np.sort(a, axis=-1)``, a float array (not empty along that axis)."""
+    n = s.shape[-1]
+    m = s[..., n // 2] if n % 2 else 0.5 * (s[..., n // 2 - 1] + s[..., n // 2])   # (the mean of two: exact halving)
+    return np.where(np.isnan(s[..., -1]), np.nan, m)                 # (NaN sort last: NaN as numpy's)
+
+
+def _median_all(a, overwrite=False):
+    """``np.median(a)`` of a float array (over all its values), the same value, by one selection (`numpy.median`
+    selects around ``n / 2 - 1``, ``n / 2`` and the last index, for NaN: 3 times slower on 65536 values).
+    ``overwrite``: ``a`` (contiguous) may be reordered."""
+    p = np.ravel(a) if overwrite else np.array(a).ravel()           # (partitioned in place: a copy, or ``a``)
+    n = p.size
+    if n == 0:
+        return np.median(p)
+    h = n // 2
+    p.partition(h)
+    if np.isnan(p[h:].max()):                                        # (NaN sort last: NaN as numpy's)
+        return p.dtype.type(np.nan)
+    return p[h] if n % 2 else (p[:h].max() + p[h]) * 0.5             # (the mean of two: exact halving)
+
+
+def _percentile_sorted(s, q):
+    """``np.percentile(a, q, axis=-1)`` (its default, linear method) from ``s = np.sort(a, axis=-1)``, a float array:
+    the same values and types, by NumPy's own steps (`numpy.percentile` partitions a copy for each call; several
+    percentiles of one sample, or of its shifted copy, then cost one sort).
+
+    ``q`` a Python number (NumPy's result: the array's float type) or a list (float64, the percentiles first).
+    """
+    weak = type(q) in (int, float)                                   # (as numpy.percentile: weak promotion)
+    n = s.shape[-1]
+    v = (n - 1) * np.true_divide(q, 100, out=...)                    # the virtual index (H&F 7)
+    lo = np.floor(v)
+    hi = lo + 1
+    lo = np.where(v >= n - 1, -1, np.where(v < 0, 0, lo)).astype(np.intp)
+    hi = np.where(v >= n - 1, -1, np.where(v < 0, 0, hi)).astype(np.intp)
+    gamma = v - np.floor(v)
+    if weak:
+        gamma = float(gamma)
+        a, b = s[..., lo], s[..., hi]
+    else:
+        a, b = np.moveaxis(s[..., lo], -1, 0), np.moveaxis(s[..., hi], -1, 0)
+        gamma = gamma.reshape(gamma.shape + (1,) * (s.ndim - 1))
+    d = b - a                                                        # numpy's _lerp
+    out = np.add(a, d * gamma, out=...)
+    np.subtract(b, d * (1 - gamma), out=out, where=gamma >= 0.5, casting="unsafe", dtype=type(out.dtype))
+    nan = np.isnan(s[..., -1])                                       # (NaN sort last: NaN as numpy's)
+    if np.any(nan):
+        out = np.where(nan, np.nan, out)
+    return out[()] if out.ndim == 0 else out
 
 
 def hough_settings(img, rmin, rmax, min_dist=1.6):
@@ -271,17 +336,20 @@ def hough_settings(img, rmin, rmax, min_dist=1.6):
     # scipy.stats.median_abs_deviation(d, scale="normal"), written out: scipy's costs 0.33 ms more a call, measured
     # on this machine, 1 % of the 30 ms a frame budget; every other robust spread in labkit calls scipy's.)
     d = (f[::8, 1::8] - f[::8, 0:-1:8]).ravel()
-    noise = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / np.sqrt(2)
-    p005, p01, p99, p995 = (float(v) for v in np.percentile(f[::8, ::8], [0.5, 1, 99, 99.5]))
+    noise = 1.4826 * float(_median_all(np.abs(d - _median_all(d)))) / np.sqrt(2)
+    p005, p01, p99, p995 = (float(v) for v in _percentile_sorted(np.sort(f[::8, ::8], axis=None), [0.5, 1, 99, 99.5]))
     u8 = cv2.GaussianBlur(_u8(f, p005, p995), (0, 0), max(1.0, rmin / 8) if noise > 0.02 * (p99 - p01) else 1.0)
     # gradient magnitudes for Otsu on every other row and column (a quarter of the pixels is plenty);
     # Sobel there spans 2 px per step, hence the half
     sub = np.ascontiguousarray(u8[::2, ::2])
     mag = 0.5 * cv2.magnitude(cv2.Sobel(sub, cv2.CV_32F, 1, 0), cv2.Sobel(sub, cv2.CV_32F, 0, 1))
     # Canny's high threshold: Otsu's split of the gradient magnitudes (edges against flat regions)
-    m8 = np.clip(mag / max(float(mag.max()), 1e-12) * 255, 0, 255).astype(np.uint8)
+    mag_max = mag.max()                                              # (float32, as the threshold below takes it)
+    m8 = mag / max(float(mag_max), 1e-12)                            # (in place below: fewer copies)
+    m8 *= 255
+    m8 = np.clip(m8, 0, 255, out=m8).astype(np.uint8)
     t_otsu, _ = cv2.threshold(m8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
-    canny_hi = float(np.clip(t_otsu / 255 * mag.max() / 4, 5, 250))  # Sobel scale 4 -> grey levels
+    canny_hi = float(np.clip(t_otsu / 255 * mag_max / 4, 5, 250))   # Sobel scale 4 -> grey levels
     votes = max(8, int(0.1 * 2 * np.pi * rmin))                     # a tenth of the smallest circumference
     return u8, dict(method=cv2.HOUGH_GRADIENT, dp=1, minDist=max(2.0, min_dist * rmin), param1=canny_hi,
                     param2=votes, minRadius=int(np.floor(rmin)), maxRadius=int(np.ceil(rmax)))
@@ -567,8 +635,15 @@ def noise_sigma(img):
     # 1.1 / sqrt(blocks), stays under 0.5 %)
     st = 4 if m * n > 4e5 else 2
     f = f[:m, :n]
-    hh = 0.5 * (f[0::st, 0::st].astype(np.float32) - f[0::st, 1::st] - f[1::st, 0::st] + f[1::st, 1::st])
-    return float(np.median(np.abs(hh))) / 0.6745    # Gaussian: median |z| = 0.6745 sigma
+    if f.dtype == np.float32:                                        # (in place: the same values, fewer copies)
+        hh = f[0::st, 0::st].copy()
+        hh -= f[0::st, 1::st]
+        hh -= f[1::st, 0::st]
+        hh += f[1::st, 1::st]
+        hh *= 0.5
+    else:
+        hh = 0.5 * (f[0::st, 0::st].astype(np.float32) - f[0::st, 1::st] - f[1::st, 0::st] + f[1::st, 1::st])
+    return float(_median_all(np.abs(hh, out=hh), overwrite=True)) / 0.6745    # Gaussian: median |z| = 0.6745 sigma
 
 
 def _ring_var_bound(rho, n_rays, smooth_px):
@@ -604,18 +679,24 @@ def _ray_profiles(g, x0, y0, r0, ang, t):
     return prof.reshape(B, A, T)
 
 
-def _batched_circles(x, y, w):
-    """Algebraic (Kasa) circle fits of many point sets at once: rows of ``x, y`` with 0/1 weights ``w``."""
-    w = w.astype(float)
-    z = x * x + y * y
-    S = lambda a: np.sum(w * a, axis=1)  # noqa: E731
-    A = np.stack([np.stack([S(x * x), S(x * y), S(x)], -1), np.stack([S(x * y), S(y * y), S(y)], -1),
-                  np.stack([S(x), S(y), S(np.ones_like(x))], -1)], -2)
-    b = np.stack([S(x * z), S(y * z), S(z)], -1)
-    A = A + 1e-9 * np.eye(3)
-    sol = np.linalg.solve(A, b[..., None])[..., 0]
+def _batched_circles(x, y, w, terms=None):
+    """Algebraic (Kasa) circle fits of many point sets at once: rows of ``x, y`` with 0/1 weights ``w``.
+
+    ``terms``: `_circle_terms` of ``x, y`` (computed here if None; `_robust_circle_fits` refits the same points
+    with other weights)."""
+    P = _circle_terms(x, y) if terms is None else terms
+    S = np.sum(P * w.astype(float), axis=2)                          # (9, B): each row's weighted sums
+    A = S[[0, 1, 2, 1, 3, 4, 2, 4, 5]].T.reshape(-1, 3, 3) + 1e-9 * np.eye(3)
+    sol = np.linalg.solve(A, S[6:9].T[..., None])[..., 0]
     cx, cy = sol[:, 0] / 2, sol[:, 1] / 2
     return cx, cy, np.sqrt(np.maximum(sol[:, 2] + cx * cx + cy * cy, 0.0))
+
+
+def _circle_terms(x, y):
+    """The terms whose weighted row sums `_batched_circles` solves with: ``(9, B, n)``, ``x^2, x y, x, y^2, y, 1,
+    x z, y z, z`` with ``z = x^2 + y^2``."""
+    z = x * x + y * y
+    return np.stack([x * x, x * y, x, y * y, y, np.ones_like(x), x * z, y * z, z])
 
 
 def _rim_edges(p, t, r0, k_up, height):
@@ -676,18 +757,23 @@ def _robust_circle_fits(x0, y0, ang, redge, valid, clip_sigma):
     s0 = 1.4826 * _row_nanmedian(np.abs(rv - m0[:, None]))
     used = valid & (np.abs(redge - m0[:, None]) < 3 * np.maximum(s0, 1 / 3)[:, None])
     used = np.where(used.sum(axis=1)[:, None] >= 12, used, valid)
-    cx, cy, R = _batched_circles(ex, ey, used)
-    for _ in range(4):  # robust refits, all beads at once
-        res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
-        rm = np.where(used, res, np.nan)
+    terms = _circle_terms(ex, ey)
+    cx, cy, R = _batched_circles(ex, ey, used, terms)
+    act = np.arange(len(ex))    # the beads whose points changed at the last refit (the others' fits are final)
+    for _ in range(4):  # robust refits, all (active) beads at once
+        xa, ya, ua = ex[act], ey[act], used[act]
+        res = np.hypot(xa - cx[act, None], ya - cy[act, None]) - R[act, None]
+        rm = np.where(ua, res, np.nan)
         med = _row_nanmedian(rm)
         s = 1.4826 * _row_nanmedian(np.abs(rm - med[:, None])) + 1e-9
-        new = valid & (np.abs(res - med[:, None]) < clip_sigma * np.maximum(s, 0.05)[:, None])
-        new = np.where(new.sum(axis=1)[:, None] >= 12, new, used)
-        if np.array_equal(new, used):
+        new = valid[act] & (np.abs(res - med[:, None]) < clip_sigma * np.maximum(s, 0.05)[:, None])
+        new = np.where(new.sum(axis=1)[:, None] >= 12, new, ua)
+        moved = np.any(new != ua, axis=1)
+        if not moved.any():
             break
-        used = new
-        cx, cy, R = _batched_circles(ex, ey, used)
+        act, new = act[moved], new[moved]
+        used[act] = new
+        cx[act], cy[act], R[act] = _batched_circles(ex[act], ey[act], new, terms[:, act])
     n_used = used.sum(axis=1)
     res = np.hypot(ex - cx[:, None], ey - cy[:, None]) - R[:, None]
     rms = np.sqrt(np.sum(np.where(used, res, 0.0) ** 2, axis=1) / np.maximum(n_used, 1))
@@ -814,13 +900,13 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     sig_g = (noise_sigma(img) if noise_grey is None else float(noise_grey)) / (2 * np.sqrt(np.pi) * smooth_px)
     g = _smoothed(img, smooth_px)
     x0, y0, r0 = cand[:, 0], cand[:, 1], cand[:, 2]
-    sample = g[::8, ::8]
+    sample = np.sort(g[::8, ::8], axis=None)                         # (sorted once: its median and percentiles)
     if polarity == "auto":  # 'bright' if the candidates' centres are brighter than the frame's median
         xi = np.clip(np.rint(x0).astype(int), 0, g.shape[1] - 1)
         yi = np.clip(np.rint(y0).astype(int), 0, g.shape[0] - 1)
-        polarity = "bright" if np.median(g[yi, xi]) > np.median(sample) else "dark"
+        polarity = "bright" if _median_all(g[yi, xi]) > _median_sorted(sample) else "dark"
     sign = 1.0 if polarity == "bright" else -1.0
-    bg = float(np.percentile(sample, 2 if polarity == "bright" else 98))
+    bg = float(_percentile_sorted(sample, 2 if polarity == "bright" else 98))
     ang = np.linspace(0, 2 * np.pi, n_rays, endpoint=False)
     # radius fractions along the ray, a quarter of a pixel apart at the largest candidate (linear interpolation
     # of a 1 px-smoothed profile and the rim-flank vertex need no finer step; 1/3 px moved a ring centre
@@ -828,7 +914,11 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
     t = np.linspace(0.5, 1.5, int(np.clip(np.ceil(4 * float(r0.max())), 32, 160)) + 1)
     B = len(cand)
     contacts = np.broadcast_to(np.asarray(contacts, bool), (B,))
-    norm = max(float(np.percentile(sign * (sample - bg), 99.5)), 1e-12)   # the frame's contrast
+    # the frame's contrast (sign * (sample - bg) is sorted, or reversed for dark beads, unless NaN sorted last)
+    shifted = sign * (sample - bg)
+    shifted = shifted if sign > 0 else shifted[::-1]
+    c995 = _percentile_sorted(shifted, 99.5) if not np.isnan(sample[-1]) else np.percentile(shifted, 99.5)
+    norm = max(float(c995), 1e-12)
 
     def core(x0, y0, r0, contacts):
         """The refinement of one batch of candidates (rows of ``out``); every frame-level quantity is fixed above."""
@@ -838,32 +928,36 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
         if sign < 0:
             np.negative(p, out=p)
         k07 = int(np.argmax(t > 0.7))
-        inner = np.median(p[:, ::2, :k07:2].reshape(B, -1), axis=1)     # the bead's interior plateau
-        i0, i1 = np.meshgrid(np.arange(B), np.arange(n_rays), indexing="ij")
+        inner = _median_last(p[:, ::2, :k07:2].reshape(B, -1))     # the bead's interior plateau
+        flat = p.reshape(-1)                                             # (a view: ``p`` is contiguous)
+        base = (np.arange(B * n_rays) * T).reshape(B, n_rays)            # ray starts: p[b, a, k] = flat[base + k]
         # a bright rim (rings, hollow discs, refraction) peaks beyond 0.7 r above the interior. Rim if the
         # bead's median ray peak exceeds its plateau by 25 % (noise on a 1 px smoothed profile moves the
         # peak of a flat interior by far less).
-        peak = np.median(p[:, :, k07:].max(axis=2), axis=1)
+        peak = _median_last(p[:, :, k07:].max(axis=2))
         if edge == "auto":
             rim = peak > 1.25 * np.maximum(inner, 0)
         else:
             rim = np.full(B, edge == "rim")
         top = np.where(rim, peak, inner)                                 # the level the fractions refer to
         # the search starts at 0.7 r, or for a rim where the ray first rises above half-way to its peak
+        # (the searches run on the samples from 0.7 r on: every start lies there)
         idx = np.arange(T)[None, None, :]
-        up = (p >= 0.5 * (np.maximum(inner, 0) + peak)[:, None, None]) & (idx >= k07)
-        k_up = np.where(up.any(axis=2), np.argmax(up, axis=2), T - 1)
-        start = np.where(rim[:, None], k_up, k07)
-        after = idx >= start[:, :, None]
+        up = (p >= 0.5 * (np.maximum(inner, 0) + peak)[:, None, None])[:, :, k07:]
+        k_up = np.where(up.any(axis=2), k07 + np.argmax(up, axis=2), T - 1)
+        rb = np.flatnonzero(rim)
+        after_rim = idx[:, :, :T - k07] >= (k_up[rb] - k07)[:, :, None]   # (rims' samples from their start on)
 
         def crossing(fraction):
             level = fraction * top[:, None, None]
-            below = p < level
-            below &= after
-            k = np.argmax(below, axis=2)
-            hit = below[i0, i1, k]                                       # (argmax is 0 where no sample is below)
+            below = p < level                                            # (on all of p: contiguous, faster)
+            b07 = below[:, :, k07:]
+            if len(rb):
+                b07[rb] &= after_rim
+            k = k07 + np.argmax(b07, axis=2)
+            hit = np.take(below.reshape(-1), base + k)                   # (argmax is 0 where no sample is below)
             k = np.clip(np.where(hit, k, 1), 1, T - 1)                   # first sample below
-            pa, pb = p[i0, i1, k - 1], p[i0, i1, k]
+            pa, pb = np.take(flat, base + k - 1), np.take(flat, base + k)
             lv = level[:, :, 0]
             f = np.clip((pa - lv) / np.where(pa != pb, pa - pb, 1.0), 0, 1)
             return (t[k - 1] + f * (t[1] - t[0])) * r0[:, None], hit, k
@@ -924,8 +1018,8 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
         dt = t[1] - t[0]
         k_out = np.clip(np.ceil(((redge + _SNR_PX) / r0[:, None] - t[0]) / dt).astype(int), 0, T - 1)
         k_in = np.clip(np.floor(((redge - _SNR_PX) / r0[:, None] - t[0]) / dt).astype(int), 0, T - 1)
-        lv_out = p[i0, i1, k_out]
-        lv_in = np.where(rim[:, None], p[i0, i1, k_in], p[:, :, :k07].mean(axis=2))
+        lv_out = np.take(flat, base + k_out)
+        lv_in = np.where(rim[:, None], np.take(flat, base + k_in), p[:, :, :k07].mean(axis=2))
         nu = np.maximum(n_used, 1)
         d_lv = np.sum(np.where(used, lv_in - lv_out, 0.0), axis=1) / nu
         rho_out = np.min(np.where(used, t[k_out] * r0[:, None], np.inf), axis=1)
@@ -943,8 +1037,8 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
         # one bead's interior: the rays' levels at 0.5-0.7 r agree (a circle drawn in the gap between
         # beads, or across several, has rays in a bead and rays in a gap): their interquartile spread over
         # the plateau (or rim) level
-        ray_in = np.median(p[:, :, :k07], axis=2)
-        q25, q75 = np.percentile(ray_in, [25, 75], axis=1)
+        ray_in = _median_last(p[:, :, :k07])
+        q25, q75 = _percentile_sorted(np.sort(ray_in, axis=1), [25, 75])
         spread = (q75 - q25) / np.maximum(np.abs(top), 1e-12)
         out = np.column_stack([np.where(few, x0, cx), np.where(few, y0, cy), np.where(few, r0, R + corr),
                                n_used, contrast, rim, rms, spread, snr])
@@ -966,10 +1060,11 @@ def refine_circles(img, cand, *, polarity="auto", edge="auto", n_rays=64, smooth
 
 
 def _trimmed_mean(p, cut=0.25):
-    """Mean over axis 1 of ``p`` after dropping the lowest and highest ``cut`` of the values (float64)."""
-    s = np.sort(p, axis=1)
+    """Mean over axis 1 of ``p`` after dropping the lowest and highest ``cut`` of the values (float64); sorts ``p``
+    along that axis in place (a copy less)."""
+    p.sort(axis=1)
     k = int(cut * p.shape[1])
-    return s[:, k:p.shape[1] - k].mean(axis=1, dtype=float)
+    return p[:, k:p.shape[1] - k].mean(axis=1, dtype=float)
 
 
 def _profile_model(q, r):
@@ -1040,10 +1135,15 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
     rmax = float(c[:, 2].max())
     T = int(np.clip(np.ceil(1.2 * rmax * 4), 16, 400))
     t = np.linspace(0.3, 1.5, T)
-    y = _trimmed_mean(_ray_profiles(g, c[:, 0], c[:, 1], c[:, 2], ang, t))  # (B, T); a neighbour fills few rays
+    # (B, T), a trimmed mean over the rays: a neighbour fills few. With ``only_rimmed``, the samples between 1.05 and
+    # 1.3 r, which the selection below does not read, are taken only if every bead is fitted (a subset is fitted and
+    # sampled anew): the same values, a fifth of the rays' samples less for beads without a rim
+    need = (t < 0.6) | ((t > 0.6) & (t < 1.05)) | (t > 1.3) if only_rimmed else np.ones(T, bool)
+    y = np.full((B, T), np.nan)
+    y[:, need] = _trimmed_mean(_ray_profiles(g, c[:, 0], c[:, 1], c[:, 2], ang, t[need]))
     # fit in units of each bead's radius (r = t), so one step size suits all beads
-    b0 = np.median(y[:, t > 1.3], axis=1)
-    ac0 = np.median(y[:, t < 0.6], axis=1) - b0
+    b0 = _median_last(y[:, t > 1.3])
+    ac0 = _median_last(y[:, t < 0.6]) - b0
     pk = y[:, (t > 0.6) & (t < 1.05)]
     ar0 = np.where(ac0 < 0, pk.min(axis=1), pk.max(axis=1)) - b0 - ac0  # the rim's excess (darker for dark beads)
     s0 = np.full(B, 1.5) / c[:, 2]
@@ -1059,6 +1159,8 @@ def forward_fit_radii(img, circles, *, n_rays=64, smooth_px=1.0, n_iter=30, only
                                              only_rimmed=False)
             out[~sel, 3:] = np.column_stack([c[~sel, 2], 0.2 * c[~sel, 2], s0[~sel] * c[~sel, 2]])
             return out
+    if not need.all():
+        y[:, ~need] = _trimmed_mean(_ray_profiles(g, c[:, 0], c[:, 1], c[:, 2], ang, t[~need]))
 
     def resid(q):
         return _profile_model(q, t) - np.tile(y, (len(q) // B, 1))     # (several starts: rows of y repeated)
@@ -1158,7 +1260,7 @@ def _edge_blur(y, t, r):
     profiles ``y`` (B, T) at radius fractions ``t`` of ``r``: the blur from the 25-75 % crossings outward from
     0.3 r (``1.349 sigma`` for a blurred step; fewer on a small disk: 25 % small at a radius of 2 blurs on the
     exact profile), half the radius where they are not found."""
-    b0 = np.median(y[:, t > 1.35], axis=1)
+    b0 = _median_last(y[:, t > 1.35])
     a0 = y[:, 0] - b0
     z = (y - b0[:, None]) / np.where(a0 != 0, a0, 1.0)[:, None]
     after = t[None, :] >= 0.3
@@ -1222,8 +1324,6 @@ def small_bead_radii(img, circles, *, others=None, n_rays=64, step_px=0.25, smoo
     >>> bool(abs(q[0, 2] - 6.0) < 0.05)
     True
     """
-    import cv2
-
     c = np.asarray(circles, dtype=float).reshape(-1, 3)
     B = len(c)
     if B == 0:
@@ -1245,7 +1345,7 @@ def small_bead_radii(img, circles, *, others=None, n_rays=64, step_px=0.25, smoo
         fit = np.ones(B, bool)
     c = c[fit]
     B = len(c)
-    g = cv2.GaussianBlur(img32, (0, 0), smooth_px)
+    g = _smoothed(img32, smooth_px)                                  # (the refinement's, within `detect_beads`)
     prof = _ray_profiles(g, c[:, 0], c[:, 1], c[:, 2], ang, t)                # (B, A, T)
     b0, a0, sig0 = _edge_blur(_ray_median(prof), t, c[:, 2])
     if others is not None and len(others):
@@ -1711,8 +1811,8 @@ def _mask_left_over(mask, x, y, r, rmin):
     import cv2
 
     left = mask.copy()
-    for xc, yc, rc in zip(x, y, r, strict=True):
-        cv2.circle(left, (round(float(xc)), round(float(yc))), round(float(rc)), 0, -1)
+    for xc, yc, rc in _rounded(x, y, r):
+        cv2.circle(left, (xc, yc), rc, 0, -1)
     return bool(cv2.distanceTransform(left, cv2.DIST_L2, 5).max() >= 0.5 * rmin)
 
 
@@ -1991,6 +2091,12 @@ def _overlap_fraction(x, y, r):
     return float(_near_another(x, y, r, 0.8).mean()) if len(x) else 0.0
 
 
+def _rounded(x, y, r):
+    """``(round(x), round(y), round(r))`` per circle, Python ints for `cv2.circle` (round half to even, as `round`;
+    at once: with `round` on each NumPy float, `_covered` took 7.7 ms on the benchmark's 759 beads, 1.8 ms so)."""
+    return zip(*(np.rint(np.asarray(v, dtype=float)).astype(np.int64).tolist() for v in (x, y, r)), strict=True)
+
+
 def _covered(mask, x, y, r):
     """Fraction of the mask's pixels inside the circles ``(x, y, r)``; 1 without a mask, 0 for an empty one."""
     import cv2
@@ -1998,10 +2104,36 @@ def _covered(mask, x, y, r):
     if mask is None:
         return 1.0
     disk = np.zeros(mask.shape, np.uint8)
-    for xi, yi, ri in zip(x, y, r, strict=True):
-        cv2.circle(disk, (round(xi), round(yi)), round(ri), 255, -1)
+    for xi, yi, ri in _rounded(x, y, r):
+        cv2.circle(disk, (xi, yi), ri, 255, -1)
     n = int(np.count_nonzero(mask))
     return float(np.count_nonzero(mask & disk)) / n if n else 0.0
+
+
+def _smallest_gaps(x, y, r, ax, ay, ar):
+    """Each circle ``(x, y, r)``'s smallest gap to another circle of ``(ax, ay, ar)`` (whose first ``len(x)`` are
+    these, each itself skipped), ``hypot(dx, dy) - (r_i + r_j)``, px, wherever it is at most 0.15 ``r_i``; elsewhere a
+    value above 0.15 ``r_i`` (inf for none within reach). The gaps of pairs within reach (a k-d tree's), those of the
+    full matrix, bit for bit (`_forward_model_sizes` took 11.7 ms with the matrix on the benchmark's 759 beads, 0.75 ms
+    so; measured). Up to 4096 pairs, or with non-finite circles, the matrix."""
+    n = len(x)
+    if n * len(ax) <= 4096 or not (np.all(np.isfinite(ax)) and np.all(np.isfinite(ay)) and np.all(np.isfinite(ar))):
+        gap = np.hypot(x[:, None] - ax[None, :], y[:, None] - ay[None, :]) - (r[:, None] + ar[None, :])
+        gap[np.arange(n), np.arange(n)] = np.inf
+        return gap.min(axis=1, initial=np.inf)
+    from scipy.spatial import cKDTree
+
+    reach = 1.15 * float(np.max(r)) + float(np.max(ar))              # a gap of at most 0.15 r_i lies within
+    pairs = cKDTree(np.column_stack([ax, ay])).query_pairs(reach * (1 + 1e-6) + 1e-6, output_type="ndarray")
+    g = np.full(n, np.inf)
+    if len(pairs):
+        i, j = pairs.min(axis=1), pairs.max(axis=1)
+        i, j = i[i < n], j[i < n]                                    # (pairs of two others: not needed)
+        d = np.hypot(x[i] - ax[j], y[i] - ay[j]) - (r[i] + ar[j])    # (symmetric bit for bit: the j < n too)
+        np.minimum.at(g, i, d)
+        jn = j < n
+        np.minimum.at(g, j[jn], d[jn])
+    return g
 
 
 def _forward_model_sizes(img, xi, yi, ri, partial, forward_model, others=None):
@@ -2015,9 +2147,7 @@ def _forward_model_sizes(img, xi, yi, ri, partial, forward_model, others=None):
     # the others are not fitted at all (a dense packing has few clear beads: most of the cost saved)
     ox, oy, orr = (np.zeros(0),) * 3 if others is None or len(others) == 0 else np.asarray(others, float).T
     ax, ay, ar = np.concatenate([xi, ox]), np.concatenate([yi, oy]), np.concatenate([ri, orr])
-    gap = np.hypot(xi[:, None] - ax[None, :], yi[:, None] - ay[None, :]) - (ri[:, None] + ar[None, :])
-    gap[np.arange(len(xi)), np.arange(len(xi))] = np.inf
-    use = (gap.min(axis=1, initial=np.inf) > 0.15 * ri) & ~np.asarray(partial, bool)   # (partly seen: no profile)
+    use = (_smallest_gaps(xi, yi, ri, ax, ay, ar) > 0.15 * ri) & ~np.asarray(partial, bool)   # (partly seen: none)
     if not use.any():
         return use, np.zeros(0)
     q = forward_fit_radii(img, np.column_stack([xi[use], yi[use], ri[use]]), only_rimmed=forward_model == "auto")
