@@ -223,8 +223,8 @@ def _median_last(a):
 def _median_sorted(s):
     """``np.median(a, axis=-1)`` from ``s = np.sort(a, axis=-1)``, a float array (not empty along that axis)."""
     n = s.shape[-1]
-    m = s[..., n // 2] if n % 2 else 0.5 * (s[..., n // 2 - 1] + s[..., n // 2])   # (the mean of two: exact halving)
-    return np.where(np.isnan(s[..., -1]), np.nan, m)                 # (NaN sort last: NaN as numpy's)
+    m = s[..., n // 2] if n % 2 else (s[..., n // 2 - 1] + s[..., n // 2]) * s.dtype.type(0.5)   # (exact halving)
+    return np.where(np.isnan(s[..., -1]), s.dtype.type(np.nan), m)   # (NaN sort last: NaN as numpy's, in its type)
 
 
 def _median_all(a, overwrite=False):
@@ -239,7 +239,7 @@ def _median_all(a, overwrite=False):
     p.partition(h)
     if np.isnan(p[h:].max()):                                        # (NaN sort last: NaN as numpy's)
         return p.dtype.type(np.nan)
-    return p[h] if n % 2 else (p[:h].max() + p[h]) * 0.5             # (the mean of two: exact halving)
+    return p[h] if n % 2 else (p[:h].max() + p[h]) * p.dtype.type(0.5)   # (the mean of two: exact halving)
 
 
 def _percentile_sorted(s, q):
@@ -251,7 +251,7 @@ def _percentile_sorted(s, q):
     """
     weak = type(q) in (int, float)                                   # (as numpy.percentile: weak promotion)
     n = s.shape[-1]
-    v = (n - 1) * np.true_divide(q, 100, out=...)                    # the virtual index (H&F 7)
+    v = (n - 1) * np.asarray(np.true_divide(q, 100))                 # the virtual index (H&F 7)
     lo = np.floor(v)
     hi = lo + 1
     lo = np.where(v >= n - 1, -1, np.where(v < 0, 0, lo)).astype(np.intp)
@@ -264,8 +264,8 @@ def _percentile_sorted(s, q):
         a, b = np.moveaxis(s[..., lo], -1, 0), np.moveaxis(s[..., hi], -1, 0)
         gamma = gamma.reshape(gamma.shape + (1,) * (s.ndim - 1))
     d = b - a                                                        # numpy's _lerp
-    out = np.add(a, d * gamma, out=...)
-    np.subtract(b, d * (1 - gamma), out=out, where=gamma >= 0.5, casting="unsafe", dtype=type(out.dtype))
+    out = np.asarray(np.add(a, d * gamma))                           # (an array, even 0-d: out= below)
+    np.subtract(b, d * (1 - gamma), out=out, where=gamma >= 0.5, casting="unsafe", dtype=out.dtype)
     nan = np.isnan(s[..., -1])                                       # (NaN sort last: NaN as numpy's)
     if np.any(nan):
         out = np.where(nan, np.nan, out)

@@ -20,6 +20,8 @@ from labkit.measure.beads import (
     _u8,
 )
 
+_NEP50 = int(np.__version__.split(".")[0]) >= 2    # NumPy 2's promotion rules (NEP 50), which the fast paths copy
+
 
 def _arrays(rng, n, ndim):
     """Random float32 and float64 arrays of ``ndim`` dimensions, some with ties (rounded) or a NaN."""
@@ -54,7 +56,12 @@ def test_percentiles_from_a_sort_are_numpys(q):
     rng = np.random.default_rng(1)
     for a in _arrays(rng, 100, 1) + _arrays(rng, 100, 2):
         mine, numpys = _percentile_sorted(np.sort(a, axis=-1), q), np.percentile(a, q, axis=-1)
-        assert _same(mine, numpys) and type(mine) is type(numpys)
+        if _NEP50:
+            assert _same(mine, numpys) and type(mine) is type(numpys)
+        else:   # NumPy 1.x promotes a float32 sample's percentiles to float64: the same values to float32's rounding
+            #     (a few units in the last place of the sample's largest value, as the interpolation rounds there)
+            tol = 4 * np.finfo(np.float32).eps * np.nanmax(np.abs(a), initial=0)
+            assert np.allclose(mine, numpys, rtol=0, atol=tol, equal_nan=True)
 
 
 def test_u8_stretch_is_the_maximum_then_convert():
