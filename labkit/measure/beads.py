@@ -96,13 +96,10 @@ _HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is 
 _MIN_COVER = 0.5  # seeds' circles cover at least this fraction of the beads' mask, or Hough is used (measured:
 #                   0.84-1.0 on the dense bead photos, the sparse fluorescent beads and the benchmark's frames;
 #                   0.03 on the disc video, 0.35 on the microgels of 2024-05-01)
-_MAX_SPREAD = 0.65  # interior spread over the bead level above which a circle is not one bead's interior. Measured
-#                    2026-12-24 on the three real images with hand lists (every limit from 0.5 to 1.0): the circles
-#                    admitted above 0.5 are beads up to 0.59 (dense_beads_poly.jpg: the dim sphere at (255, 155) px,
-#                    0.585, and a better circle on another, 0.592; dense_beads_mono.jpg 0.508, on a bead found before
-#                    by a worse circle; the disc video's frame 0 a disc more, 0.535), the first circle on no bead
-#                    at 0.754 (the disc video, 15 rays): about midway. At 0.5 before, one bead fewer on each of the
-#                    three; the fluorescent images, the microgels and the benchmark frames do not change
+_MAX_SPREAD = 0.5  # interior spread over the bead level above which a circle is not one bead's interior. Not
+#                   higher: at 0.65 a circle across several discs under the disc video's glare stripes passed from
+#                   frame 36 on (its spread 0.50-0.60; the beads' it would admit on the hand-listed photos
+#                   0.51-0.59; docs/beads.md)
 _RING_MIN_DIST = 0.6  # Hough's minimum centre distance over the smallest radius where the seeds and the filled rims
 #                      fail (rings): a circle across two touching rings has its centre about one radius from
 #                      each's, so the default 1.6 removed the rings' own candidates and no rule could prefer them

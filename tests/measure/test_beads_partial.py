@@ -93,27 +93,3 @@ def test_a_dim_bead_beside_bright_ones_is_found_from_its_off_centre_seed(level, 
     k = dist.argmin(axis=1)
     assert len(d) == 4 and (dist.min(axis=1) < 2.0).all() and set(k) == {0, 1, 2, 3}
     assert np.abs(d.radius_px.to_numpy() - rad[k]).max() < 0.5
-
-
-@pytest.mark.parametrize("dim_side", [45.0, 50.0, 55.0])
-def test_a_bead_lit_from_one_side_is_found(dim_side):
-    # a bead (radius 48 px) whose level falls linearly across it from its neighbours' 200 grey levels on the right to
-    # 45-55 on the left (background 10, blur 1.5 px, noise 2): the rays' interior levels at 0.5-0.7 of its radius
-    # spread by 0.51-0.57 of its level (refined from the true circle; the interior-spread rule, `_MAX_SPREAD`, was at
-    # 0.5 before). Measured with noise
-    # seed 0: found at (301.2-301.3, 180) px, radius 47.7-47.8 px, at the limit 0.65; nothing within 30 px at 0.5.
-    # (With seeds 1 and 2 the half-level circle of the ramp, 5-7 px to the bright side and 3-4 px small, is taken at
-    # either limit at 40-50 grey levels: which of the two circles comes first is the noise's.)
-    import cv2
-
-    rng = np.random.default_rng(0)
-    yy, xx = np.mgrid[:360, :480].astype(float)
-    img = np.full(xx.shape, 10.0)
-    for x, y, r, left in [(120, 180, 70, 200.0), (300, 180, 48, dim_side), (400, 80, 40, 200.0), (400, 290, 45, 200.0)]:
-        inside = np.hypot(xx - x, yy - y) < r
-        img[inside] = (left + (200 - left) * np.clip((xx - (x - r)) / (2 * r), 0, 1))[inside]
-    img = cv2.GaussianBlur(img, (0, 0), 1.5) + rng.normal(0, 2, img.shape)
-    d = detect_beads(img, radius_range_px=(20, 90), polarity="bright")
-    dist = np.hypot(d.x_px - 300, d.y_px - 180)
-    assert dist.min() < 2.0 and abs(d.radius_px[dist.idxmin()] - 48) < 1.0
-    assert len(d) == 4

@@ -112,8 +112,7 @@ def test_dense_bright_beads_the_clear_ones():
     # ones at the vignetting's edge, 3 cut). What holds: the clear ones are found, and no circle lies across two
     # beads or in a gap. Measured 2026-12-23: 60 of the 63 clear and 2 of the 14 dim found, 1 false of 63 (a circle
     # fitted to the lit right part of the large vignetted bead at (122, 403)); the 3 clear ones missed are that one and
-    # two at the bottom border whose lower side is dark. 2026-12-24, with the interior-spread limit at 0.65: 61 clear
-    # (the bottom one at (310, 1110) found), 2 dim, 1 false of 64.
+    # two at the bottom border whose lower side is dark.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     eye = _eye("dense_beads_mono")
     found, false = _score(d, eye)
@@ -124,12 +123,11 @@ def test_dense_bright_beads_the_clear_ones():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 63 of the 77 beads a person counts (clear and dim) found; "
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 62 of the 77 beads a person counts (clear and dim) found; "
                    "12 of the 14 dim ones at the vignetting's edge are missed (docs/beads.md)")
 def test_dense_bright_beads_count():
     # the issue's target on dense_beads_mono.jpg: at least 90 % of the 77 clear and dim beads of the hand list, fewer
-    # than 5 % of the detections false. Measured 2026-12-23: 62 found (60 clear, 2 dim), 1 false of 63 (2026-12-24, with
-    # the interior-spread limit at 0.65: 63, 61 clear, 1 false of 64). The dim beads
+    # than 5 % of the detections false. Measured 2026-12-23: 62 found (60 clear, 2 dim), 1 false of 63. The dim beads
     # have no seed (the seeds' mask ends at the lit disc); seeds from the log of the frame reach them, but their arc
     # fit finds the lit part's inner edge on most (a circle too small): with those seeds 66, and 105 on the poly photo.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
@@ -141,7 +139,7 @@ def test_dense_bright_beads_count():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 130 of the 150 beads a person counts found (small beads "
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 129 of the 150 beads a person counts found (small beads "
                    "squeezed between big ones, large dim ones at the top left, and the dim ones at the vignetting's "
                    "edge, missed: docs/beads.md)")
 def test_polydisperse_bright_beads_count():
@@ -153,8 +151,7 @@ def test_polydisperse_bright_beads_count():
     # the grey of a bead deeper in the pile at (1077, 358), one across a dim bead and small ones at (1324, 363), one
     # across two small beads and a gap at (290, 861). With a seed's refined centre allowed off by more than half its
     # depth where the seed's disk lies inside the refined circle (2026-12-24): 129 (127 clear, 2 dim), 6 false of 136,
-    # the bead at (165, 235) added; with the interior-spread limit at 0.65 instead of 0.5, 130 (128 clear, 2 dim), 6
-    # false of 137, the dim sphere at (255, 155) added. Of the 11 clear ones missed, 8 are small (r < 33 px) between big ones, overlapping
+    # the bead at (165, 235) added. Of the 12 clear ones missed, 8 are small (r < 33 px) between big ones, overlapping
     # them in projection (one, (1235, 930), found when a centre may lie half its radius inside a larger circle's disk,
     # which the test below forbids); the others at the top left or cut by the border (what decides each:
     # docs/beads.md).
@@ -172,7 +169,7 @@ def test_polydisperse_bright_beads_range_reaches_the_small_ones():
     # measured range; most of the clear beads of the hand list are found, fewer than 5 % of the detections are false,
     # and no circle's disk holds another's centre. Measured 2026-12-23: 117 of the 139 clear ones, 6 false of 125; with
     # the seeds' second pass 126, 6 false of 135; 2026-12-24, with off-centre seeds whose disk lies inside their
-    # circle, 127, 6 false of 136; with the interior-spread limit at 0.65, 128, 6 false of 137.
+    # circle, 127, 6 false of 136.
     # At least 119: 126 less the 7 circles the count moved by between library versions (OpenCV 4 and scikit-image
     # 0.25 to OpenCV 5.1 and scikit-image 0.26, nothing pinned); above the 117 before the second pass, so losing the
     # pass fails here.
@@ -285,8 +282,7 @@ def test_disc_video_count_without_a_range():
     # frame's hardware. With the peaks of the distance to the rims as the candidates where a Hough candidate agrees
     # (`_ring_beads`), Hough's circles only where no seed's circle is, and circles touching no other dropped: 69
     # circles, 69 of the 72 found (missed: the whole disc at (275, 413), which has no Hough candidate within 25 px,
-    # and the two mostly under the tray's wall), none off, none holding another's centre. With the interior-spread
-    # limit at 0.65 (2026-12-24) one of the two under the wall found too: 70 of 72, none off.
+    # and the two mostly under the tray's wall), none off, none holding another's centre.
     img = _frame("particletracker_discs.mp4")
     _, d = _auto(img)
     found, off, n = _hits(d, DISCS0, 30, 0, img.shape)               # 30 px: half a radius
