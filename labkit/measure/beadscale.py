@@ -30,8 +30,9 @@ finds it by trying scales and keeping the one the image supports best:
    one per filled bead, at about its radius) found on the whole frame down to a third
    of that lower end: small beads in the gaps of a polydisperse packing cover too little
    of the frame for any trial to score by them. Only where the seeds explain the frame
-   as filled beads (see `_extend_to_small_beads`), and the best trial held at least 10
-   strong beads.
+   as filled beads (see `_extend_to_small_beads`), the best trial held at least 10
+   strong beads, and at most half of them were rim-edged (a ring's mask holds its rim:
+   its depths do not size beads).
 
 Images are ``(row, col)``.
 """
@@ -57,6 +58,12 @@ _SEED_DIV = 3.0      # the seeds that extend the range look for beads down to a 
 _SEED_MIN = 20       # and count only when there are at least this many in the range (a packing, not specks)
 _SEED_TRIAL_MIN = 10  # ... and only after the best trial saw a packing: at least this many strong beads
 #                      (measured: 22-51 on the bead photos, the fluorescent beads and the discs; 3 on either microgel)
+_SEED_RIMMED_MAX = 0.5  # ... and not for rings: where over half of the best trial's strong circles are rim-edged,
+#                         the seeds' mask holds the rims and any interior above half the level, and its depths do
+#                         not size beads (measured, the rim-edged fraction: 0.0 on the bead photos and the
+#                         fluorescent beads, 0.95 on the disc video, 0.92 on benchmarks/stress_beads.py's dense
+#                         rimmed 30 % polydisperse beads, where the extension took the range's lower end to 6.4 px
+#                         for beads of 15-45 px and 13 px circles were drawn inside 170 of them)
 
 
 @dataclass(frozen=True)
@@ -149,7 +156,7 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
                              f"and {rmax}; the largest default is a sixth of the frame's short side.")
     radii = min_radius_px * _STEP ** np.arange(0, 1 + np.log(rmax / min_radius_px) / np.log(_STEP))
     pols = ("bright", "dark") if polarity == "auto" else (polarity,)
-    trials, found = [], {}
+    trials, found, rimmed = [], {}, {}
     for r in radii:
         fac = max(1.0, r / _TRIAL_PX)
         small = _shrink(_centre_crop(a, _CROP * r), fac)
@@ -178,6 +185,7 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
             score = cover * (float(np.median(d.n_edge.to_numpy()[strong])) / 64 if len(rad) else 0.0)
             trials.append({"radius_px": float(r), "polarity": pol, "n": len(rad), "score": score})
             found[(float(r), pol)] = rad
+            rimmed[(float(r), pol)] = float(d.rim.to_numpy()[strong].mean()) if len(rad) else 0.0
     best = max(trials, key=lambda t: t["score"])
     if best["score"] <= 0:
         raise ParameterError(f"no bead found at any radius from {min_radius_px:.0f} to {rmax:.0f} px; give "
@@ -192,7 +200,7 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
     lo, hi = np.percentile(rad, [5, 95])
     lo, hi = lo / _WIDEN, hi * _WIDEN
     r_med = float(np.median(found[(best["radius_px"], pol)]))
-    if best["n"] >= _SEED_TRIAL_MIN:
+    if best["n"] >= _SEED_TRIAL_MIN and rimmed[(best["radius_px"], pol)] <= _SEED_RIMMED_MAX:
         lo = _extend_to_small_beads(a, lo, hi, r_med, pol, min_radius_px)
     return BeadScale(r_med, (float(lo), float(hi)), pol, int(best["n"]), trials)
 

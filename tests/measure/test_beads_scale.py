@@ -117,6 +117,32 @@ def test_touching_dark_beads_with_bright_cores_without_a_range():
     assert len(set(k[hit].tolist())) >= 0.9 * len(pos) and (~hit).sum() < 0.05 * len(d)
 
 
+def test_packed_rimmed_polydisperse_beads_keep_their_range():
+    # a packing of dye-rimmed beads (rim 3 px at full level, interior at half), radii 15-45 px (30 % polydisperse
+    # about 30 px), blur 2 px, contrast over noise 10: benchmarks/stress_beads.py's dense_rim3_poly30_r30 frame.
+    # The seeds' extension of the range to small beads (step 4) read the rims' masks as small filled beads and took
+    # the lower end to 6.4 px: 13 px circles drawn inside the large beads, 85 % found and 43.5 % of the detections
+    # false (2026-12-24). The best trial's circles are rim-edged (0.92 of them), so the extension is skipped: range
+    # 20.0-37.7 px (measured), 99.6 % found, none false. The bar is the issue's: 90 % found, under 5 % false, the
+    # same matching as the real-image tests (centre within half the radius, radius within 25 %).
+    from labkit.synth._placement import dense_disks
+
+    rng = np.random.default_rng(20261271)
+    shape = (1024, 1024)
+    pos, rad = dense_disks(shape, 30, 0.3, rng)
+    bri = rng.uniform(0.9, 1.1, len(rad))
+    img, _ = render_beads(pos, rad, bri, shape, rim_px=3, interior=0.5, background=0.15, polarity="bright",
+                          blur_px=2.0, photons=1.15 / (0.8 * 0.01), read_noise=float(np.sqrt(0.2) * 0.1),
+                          seed=20261271)
+    s = estimate_bead_scale(img)
+    assert s.radius_range_px[0] > 0.7 * rad.min()          # not down at the rims' small "beads" (6.4 px before)
+    d = detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
+    dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
+    on = (dist < 0.5 * rad[k]) & (np.abs(d.radius_px.to_numpy() / rad[k] - 1) <= 0.25)
+    assert len(np.unique(k[on])) >= 0.9 * len(pos)
+    assert (~on).sum() < 0.05 * len(d)
+
+
 def test_wrong_explicit_range_is_caught_both_ways():
     R = 20.0
     pos = _grid(R, (300, 360), 2.6 * R)
