@@ -81,7 +81,8 @@ class BeadScale:
     n_beads : int
         Beads accepted at the best trial.
     trials : list of dict
-        Every trial: ``radius_px``, ``polarity``, ``n``, ``score``.
+        Every trial: ``radius_px``, ``polarity``, ``n``, ``score``, ``rim_edged`` (the fraction of its strong
+        circles whose edge is a rim).
     """
 
     radius_px: float
@@ -156,7 +157,7 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
                              f"and {rmax}; the largest default is a sixth of the frame's short side.")
     radii = min_radius_px * _STEP ** np.arange(0, 1 + np.log(rmax / min_radius_px) / np.log(_STEP))
     pols = ("bright", "dark") if polarity == "auto" else (polarity,)
-    trials, found, rimmed = [], {}, {}
+    trials, found = [], {}
     for r in radii:
         fac = max(1.0, r / _TRIAL_PX)
         small = _shrink(_centre_crop(a, _CROP * r), fac)
@@ -183,9 +184,10 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
             rad = d.radius_px.to_numpy()[strong] * fac
             cover = float(np.sum(np.pi * (rad / fac) ** 2) / small.size)
             score = cover * (float(np.median(d.n_edge.to_numpy()[strong])) / 64 if len(rad) else 0.0)
-            trials.append({"radius_px": float(r), "polarity": pol, "n": len(rad), "score": score})
+            rim_edged = float(d.rim.to_numpy()[strong].mean()) if len(rad) else 0.0
+            trials.append({"radius_px": float(r), "polarity": pol, "n": len(rad), "score": score,
+                           "rim_edged": rim_edged})
             found[(float(r), pol)] = rad
-            rimmed[(float(r), pol)] = float(d.rim.to_numpy()[strong].mean()) if len(rad) else 0.0
     best = max(trials, key=lambda t: t["score"])
     if best["score"] <= 0:
         raise ParameterError(f"no bead found at any radius from {min_radius_px:.0f} to {rmax:.0f} px; give "
@@ -200,7 +202,7 @@ def estimate_bead_scale(frame, *, polarity="auto", min_radius_px=4.0, max_radius
     lo, hi = np.percentile(rad, [5, 95])
     lo, hi = lo / _WIDEN, hi * _WIDEN
     r_med = float(np.median(found[(best["radius_px"], pol)]))
-    if best["n"] >= _SEED_TRIAL_MIN and rimmed[(best["radius_px"], pol)] <= _SEED_RIMMED_MAX:
+    if best["n"] >= _SEED_TRIAL_MIN and best["rim_edged"] <= _SEED_RIMMED_MAX:
         lo = _extend_to_small_beads(a, lo, hi, r_med, pol, min_radius_px)
     return BeadScale(r_med, (float(lo), float(hi)), pol, int(best["n"]), trials)
 
