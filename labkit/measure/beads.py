@@ -145,6 +145,11 @@ _SMALL_RMS = 0.03  # ... with a fit's rms residual under this fraction of its co
 _SMALL_TOL = 0.3  # ... where the fitted radius lies within this fraction of the refined one (refine's bias on the
 #                   exact profile: 15 % of the radius at 2 blurs, +0.306 blurs; 20 % measured at radius 5 px, blur
 #                   2.2 px)
+_SMALL_MIN_CLEAR = 5  # ... and, once this many of them are fitted, every other plain bead ...
+_SMALL_BLUR_BAND = 1.33  # ... whose fitted blur lies within this factor of theirs (median): the blur is the optics',
+#                          one per frame. 10th-90th percentile of the other beads' fits 0.82-1.27 of that median on the
+#                          stress test's r = 4 px frames (benchmarks/stress_beads.py); on the bead photos' shaded
+#                          spheres the "blur" is 12-29 px, a sixth to a third of the radius, and none touches no other
 _ARC_MIN_DEG = 120.0  # a partly seen bead (its edge found on part of its circumference only: the vignetting's edge,
 #                       a shaded side) is kept when its edge is a circle over at least this arc (a third of it) ...
 _ARC_ALT = 3  # on the rings' path, each ray of a partly seen ring offers its this many steepest descents to the
@@ -1448,21 +1453,31 @@ def _min_gap(x, y, r):
 
 
 def _small_passes(img, x, y, r, skip, polarity):
-    """`small_bead_radii` on one frame's beads ``(x, y, r)`` that touch no other circle, where its fit is sane:
-    ``(radii, taken)``, the radii with the fit's where ``taken``.
+    """`small_bead_radii` on one frame's small plain beads, where its fit is sane: ``(radii, taken)``, the radii
+    with the fit's where ``taken``.
 
     A fit is taken where it puts the radius at `_SMALL_QMIN`-`_SMALL_Q` blurs, within `_SMALL_TOL` of the refined
     one, with an rms residual under `_SMALL_RMS` of the contrast and a contrast of the beads' sign (``polarity``'s;
     for "auto", the fitted beads' majority). Beads in ``skip`` (rims, the forward model's, partly seen) are not
-    fitted. Twice: refine's large radii make close neighbours touch, which the first pass's radii may part.
+    fitted. First the beads that touch no other circle, twice (refine's large radii make close neighbours touch,
+    which the first pass's radii may part). Their fits measure the frame's blur: where at least `_SMALL_MIN_CLEAR`
+    are taken, the other beads' fits (their neighbours' samples left out) are taken too where the fitted blur
+    also lies within a factor `_SMALL_BLUR_BAND` of those beads' median. Small beads at gaps under refine's bias
+    (23-27 % of the radius at 2 blurs) seem to touch, and would keep refine's large radii.
     """
     r = np.array(r, dtype=float)
     taken = np.zeros(len(r), bool)
+    blur = np.full(len(r), np.nan)
     tried = np.array(skip, dtype=bool)
-    for _ in range(2):
-        use = (_min_gap(x, y, r) > 0) & ~tried
-        if not use.any():
+    for clear in (True, True, False):
+        if clear:
+            use = (_min_gap(x, y, r) > 0) & ~tried
+        elif taken.sum() >= _SMALL_MIN_CLEAR:
+            use = ~tried
+        else:
             break
+        if not use.any():
+            continue
         sel = np.flatnonzero(use)
         tried = tried | use
         qs = small_bead_radii(img, np.column_stack([x[sel], y[sel], r[sel]]), others=np.column_stack([x, y, r]),
@@ -1472,9 +1487,10 @@ def _small_passes(img, x, y, r, skip, polarity):
             ok &= np.abs(qs[:, 2] - r[sel]) < _SMALL_TOL * r[sel]
             sg = {"bright": 1.0, "dark": -1.0}.get(polarity, np.sign(np.median(qs[ok, 1])) if ok.any() else 0.0)
             ok &= np.sign(qs[:, 1]) == sg
-        if not ok.any():
-            break
+            if not clear:
+                ok &= np.abs(np.log(qs[:, 3] / np.median(blur[taken]))) < np.log(_SMALL_BLUR_BAND)
         r[sel[ok]] = qs[ok, 2]
+        blur[sel[ok]] = qs[ok, 3]
         taken[sel[ok]] = True
     return r, taken
 
@@ -1484,7 +1500,9 @@ def exact_profile_radii(frame, beads, *, polarity="auto", flatten_px=None):
 
     What `detect_beads` does with ``small_model`` (`small_bead_radii` on the plain beads that touch no other
     circle, kept where its radius lies at 1.2-6 blur widths, within 30 % of the refined one, with an rms
-    residual under 3 % of the contrast and the beads' sign of contrast), on detections made without it, and
+    residual under 3 % of the contrast and the beads' sign of contrast; then, where at least 5 are kept, on the
+    other plain beads, kept where their blur also lies within a factor 1.33 of those beads' median), on
+    detections made without it, and
     returned instead of applied: `labkit.size_beads` applies it per track, to every frame of a track or to
     none, so that no track is sized by two methods.
 
@@ -1503,8 +1521,8 @@ def exact_profile_radii(frame, beads, *, polarity="auto", flatten_px=None):
     Returns
     -------
     (n,) ndarray
-        The fitted radius, px, per row of ``beads``; NaN where the bead is not plain, touches another
-        circle, or its fit is not taken, and on every row of filled rims (``beads.attrs["filled"]``).
+        The fitted radius, px, per row of ``beads``; NaN where the bead is not plain or its fit is not
+        taken, and on every row of filled rims (``beads.attrs["filled"]``).
 
     Examples
     --------
@@ -2229,7 +2247,10 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         circle) whose radius is under 6 blur widths are sized by `small_bead_radii`, the exact
         profile of a blurred disk, where its fit is sane (radius 1.2-6 blurs, within 30 % of
         the refined one, rms residual under 3 % of the contrast, contrast of the beads' sign):
-        the refined radius is large there (+0.29 px at radius 6 px and blur 1.6 px). The rule
+        the refined radius is large there (+0.29 px at radius 6 px and blur 1.6 px). Where at
+        least 5 such beads are fitted, they measure the frame's blur, and the plain beads that
+        touch others are fitted too (their neighbours' samples left out), kept where their blur
+        lies within a factor 1.33 of the first ones' median. The rule
         is per bead: on a stack, a bead clear on some frames and touching on others would be
         sized by two methods along its track, so `labkit.size_beads` detects with False and
         applies the fit per track (`exact_profile_radii`). Not with ``gap_model`` (the setting
@@ -2488,7 +2509,7 @@ def _detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatt
         r[idx[use]] = rq
         model[idx[use]] = True
     if len(idx) and not filled and small_model and not gap_model:
-        # plain beads a few blur widths across, touching none: the exact blurred disk's radius (`_small_passes`)
+        # plain beads a few blur widths across: the exact blurred disk's radius (`_small_passes`)
         r[idx] = _small_passes(img, x[idx], y[idx], r[idx], partial[idx] | rim[idx].astype(bool) | model[idx],
                                polarity)[0]
     out = _with_path(pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx],

@@ -359,3 +359,35 @@ def test_small_blurred_beads_are_sized_within_a_tenth_of_a_pixel():
     d = detect_beads(img, radius_range_px=(4.2, 8.4), polarity="bright")
     assert len(d) == len(pos)
     assert abs(np.median(d.radius_px) - 6.0) < 0.1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_small_blurred_beads_in_close_pairs_are_sized_by_the_frame_s_blur(seed):
+    # found 2026-12-24 by benchmarks/stress_beads.py: beads of radius 4 px at blur 2 px, 1 px apart, seem to touch
+    # at refine's radii (+0.9 px, 22 %), so only the lone ones got the exact blurred disk's fit. The lone ones'
+    # fits measure the frame's blur, and a close bead's fit (its neighbour's samples left out) is taken where its
+    # blur agrees (`_small_passes`). Measured on seeds 0-2: the paired beads' median radius 4.88-4.89 px before,
+    # 4.07-4.08 px with it, the lone ones' 4.00-4.01. Tolerance 0.2 px: 2.5 times the error measured, a quarter of
+    # refine's bias there
+    rng = np.random.default_rng(seed)
+    pos, pair = [], []
+    for cy in np.arange(16.0, 240, 26):
+        for cx in np.arange(16.0, 240, 26):
+            c = np.array([cx, cy]) + rng.uniform(-1, 1, 2)
+            if rng.random() < 0.25:
+                pos.append(c)
+                pair.append(False)
+            else:
+                a = rng.uniform(0, np.pi)
+                u = 4.5 * np.array([np.cos(a), np.sin(a)])                  # centres 9 px apart: a 1 px gap
+                pos += [c - u, c + u]
+                pair += [True, True]
+    pos, pair = np.array(pos), np.array(pair)
+    img, _ = render_beads(pos, np.full(len(pos), 4.0), np.ones(len(pos)), (256, 256), blur_px=2.0, photons=2000,
+                          seed=seed)
+    d = detect_beads(img, radius_range_px=(2.5, 7), polarity="bright")
+    dist, j = cKDTree(d[["x_px", "y_px"]].to_numpy()).query(pos)
+    assert np.all(dist < 2)
+    r = d.radius_px.to_numpy()[j]
+    assert abs(np.median(r[pair]) - 4.0) < 0.2
+    assert abs(np.median(r[~pair]) - 4.0) < 0.2

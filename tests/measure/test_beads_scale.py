@@ -331,10 +331,13 @@ def test_small_swelling_beads_are_sized_by_one_method_along_each_track():
     # a bead sized by the exact blurred disk while clear and by refine once it touches a neighbour would take
     # refine's bias (+0.2-0.3 px at 4-5 blurs across) on its late frames only: per bead in detect_beads (the
     # prototype), the pairs' S came out 1.330, against 1.270 with refine on every frame. Measured here (63 beads,
-    # gap model off, so that the per-bead rule would mix): the 21 single beads are sized by the fit on all their
-    # frames, S = 1.3011 (mean; each within 0.0093), R_wet +0.005 px; the 42 paired beads by refine on all
-    # their frames, S = 1.270 (refine's dry radii are the more biased). Tolerance: S within 0.01, the issue's
-    # target; the radii compared with the two methods' exactly (the same calls on the same frames)
+    # gap model off): the 21 single beads are sized by the fit on all their frames, S = 1.3011 (mean; each within
+    # 0.0093), R_wet +0.005 px. The 42 paired beads touch once swollen; until 2026-12-24 they got no fit (touching
+    # beads' fits were not taken) and kept refine's radii on all their frames, S = 1.270. Since the single beads'
+    # fits set the frame's blur, the pairs' fits whose blur agrees are taken (`_small_passes`): on all their
+    # frames, S = 1.3063 (mean; each within 0.0147), R_wet +0.04 px. Tolerance: S within 0.01 (mean), the issue's
+    # target, and each track within 0.02 (1.4 times the worst measured); the radii compared with the two methods'
+    # exactly (the same calls on the same frames)
     frames, pos, _, pair = _swelling_small_bright_beads()
     res = labkit.size_beads(frames, pixel_size_um=1.0, interval_s=1.0, polarity="bright", gap_model=False)
     det = res.detections
@@ -343,9 +346,10 @@ def test_small_swelling_beads_are_sized_by_one_method_along_each_track():
     d, k = cKDTree(pos).query(res.beads[["x_px", "y_px"]].to_numpy())
     assert np.all(d < 2) and len(set(k)) == len(pos)
     tracks = res.beads.assign(pair=pair[k]).merge(det.groupby("particle").exact_profile.first().reset_index())
-    assert (tracks.exact_profile == ~tracks.pair).all()              # the single beads fitted, the pairs not
-    single = tracks[~tracks.pair & tracks.good]
-    assert len(single) == (~pair).sum() and abs(single.S.mean() - 1.3) < 0.01
+    assert tracks.exact_profile.all()                                   # the single beads and the pairs fitted
+    for p in (False, True):
+        t = tracks[(tracks.pair == p) & tracks.good]
+        assert len(t) == (pair == p).sum() and abs(t.S.mean() - 1.3) < 0.01 and np.all(np.abs(t.S - 1.3) < 0.02)
     # each track's radii are one method's on its first frame (every bead clear) and its last (the pairs touch)
     rng_px = tuple(res.summary["radius_range_um"])
     for f in (0, len(frames) - 1):
