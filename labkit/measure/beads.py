@@ -1882,9 +1882,17 @@ def _one_per_bead(idx, x, y, r, n_edge, overlap=0.5, exempt=None):
     seen ones). Then one circle per bead: a circle whose centre lies within ``overlap`` of the summed radii of one
     with more edge points is dropped (`_greedy_one_per_bead`)."""
     if len(idx) > 2:
+        from scipy.spatial import cKDTree
+
         xs, ys, rs = x[idx], y[idx], r[idx]
-        dd = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
-        keep = ((dd < 0.8 * rs[:, None]) & (rs[None, :] < rs[:, None])).sum(axis=1) < 2
+        # the smaller circles whose centre lies within 0.8 of each circle's radius, counted over the pairs of a k-d
+        # tree (a dense frame has ~1000 circles: the full matrix took 12 ms of the 759-bead frame's 125)
+        p = cKDTree(np.column_stack([xs, ys])).query_pairs(0.8 * float(np.max(rs)), output_type="ndarray")
+        a, b = p[:, 0], p[:, 1]
+        dd = np.hypot(xs[a] - xs[b], ys[a] - ys[b])
+        n_in = (np.bincount(a[(dd < 0.8 * rs[a]) & (rs[b] < rs[a])], minlength=len(idx))
+                + np.bincount(b[(dd < 0.8 * rs[b]) & (rs[a] < rs[b])], minlength=len(idx)))
+        keep = n_in < 2
         idx = idx[keep | exempt[idx]] if exempt is not None else idx[keep]
     idx = idx[np.argsort(-n_edge[idx], kind="stable")]
     return idx[_greedy_one_per_bead(x[idx], y[idx], r[idx], overlap)]

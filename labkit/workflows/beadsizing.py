@@ -193,11 +193,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         exact profile of a blurred disk on every one of its frames
         (`labkit.measure.beads.exact_profile_radii`: a bead clear of its neighbours, or
         touching them where the frame's clear beads measure the blur and its fit's blur
-        agrees) takes the fit's radii on all of them; every other track keeps the refined radii on all of them (detections'
-        ``exact_profile``, ``summary["n_exact_profile"]`` tracks). The refined radius of such
-        beads is large (+0.29 px at radius 6 px and blur 1.6 px); sized by one method
-        along each track, the swelling fit is not biased by a switch of method. False:
-        the refined radii throughout.
+        agrees) takes the fit's radii on all of them; every other track keeps the refined
+        radii on all of them (detections' ``exact_profile``, ``summary["n_exact_profile"]``
+        tracks). The refined radius of such beads is large (+0.29 px at radius 6 px and
+        blur 1.6 px); sized by one method along each track, the swelling fit is not biased
+        by a switch of method. False: the refined radii throughout.
     progress : callable, optional
         Called with 1 after each frame.
 

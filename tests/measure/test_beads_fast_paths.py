@@ -2,8 +2,9 @@
 
 `detect_beads` replaced several NumPy calls by faster ones with the same results (docs/benchmarks.md, 2026-12-24):
 medians and percentiles from one sort, the robust circle refits on the beads whose points changed, the 8-bit
-stretch without NumPy's maximum, the gaps between circles from a k-d tree. Detections are identical only if these
-are: each is checked here against the call it replaced, on random arrays with ties and NaN.
+stretch without NumPy's maximum, the gaps between circles and the straddling test from a k-d tree. Detections
+are identical only if these are: each is checked here against the call it replaced, on random arrays with ties and
+NaN.
 """
 
 import numpy as np
@@ -11,8 +12,10 @@ import pytest
 
 from labkit.measure.beads import (
     _batched_circles,
+    _greedy_one_per_bead,
     _median_all,
     _median_last,
+    _one_per_bead,
     _percentile_sorted,
     _robust_circle_fits,
     _rounded,
@@ -94,6 +97,28 @@ def test_smallest_gaps_match_the_full_matrix():
         gap[np.arange(n), np.arange(n)] = np.inf
         full = gap.min(axis=1, initial=np.inf) > 0.15 * r
         assert np.array_equal(_smallest_gaps(x, y, r, ax, ay, ar) > 0.15 * r, full)
+
+
+def test_straddling_from_a_k_d_tree_matches_the_full_matrix():
+    # `_one_per_bead`'s first rule (a circle covering the centres of two smaller ones within 0.8 of its radius is
+    # dropped) counted over a k-d tree's pairs since 2026-12-24, against the N x N matrix it replaced; radii with ties
+    # and centres exactly at 0.8 r, where the strict inequality decides
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        n = int(rng.integers(3, 700))
+        side = rng.uniform(50, 1500)
+        x, y = rng.uniform(0, side, n), rng.uniform(0, side, n)
+        r = np.round(rng.uniform(3, 60, n), 0 if _ % 2 else 3)
+        for a in range(0, n - 1, 3):
+            ang = rng.uniform(0, 2 * np.pi)
+            x[a + 1], y[a + 1] = x[a] + 0.8 * r[a] * np.cos(ang), y[a] + 0.8 * r[a] * np.sin(ang)
+        dd = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :])
+        keep = ((dd < 0.8 * r[:, None]) & (r[None, :] < r[:, None])).sum(axis=1) < 2
+        n_edge = rng.integers(0, 64, n)
+        idx = np.arange(n)
+        want = idx[keep][np.argsort(-n_edge[idx[keep]], kind="stable")]
+        want = want[_greedy_one_per_bead(x[want], y[want], r[want], 0.5)]
+        assert np.array_equal(_one_per_bead(idx, x, y, r, n_edge), want)
 
 
 def _plain_robust_fits(x0, y0, ang, redge, valid, clip_sigma):
