@@ -79,6 +79,9 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
             f"; {s['n_recovered']} missed detections recovered at their tracks' predictions" + \
             (f" ({s['n_patch']} by the bead's patch from another frame)" if s.get("n_patch") else "")
     head = f"{s['n_frames']} frames: {s['n_tracks']} tracks, {s['n_beads']} kept{short}; "
+    if not s["n_beads"]:
+        click.echo(f"{head}no bead kept; outputs in {out}/")
+        return
     if not s["n_good"]:
         q = s["radius_um_last_frame"]
         size = (f"last frame's radius median {q['median']:.3g} um (quartiles {q['q25']:.3g}-{q['q75']:.3g} um)"

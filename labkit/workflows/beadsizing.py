@@ -262,6 +262,10 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     if min_track is None:
         # a tenth of the stack, at least 3, at most the stack (a single image keeps its beads)
         min_track = min(n_frames, max(3, -(-n_frames // 10)))
+    elif isinstance(min_track, (int, np.integer)) and not isinstance(min_track, bool) and min_track > n_frames:
+        raise ParameterError(f"min_track must be 1-{n_frames} frames for {name} ({n_frames} frame"
+                             f"{'s' if n_frames != 1 else ''}), got {min_track}: no track could be kept; give at "
+                             "most the number of frames (--min-track), or omit it for a tenth of the stack.")
     warnings = list(getattr(st, "notes", ()))                         # what reading the file noted (--frames cut)
     flat = None if flatten_um is None else flatten_um / px
     cache = {}                                                       # frame 0's detections by gap-model setting
@@ -367,7 +371,12 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     # one track's span and searched for at its interpolated prediction (on the disc video: 37 tracks over all 60
     # frames without, 56 after one round, 57 after two, 57 after three)
     n_kept0, n_short_later = counts["n_tracks"] - counts["n_short"], 0
-    for _ in range(2 if n_frames > 1 else 0):
+    if n_frames > 1 and not len(det):
+        warnings.append(f"no track spans {min_track} frames (of {counts['n_tracks']} tracks): between frames the beads "
+                        f"moved more than the linking's search range ({search_px * px:.3g} um, half their radius), "
+                        "or the frames are not one time-lapse; check the frames' order, or lower min_track "
+                        "(--min-track).")
+    for _ in range(2 if n_frames > 1 and len(det) else 0):         # (no kept track: nothing to recover)
         det = recover_missed(st, det, radius_range_px=rng_px, polarity="auto" if rings else polarity, edge=edge,
                              n_frames=n_frames)
         det = track_beads(det.drop(columns="particle"), search_range_px=search_px)

@@ -378,6 +378,25 @@ def test_a_single_image_keeps_its_beads(tmp_path):
                                                       "overlay_first.png", "radii.png", "summary.json"]
 
 
+def test_no_track_long_enough_is_a_clear_outcome(tmp_path):
+    # found by a new user's trial (2026-12-24): a stack whose beads jump between frames, or a min_track longer than
+    # the stack, crashed in trackpy's link on an empty table (IndexError). A min_track over the stack's frames is
+    # refused, naming the allowed 1-N; beads that jump further than the search range (half their radius) on every
+    # frame leave no track, which is said, and the outputs are written with no bead
+    grid = np.array([[40.0 + 60 * i, 40.0 + 60 * j] for i in range(4) for j in range(3)])
+    offsets = [(0, 0), (0, 30), (30, 0), (30, 30), (15, 15)]           # each frame's 21-42 px from the others'
+    frames = np.stack([render_beads(grid + o, np.full(12, 12.0), np.ones(12), (200, 260), seed=f)[0]
+                       for f, o in enumerate(offsets)])
+    with pytest.raises(ParameterError, match=r"min_track must be 1-5 frames .* got 6"):
+        labkit.size_beads(frames, pixel_size_um=1.0, interval_s=1.0, min_track=6)
+    res = labkit.size_beads(frames, pixel_size_um=1.0, interval_s=1.0)
+    s = res.summary
+    assert s["n_beads"] == 0 and s["n_tracks"] == s["n_short"] > 0 and s["n_good"] == 0
+    assert any("no track spans 3 frames" in w for w in s["warnings"])
+    out = res.write(tmp_path / "none")
+    assert (out / "beads.csv").read_text().startswith("particle,")
+
+
 def test_a_blank_first_frame_does_not_choose_the_path():
     # the rings' path is kept from the first frame with beads: a blank first frame (before the beads come
     # into view) has none, and its path (the rings', the last fallback) cost the filled beads of sample_data's
