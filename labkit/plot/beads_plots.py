@@ -85,7 +85,9 @@ def fits_figure(det, beads, *, max_beads=24):
             ax.plot(g.time_s[rec], g.radius_um[rec], "o", ms=3, mfc="none", mew=0.6, color="0.5")
         if np.isfinite(b.R_wet_um):
             t = np.linspace(g.time_s.min(), g.time_s.max(), 200)
-            sw = g.radius_um.iloc[-3:].median() > g.radius_um.iloc[:3].median()
+            # the fit's own direction (from the rows it fitted: recovered ones left out), not all the rows'
+            sw = (b.direction == "swelling") if isinstance(b.get("direction"), str) else \
+                g.radius_um.iloc[-3:].median() > g.radius_um.iloc[:3].median()
             ax.plot(t, swelling_radius(t, b.R_dry_um, b.R_wet_um, b.D_wet_cm2_s * 1e8, b.t0_s, sw),
                     color="tab:blue" if b.good else "tab:red", lw=1)
         poor = "" if b.good else " (poor)"

@@ -31,8 +31,12 @@ class BeadAnalysis(Result):
         (True on every frame of a track sized by the exact blurred disk, see
         `size_beads`' ``small_model``; False on every frame of the others).
     beads : pandas.DataFrame
-        One row per tracked bead: ``R_dry_um``, ``R_wet_um``, ``S``,
-        ``D_wet_cm2_s``, ``t0_s``, fit quality and ``good``.
+        One row per tracked bead: ``particle``, ``x_px``, ``y_px`` (on its first
+        frame), the fit's ``R_dry_um``, ``R_wet_um``, ``S``, ``D_wet_cm2_s``, ``t0_s``,
+        ``rmse_um`` (its rms residual), ``n_frames`` (the rows fitted: a track's
+        recovered rows are left out where at least 6 others remain), ``direction``
+        ("swelling" or "drying", from the fitted rows' first and last three), ``good``
+        and ``reason`` (why a fit is poor; `labkit.measure.swelling.fit_swelling`).
     summary : dict
         Means and spreads of R_wet, S and D_wet over the good fits, counts
         (``n_tracks``, ``n_beads`` kept, ``n_short`` dropped, ``min_track``,
@@ -417,9 +421,10 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
         first = g.iloc[0]
         fits.append({"particle": int(pid), "x_px": first.x_px, "y_px": first.y_px, "R_dry_um": f["R_dry_um"],
                      "R_wet_um": f["R_wet_um"], "S": f["S"], "D_wet_cm2_s": f["D_wet_cm2_s"], "t0_s": f["t0_s"],
-                     "rmse_um": f["rmse_um"], "n_frames": f["n_frames"], "good": f["good"], "reason": f["reason"]})
+                     "rmse_um": f["rmse_um"], "n_frames": f["n_frames"], "direction": f.get("direction"),
+                     "good": f["good"], "reason": f["reason"]})
     bt = pd.DataFrame(fits, columns=["particle", "x_px", "y_px", "R_dry_um", "R_wet_um", "S", "D_wet_cm2_s", "t0_s",
-                                     "rmse_um", "n_frames", "good", "reason"])
+                                     "rmse_um", "n_frames", "direction", "good", "reason"])
     good = bt[bt.good]
 
     def ms(col):

@@ -38,3 +38,24 @@ def test_fits_figure_says_what_it_leaves_out():
     fig = fits_figure(det, beads)
     assert "the first 24 of 30 tracks" in fig.get_suptitle()
     assert fig.axes[0].get_title().endswith("(poor)") and not fig.axes[1].get_title().endswith("(poor)")
+
+
+def test_fits_figure_draws_the_fit_s_direction_not_the_recovered_rows():
+    # found by a new user's trial on the disc video (2026-12-24): a track whose last rows were recovered below its
+    # start was drawn as a falling curve, while its fit (which leaves recovered rows out) swells from 16 to 70 um.
+    # The curve follows the fit's direction (beads.csv's `direction`)
+    import labkit
+    from labkit.measure.swelling import fit_swelling, swelling_radius
+
+    t = np.arange(30.0)
+    r = swelling_radius(t, 16.0, 70.0, 200.0, 3.0, True)
+    rec = t >= 27
+    r[rec] = 10.0                                                    # three recovered rows, below the start
+    det = pd.DataFrame({"particle": 0, "time_s": t, "radius_um": r, "recovered": rec})
+    f = fit_swelling(t[~rec], r[~rec])
+    assert f["direction"] == "swelling" and f["good"]
+    beads = pd.DataFrame([{"particle": 0, **{k: f[k] for k in ("R_dry_um", "R_wet_um", "S", "D_wet_cm2_s", "t0_s",
+                                                               "direction", "good")}}])
+    line = fits_figure(det, beads).axes[0].get_lines()[-1].get_ydata()
+    assert line[-1] > line[0] + 40                                   # swelling: from about 16 to about 70 um
+    assert "direction" in labkit.BeadAnalysis.__doc__
