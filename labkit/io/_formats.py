@@ -33,6 +33,16 @@ def _imread_any(f: Path) -> np.ndarray:
             raise InputFileError(f"{f}: not a readable TIFF ({type(exc).__name__}: {exc}).") from None
     import cv2
 
+    if f.suffix.lower() in (".jpg", ".jpeg"):
+        # OpenCV decodes a truncated JPEG with a warning on stderr only, the missing rows grey (a new user's trial:
+        # the first 100 kB of a 1600 x 1200 photo gave 5 "beads"); Pillow's decoder refuses it
+        from PIL import Image
+
+        try:
+            with Image.open(f) as im:
+                im.load()
+        except (OSError, SyntaxError) as exc:
+            raise InputFileError(f"{f}: the JPEG is truncated or corrupted ({exc}); copy the file again.") from None
     a = cv2.imread(str(f), cv2.IMREAD_UNCHANGED)
     if a is None:
         raise InputFileError(f"{f}: not a readable image.")

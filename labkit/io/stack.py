@@ -244,7 +244,15 @@ def open_stack(src, *, channel=None, z=None, frames=None, crop=None, pixel_size_
                              "empty string.")
     p = Path(os.fspath(src))
     if not p.exists():
-        raise InputFileError(f"{p}: no such file or folder.")
+        hint = ""
+        if not p.is_absolute() and p.parts[:1] == ("sample_data",):     # the README's examples, run elsewhere
+            from labkit.workflows.demo import sample_data_dir
+
+            try:
+                hint = f"; labkit's bundled sample data are in {sample_data_dir()}"
+            except InputFileError:
+                pass
+        raise InputFileError(f"{p}: no such file or folder{hint}.")
     channel = parse_channel(channel) if isinstance(channel, str) else channel
     if channel is not None and channel != "grey":
         parse_channel(channel)                                  # an int >= 0

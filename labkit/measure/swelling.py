@@ -87,7 +87,9 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
         than three times that noise (an end state extrapolated, not observed) or
         differ by less, R_wet comes out below R_dry (S < 1: the bounds allow it, so that
         such a fit is seen and flagged rather than forced), a parameter sits at its bound,
-        or fewer than 6 frames are available. A poor fit keeps its parameters (for
+        the change is faster than the frames (``0.13 R_wet^2 / D``, the least time its
+        10-90 % takes, under half a frame interval: D not resolved), or fewer than 6 frames
+        are available. A poor fit keeps its parameters (for
         diagnosis); only good fits enter `labkit.size_beads`' summary.
     """
     from scipy.optimize import least_squares
@@ -159,6 +161,14 @@ def fit_swelling(time_s, radius_um, *, direction="auto", max_rel_sd=0.3, max_rms
         reasons.append("R_wet below R_dry")
     if at_bound:
         reasons.append("parameter at a bound")
+    # the change must be resolved in time: 10 to 90 % of the radius change takes 0.13-0.18 R_wet^2 / D for S = 2 to
+    # 1.02 (swelling_radius, solved numerically); where even 0.13 R_wet^2 / D is under half a frame interval, the
+    # change can fall between two frames, and D is not resolved. A static disc whose radius steps by 1 um between two
+    # frames of a video "dried" with D = 0.0042 cm^2/s, 200 times water's self-diffusion: 10-90 % of its change in
+    # 1.3 ms against frames 33 ms apart (found by a new user's trial). Beads swelling 10-90 % in 2 frames (R_wet 7.8
+    # um, D 5 um^2/s, a frame a second: test_small_swelling_beads_are_sized_by_one_method_along_each_track) pass
+    if len(t) > 1 and 0.13 * max(R_wet, R_dry) ** 2 / D < 0.5 * np.median(np.diff(t)):
+        reasons.append("the change faster than the frames (D not resolved)")
     return {"R_dry_um": float(R_dry), "R_wet_um": float(R_wet), "S": float(R_wet / R_dry),
             "D_wet_cm2_s": float(D * 1e-8), "t0_s": float(t0), "rmse_um": rmse, "n_frames": len(t),
             "R_dry_sd": float(sd[0]), "R_wet_sd": float(sd[1]), "D_rel_sd": float(sd[2] / D), "t0_sd": float(sd[3]),

@@ -311,7 +311,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                 cache.clear()                                        # (detected in the old range)
         lo, hi = rng_px[0] * px, rng_px[1] * px
     else:
-        lo, hi = (float(v) for v in radius_range_um)
+        try:
+            lo, hi = (float(v) for v in radius_range_um)
+        except (TypeError, ValueError):
+            raise ParameterError(f"radius_range_um must be two numbers (min, max), um, got {radius_range_um!r}; "
+                                 "for example (40, 110), or omit it to measure the bead scale.") from None
         if not (math.isfinite(lo) and math.isfinite(hi) and px <= lo < hi <= side_um / 2):
             raise ParameterError(f"radius_range_um must be (min, max) with {px:.3g} <= min < max <= {side_um / 2:.4g} "
                                  f"um (one pixel to half the frame), got {lo:g} {hi:g}; omit it to measure the bead "

@@ -102,6 +102,21 @@ def test_a_static_bead_with_one_outlying_frame_does_not_swell():
     assert not f["good"] and "end state not observed" in f["reason"]  # ... and says so
 
 
+def test_a_step_within_one_frame_is_not_a_resolved_diffusivity():
+    # found by a new user's trial (2026-12-24) on the disc video's first 10 frames (static discs, 30 frames a second):
+    # bead #38's radius steps from 55.4 to 54.4 um between frames 1 and 2, and the fit was "good" with D_wet =
+    # 0.0042 cm^2/s, half its change in 0.2 ms. That track, as in its detections.csv; and the same change spread over
+    # the record (D = 86 um^2/s), which stays good
+    t = np.arange(10) / 30.0
+    R = np.array([55.385, 55.343, 54.492, 54.242, 54.473, 54.419, 54.691, 53.781, 54.290, 54.642])
+    f = fit_swelling(t, R)
+    assert not f["good"] and "faster than the frames" in f["reason"]
+    t = np.linspace(0, 150, 50)
+    R = swelling_radius(t, 51.5, 67.0, 86.0, 12.0) + np.random.default_rng(1).normal(0, 0.1, 50)
+    f = fit_swelling(t, R)
+    assert f["good"], f["reason"]
+
+
 def test_a_shrinking_bead_fitted_as_swelling_is_flagged_not_given_s_below_one():
     # a new user's trial run (2026-12-23) found S = 0.75 in beads.csv on the disc video: the bounds let R_wet fall
     # below R_dry (so that such a fit is seen, not forced). A bead drying from 67 to 51.5 um forced to the swelling

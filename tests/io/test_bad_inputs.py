@@ -225,3 +225,39 @@ def test_a_broken_video_is_one_error_without_ffmpeg_messages(tmp_path):
     r = subprocess.run([sys.executable, "-c", code, str(p)], capture_output=True, text=True, timeout=60)
     assert "OpenCV cannot open this video" in r.stdout
     assert r.stderr == ""
+
+
+def test_a_truncated_jpeg_is_refused_not_read_with_grey_rows(tmp_path):
+    # found by a new user's trial (2026-12-24): OpenCV decodes a JPEG cut short with the missing rows grey and only
+    # libjpeg's "Premature end of JPEG file" on stderr; 5 "beads" were measured on the first 100 kB of a photo. In a
+    # fresh process, so that libjpeg's message would be seen on stderr
+    import subprocess
+    import sys
+
+    import cv2
+
+    rng = np.random.default_rng(0)
+    img = cv2.GaussianBlur(rng.uniform(0, 255, (400, 600)).astype(np.uint8), (0, 0), 3)
+    whole = tmp_path / "whole.jpg"
+    cv2.imwrite(str(whole), img)
+    cut = tmp_path / "cut.jpg"
+    cut.write_bytes(whole.read_bytes()[: whole.stat().st_size // 2])
+    assert open_stack(whole, pixel_size_um=1.0)[0].shape == (400, 600)          # the whole file reads
+    code = ("import sys\nfrom labkit.io import open_stack\nfrom labkit.errors import InputFileError\n"
+            "try:\n    open_stack(sys.argv[1], pixel_size_um=1.0)\nexcept InputFileError as e:\n    print(e)\n")
+    r = subprocess.run([sys.executable, "-c", code, str(cut)], capture_output=True, text=True, timeout=60)
+    assert "cut.jpg: the JPEG is truncated or corrupted" in r.stdout and "copy the file again" in r.stdout
+    assert r.stderr == ""
+
+
+def test_the_readme_s_sample_data_paths_run_elsewhere_say_where_the_data_are(tmp_path, monkeypatch):
+    # found by a new user's trial (2026-12-24): the README's `labkit beads sample_data/swelling.tif` run outside the
+    # repository said only "no such file or folder"; the installed copy's place is now named
+    from labkit.workflows.demo import sample_data_dir
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(InputFileError, match="bundled sample data are in") as e:
+        open_stack("sample_data/swelling.tif")
+    assert str(sample_data_dir()) in str(e.value) and (sample_data_dir() / "swelling.tif").is_file()
+    with pytest.raises(InputFileError, match=r"elsewhere\.tif: no such file or folder\.$"):
+        open_stack("elsewhere.tif")

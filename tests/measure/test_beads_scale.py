@@ -397,6 +397,13 @@ def test_no_track_long_enough_is_a_clear_outcome(tmp_path):
     assert (out / "beads.csv").read_text().startswith("particle,")
 
 
+@pytest.mark.parametrize("bad", [5, (1, 2, 3), "ab", (40, None)])
+def test_a_radius_range_that_is_not_two_numbers_is_one_clear_error(bad):
+    # found by a new user's trial (2026-12-24): radius_range_um=5 raised Python's "'int' object is not iterable"
+    with pytest.raises(ParameterError, match=r"radius_range_um must be two numbers \(min, max\), um, got"):
+        labkit.size_beads(_example_image()[None], radius_range_um=bad, pixel_size_um=1.0)
+
+
 def test_a_blank_first_frame_does_not_choose_the_path():
     # the rings' path is kept from the first frame with beads: a blank first frame (before the beads come
     # into view) has none, and its path (the rings', the last fallback) cost the filled beads of sample_data's
