@@ -72,8 +72,14 @@ def open_images(files: list[Path], channel, z, source: Path) -> Raw:
                                  "a folder must hold frames of one size.")
         return assemble(a, faxes, {}, region, plan.sample, str(files[t]))
 
+    notes = list(plan.notes)
+    if plan.sample is None and first.ndim == 3 and not (first[..., :3] == first[..., :1]).all():
+        # colour that is colour (not grey saved as RGB): said, as a new user's trial found a red-only fluorescence
+        # PNG read at 0.3 of its red values, unsaid (2026-12-24)
+        notes.append(f"{files[0].name}: colour frames are read as their luminance (0.299 R + 0.587 G + 0.114 B); "
+                     "give channel= (--channel 0, 1 or 2: red, green, blue) to read one colour")
     return Raw(len(files), first.shape[0], first.shape[1], read, axes="I" + faxes,
-                sizes=dict(zip("I" + faxes, (len(files), *first.shape), strict=True)))
+               sizes=dict(zip("I" + faxes, (len(files), *first.shape), strict=True)), notes=notes)
 
 
 def open_folder(path: Path, channel, z) -> Raw:

@@ -276,7 +276,8 @@ def open_stack(src, *, channel=None, z=None, frames=None, crop=None, pixel_size_
     elif suffix in IMAGE_SUFFIXES:
         raw = open_images([p], channel, z, p)
     else:
-        raise InputFileError(f"{p}: unknown format {suffix!r}; give a TIFF, ND2, video or a folder of images.")
+        raise InputFileError(f"{p}: unknown format {suffix!r}; give a TIFF, ND2, video, single image (PNG, JPEG, "
+                             "BMP) or a folder of images.")
     try:
         return _finish(p, raw, channel, z, sl, box, given_px, given_dt)
     except Exception:

@@ -285,7 +285,10 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
 
     if radius_range_um is None:
         # the scale at both ends of the stack: beads that swell by 30 % move out of a range measured on one
-        ends = {i: estimate_bead_scale(st[i], polarity=polarity) for i in sorted({0, n_frames - 1})}
+        try:
+            ends = {i: estimate_bead_scale(st[i], polarity=polarity) for i in sorted({0, n_frames - 1})}
+        except ParameterError as e:                                  # (which file: a new user's trial)
+            raise ParameterError(f"{name}: {e}") from None
         scales, majority = _consistent_scales(st, ends, polarity, estimate_bead_scale)
         if majority:
             e0, e1 = ends[min(ends)], ends[max(ends)]
