@@ -193,6 +193,10 @@ def open_tiff(path: Path, channel, z) -> Raw:
             tif.close()
             if any(k in str(exc).lower() for k in _BROKEN):
                 raise broken(f"{type(exc).__name__}: {exc}") from None
+            if isinstance(exc, IndexError):
+                # tifffile found no page or series to read (a microgel TIFF cut to its first 700 kB: "list index out
+                # of range", which told a new user's trial nothing)
+                raise broken("no image could be read from it") from None
             raise InputFileError(f"{path}: not a readable TIFF ({type(exc).__name__}: {exc}).") from None
     bad = [r.getMessage() for r in log if r.levelno >= logging.ERROR
            and any(k in r.getMessage().lower() for k in _BROKEN)]

@@ -259,6 +259,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     if missing:
         raise ParameterError(f"{name} has no calibration in its metadata; give " + " and ".join(missing) + ".")
     px, dt = st.pixel_size_um, st.interval_s or None
+    if crop is not None and min(st.frame_shape) < 16:                # (the scale's own minimum: a new user's trial)
+        raise ParameterError(f"crop (--crop) leaves {st.frame_shape[0]} x {st.frame_shape[1]} px of {name}; bead "
+                             "sizing needs at least 16 x 16 px: give a larger crop (x0 y0 x1 y1, px).")
     side_um = min(st.frame_shape) * px                              # no bead, and no background, is larger
     if flatten_um is not None and flatten_um > max(st.frame_shape) * px:
         raise ParameterError(f"flatten_um must be at most the frame's size, {max(st.frame_shape) * px:.4g} um, got "

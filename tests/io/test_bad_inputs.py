@@ -261,3 +261,17 @@ def test_the_readme_s_sample_data_paths_run_elsewhere_say_where_the_data_are(tmp
     assert str(sample_data_dir()) in str(e.value) and (sample_data_dir() / "swelling.tif").is_file()
     with pytest.raises(InputFileError, match=r"elsewhere\.tif: no such file or folder\.$"):
         open_stack("elsewhere.tif")
+
+
+def test_a_tiff_cut_before_its_first_image_says_it_is_truncated(tmp_path):
+    # found by a new user's trial (2026-12-24): the microgel TIFF cut to its first 700 kB said "not a readable TIFF
+    # (IndexError: list index out of range)"; tifffile finds no image in it
+    from pathlib import Path
+
+    real = Path(__file__).resolve().parents[3] / "shared" / "real_data" / "microgels_20240130_102159_01.tif"
+    if not real.is_file():
+        pytest.skip("../shared/real_data not present")
+    cut = tmp_path / "cut.tif"
+    cut.write_bytes(real.read_bytes()[:700_000])
+    with pytest.raises(InputFileError, match=r"cut\.tif: the TIFF is truncated or corrupted \(no image could be read"):
+        open_stack(cut, pixel_size_um=1.0, interval_s=1.0)

@@ -397,6 +397,17 @@ def test_no_track_long_enough_is_a_clear_outcome(tmp_path):
     assert (out / "beads.csv").read_text().startswith("particle,")
 
 
+def test_a_crop_too_small_for_the_scale_names_the_crop(tmp_path):
+    # found by a new user's trial (2026-12-24): --crop 0 0 10 10 said "frame must be a 2-D image of at least 16 x 16
+    # px", naming neither the file nor the crop
+    import tifffile
+
+    p = tmp_path / "one.tif"
+    tifffile.imwrite(p, (_example_image() * 1000).astype(np.uint16))
+    with pytest.raises(ParameterError, match=r"crop \(--crop\) leaves 10 x 10 px of .*one\.tif; .* at least 16 x 16"):
+        labkit.size_beads(p, pixel_size_um=1.0, crop=(0, 0, 10, 10))
+
+
 @pytest.mark.parametrize("bad", [5, (1, 2, 3), "ab", (40, None)])
 def test_a_radius_range_that_is_not_two_numbers_is_one_clear_error(bad):
     # found by a new user's trial (2026-12-24): radius_range_um=5 raised Python's "'int' object is not iterable"
