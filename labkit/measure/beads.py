@@ -1436,19 +1436,26 @@ def small_bead_radii(img, circles, *, others=None, n_rays=64, step_px=0.25, smoo
     return result
 
 
-def _min_gap(x, y, r):
-    """Each circle's smallest gap to another, ``|c_i - c_j| - r_i - r_j``, px (inf for none within ``2 max r``)."""
+def _pairs_within(x, y, reach):
+    """The pairs ``i < j`` of points ``(x, y)`` at most ``reach`` apart (a k-d tree's), and their distances
+    ``hypot(x_i - x_j, y_i - y_j)``: what every rule between neighbouring circles here starts from."""
     from scipy.spatial import cKDTree
 
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    p = cKDTree(np.column_stack([x, y])).query_pairs(reach, output_type="ndarray").reshape(-1, 2)
+    i, j = p[:, 0], p[:, 1]
+    return i, j, np.hypot(x[i] - x[j], y[i] - y[j])
+
+
+def _min_gap(x, y, r):
+    """Each circle's smallest gap to another, ``|c_i - c_j| - r_i - r_j``, px (inf for none within ``2 max r``)."""
     g = np.full(len(x), np.inf)
     if len(x) < 2:
         return g
-    pr = cKDTree(np.column_stack([x, y])).query_pairs(2 * float(np.max(r)), output_type="ndarray")
-    if len(pr):
-        i, j = pr[:, 0], pr[:, 1]
-        d = np.hypot(x[i] - x[j], y[i] - y[j]) - r[i] - r[j]
-        np.minimum.at(g, i, d)
-        np.minimum.at(g, j, d)
+    i, j, d = _pairs_within(x, y, 2 * float(np.max(r)))
+    d = d - r[i] - r[j]
+    np.minimum.at(g, i, d)
+    np.minimum.at(g, j, d)
     return g
 
 
@@ -1882,14 +1889,10 @@ def _one_per_bead(idx, x, y, r, n_edge, overlap=0.5, exempt=None):
     seen ones). Then one circle per bead: a circle whose centre lies within ``overlap`` of the summed radii of one
     with more edge points is dropped (`_greedy_one_per_bead`)."""
     if len(idx) > 2:
-        from scipy.spatial import cKDTree
-
         xs, ys, rs = x[idx], y[idx], r[idx]
         # the smaller circles whose centre lies within 0.8 of each circle's radius, counted over the pairs of a k-d
         # tree (a dense frame has ~1000 circles: the full matrix took 12 ms of the 759-bead frame's 125)
-        p = cKDTree(np.column_stack([xs, ys])).query_pairs(0.8 * float(np.max(rs)), output_type="ndarray")
-        a, b = p[:, 0], p[:, 1]
-        dd = np.hypot(xs[a] - xs[b], ys[a] - ys[b])
+        a, b, dd = _pairs_within(xs, ys, 0.8 * float(np.max(rs)))
         n_in = (np.bincount(a[(dd < 0.8 * rs[a]) & (rs[b] < rs[a])], minlength=len(idx))
                 + np.bincount(b[(dd < 0.8 * rs[b]) & (rs[a] < rs[b])], minlength=len(idx)))
         keep = n_in < 2
@@ -1902,20 +1905,16 @@ def _greedy_one_per_bead(x, y, r, overlap=0.5):
     """Greedy keep mask, in the given order: a circle is dropped when its centre lies within ``overlap`` times
     the sum of radii (0.5: the half-sum) of an earlier kept circle, or inside its disk (pairs from a k-d tree: a
     dense frame has ~1000 circles)."""
-    from scipy.spatial import cKDTree
-
     n = len(x)
     keep = np.ones(n, bool)
     if n < 2:
         return keep
-    xy = np.column_stack([x, y])
-    pairs = cKDTree(xy).query_pairs(max(2 * overlap, 1.0) * float(np.max(r)), output_type="ndarray")
-    if len(pairs) == 0:
+    i, j, d = _pairs_within(x, y, max(2 * overlap, 1.0) * float(np.max(r)))   # i earlier than j
+    if len(i) == 0:
         return keep
-    i, j = pairs.min(axis=1), pairs.max(axis=1)                     # i earlier than j
     # (and in any case a centre inside the other's disk: of two beads that far apart in a monolayer, the smaller
     # would be hidden; on dense_beads_poly.jpg a circle of 13 px in the gap beside one of 73 px)
-    close = np.hypot(*(xy[i] - xy[j]).T) <= np.maximum(overlap * (r[i] + r[j]), np.maximum(r[i], r[j]))
+    close = d <= np.maximum(overlap * (r[i] + r[j]), np.maximum(r[i], r[j]))
     i, j = i[close], j[close]
     order = np.argsort(j, kind="stable")
     i, j = i[order], j[order]
@@ -2093,17 +2092,13 @@ def _filled_beads(img, rmin, rmax, noise=None):
 def _near_another(x, y, r, factor):
     """Which circles ``(x, y, r)`` have another whose centre is closer than ``factor`` times their summed radii
     (circles with a non-finite coordinate have none)."""
-    from scipy.spatial import cKDTree
-
     x, y, r = (np.asarray(v, dtype=float) for v in (x, y, r))
     out = np.zeros(len(x), bool)
     fin = np.flatnonzero(np.isfinite(x) & np.isfinite(y) & np.isfinite(r))
     if len(fin) < 2:
         return out
-    xy = np.column_stack([x[fin], y[fin]])
-    pairs = cKDTree(xy).query_pairs(2 * factor * float(np.max(r[fin])), output_type="ndarray").reshape(-1, 2)
-    i, j = pairs[:, 0], pairs[:, 1]
-    near = np.hypot(*(xy[i] - xy[j]).T) < factor * (r[fin][i] + r[fin][j])
+    i, j, d = _pairs_within(x[fin], y[fin], 2 * factor * float(np.max(r[fin])))
+    near = d < factor * (r[fin][i] + r[fin][j])
     out[fin[i[near]]] = out[fin[j[near]]] = True
     return out
 
@@ -2144,15 +2139,13 @@ def _smallest_gaps(x, y, r, ax, ay, ar):
         gap = np.hypot(x[:, None] - ax[None, :], y[:, None] - ay[None, :]) - (r[:, None] + ar[None, :])
         gap[np.arange(n), np.arange(n)] = np.inf
         return gap.min(axis=1, initial=np.inf)
-    from scipy.spatial import cKDTree
-
     reach = 1.15 * float(np.max(r)) + float(np.max(ar))              # a gap of at most 0.15 r_i lies within
-    pairs = cKDTree(np.column_stack([ax, ay])).query_pairs(reach * (1 + 1e-6) + 1e-6, output_type="ndarray")
+    i, j, d = _pairs_within(ax, ay, reach * (1 + 1e-6) + 1e-6)
     g = np.full(n, np.inf)
-    if len(pairs):
-        i, j = pairs.min(axis=1), pairs.max(axis=1)
-        i, j = i[i < n], j[i < n]                                    # (pairs of two others: not needed)
-        d = np.hypot(x[i] - ax[j], y[i] - ay[j]) - (r[i] + ar[j])    # (symmetric bit for bit: the j < n too)
+    if len(i):
+        mine = i < n                                                 # (pairs of two others: not needed)
+        i, j = i[mine], j[mine]
+        d = d[mine] - (r[i] + ar[j])                                 # (symmetric bit for bit: the j < n too)
         np.minimum.at(g, i, d)
         jn = j < n
         np.minimum.at(g, j[jn], d[jn])
