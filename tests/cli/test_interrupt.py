@@ -61,6 +61,12 @@ def _earlier(out: Path) -> dict:
     ("beads", ["beads", DATA / "swelling.tif", "--radius-range", "40", "110"], 1.5),
 ])
 def test_ctrl_c_keeps_the_earlier_folder_whole(tmp_path, name, args, wait_s):
+    if name == "simulate":
+        # the DEM's numba kernels compiled first (numba's on-disk cache): on a fresh CI venv the subprocess was still
+        # compiling them at the signal and took 9.7 s to stop (2026-12-24); the stop is timed on the run, not the JIT
+        import labkit
+
+        labkit.simulate(S=1.4, Bi=20, delta_wet=0.22, M=37, F_fr=0.003)
     out = tmp_path / "OUT"
     before = _earlier(out)
     proc = _start([*args, "-o", out, "--overwrite"], tmp_path)
