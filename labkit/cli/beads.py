@@ -74,6 +74,8 @@ def beads(stack, pixel_size_um, interval_s, radius_range, polarity, edge, flatte
                    "time-lapse); "
                    f"outputs in {out}/")
         return
+    if s.get("n_transient"):
+        short += f", {s['n_transient']} circles dropped that their bead's frames around them contradict"
     if s.get("n_recovered"):
         short += (f", {s['n_joined']} joined to another" if s.get("n_joined", 0) > 0 else "") + \
             f"; {s['n_recovered']} missed detections recovered at their tracks' predictions" + \

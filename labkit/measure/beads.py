@@ -87,9 +87,9 @@ import numpy as np
 from labkit._validate import span_text
 from labkit.errors import ParameterError
 
-__all__ = ["detect_beads", "drop_short_tracks", "exact_profile_radii", "hough_candidates", "hough_settings",
-           "noise_sigma", "radius_range_warnings", "recover_missed", "refine_circles", "separation_seeds",
-           "track_beads"]
+__all__ = ["detect_beads", "drop_short_tracks", "drop_transients", "exact_profile_radii", "hough_candidates",
+           "hough_settings", "noise_sigma", "radius_range_warnings", "recover_missed", "refine_circles",
+           "separation_seeds", "track_beads"]
 
 
 _HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is this many px
@@ -2580,6 +2580,83 @@ def track_beads(detections, *, search_range_px, memory=3, radius_weight=1.0):
         cols = ["y", "x", "_r_scaled"]
     linked = tp.link(df, search_range=search_range_px, memory=memory, pos_columns=cols)
     return linked.drop(columns=["_r_scaled"], errors="ignore").rename(columns={"x": "x_px", "y": "y_px"})
+
+
+_TRANSIENT_AGREE = 0.1  # drop_transients: the bead's circles on the frames before and after agree within this fraction
+#                        of their radius, in (x, y, r). On the hydrogel video (particletracker's testdata/hydrogel.mp4,
+#                        50 frames, 635 beads of radius 13 px a frame) a circle and its bead's circles a frame before
+#                        and after lie 0.057 / 0.166 / 0.405 r apart (median / 90th / 99th percentile, pairs agreeing)
+_TRANSIENT_OFF = 0.25   # ... and the frame's circle lies farther than this fraction of the radius from theirs (and
+#                        within one radius: the same bead). Measured there: the circles that broke tracks lay 0.4-0.5 r
+#                        off (the centre 5-6 px toward a gap, the radius 3-4 px large, on one frame); a bead that swells
+#                        by 20 % between two frames leaves the frames around it disagreeing, and is never dropped
+
+
+def drop_transients(detections):
+    """Detections that the same bead's circles on the frames around them contradict.
+
+    A bead that stays still has about one circle from frame to frame. Where the circles of the nearest bead on the
+    frame before and the frame after (on the first and last frames: the next two, the previous two) agree with
+    each other within ``_TRANSIENT_AGREE`` (0.1) of their radius in ``(x, y, r)``, a circle of this frame that lies
+    more than ``_TRANSIENT_OFF`` (0.25) of the radius from their mean (the nearer frame's at the ends), but within
+    one radius, and is the nearest of its frame to it, is a failed fit of that bead on one frame: a circle pulled
+    toward a gap, or across the bead and its neighbour's rim. Linked, it breaks its track (the next frame's circle
+    lies beyond the search range from it) or moves its fit; dropped, the track is linked across the frame
+    (`track_beads`' memory) and the bead looked for there at the track's prediction (`recover_missed`). A bead
+    that moves by more than a tenth of its radius a frame, or that swells or dries fast, has disagreeing neighbours
+    and is never dropped.
+
+    Parameters
+    ----------
+    detections : pandas.DataFrame
+        Columns ``frame``, ``x_px``, ``y_px``, ``radius_px``.
+
+    Returns
+    -------
+    kept : pandas.DataFrame
+        The other rows.
+    n_dropped : int
+        The rows dropped.
+
+    Examples
+    --------
+    A still bead whose circle on frame 2 of 5 lies 5 px off with a radius 4 px large:
+
+    >>> import pandas as pd
+    >>> det = pd.DataFrame({"frame": range(5), "x_px": [50.0, 50.2, 55.0, 50.1, 49.9],
+    ...                     "y_px": [40.0, 40.1, 43.0, 39.9, 40.0], "radius_px": [13.0, 13.1, 17.0, 13.0, 13.1]})
+    >>> kept, n = drop_transients(det)
+    >>> kept.frame.tolist(), n
+    ([0, 1, 3, 4], 1)
+    """
+    from scipy.spatial import cKDTree
+
+    frames = {int(f): g for f, g in detections.groupby("frame")}
+    order = sorted(frames)
+    xyr = {f: g[["x_px", "y_px", "radius_px"]].to_numpy(float) for f, g in frames.items()}
+    drop = []
+    for k, f in enumerate(order):
+        if len(order) < 3:
+            break
+        # the frames around it: the one before and the one after, or at either end the next (previous) two; only
+        # frames one step apart, so that a gap in the frames (none detected) is not taken for a still bead
+        pair = (order[k - 1], order[k + 1]) if 0 < k < len(order) - 1 else \
+            ((order[1], order[2]) if k == 0 else (order[-2], order[-3]))
+        if max(abs(p - f) for p in pair) > 2 or abs(pair[0] - pair[1]) > 2:
+            continue
+        c, a, b = xyr[f], xyr[pair[0]], xyr[pair[1]]
+        a = a[cKDTree(a[:, :2]).query(c[:, :2])[1]]
+        b = b[cKDTree(b[:, :2]).query(c[:, :2])[1]]
+        ref = (a + b) / 2 if 0 < k < len(order) - 1 else a           # (a: the nearer frame at the ends)
+        agree = np.linalg.norm(a - b, axis=1) <= _TRANSIENT_AGREE * ref[:, 2]
+        off = np.linalg.norm(c - ref, axis=1)
+        bad = agree & (off > _TRANSIENT_OFF * ref[:, 2]) & (np.hypot(*(c[:, :2] - ref[:, :2]).T) < ref[:, 2])
+        if bad.any():
+            # the bead's own circle of this frame: the nearest to the reference (else it is another bead's)
+            near = cKDTree(c[:, :2]).query(ref[bad, :2])[1]
+            idx = np.flatnonzero(bad)
+            drop.extend(frames[f].index[idx[near == idx]])
+    return detections.drop(index=drop), len(drop)
 
 
 def drop_short_tracks(tracks, *, min_track):

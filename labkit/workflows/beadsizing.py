@@ -41,8 +41,10 @@ class BeadAnalysis(Result):
         Means and spreads of R_wet, S and D_wet over the good fits, counts
         (``n_tracks``, ``n_beads`` kept, ``n_short`` dropped, ``min_track``,
         ``n_recovered`` rows recovered (``n_patch`` of them by the bead's patch),
-        ``n_joined`` tracks joined to another by them:
-        ``n_tracks = n_beads + n_short + n_joined``; ``n_good``), calibration, the radius
+        ``n_joined`` tracks joined to another by them, net of any the re-linking split:
+        ``n_tracks = n_beads + n_short + n_joined``; ``n_transient`` circles dropped
+        before linking because the same bead's circles on the frames around them
+        contradict them, `labkit.measure.beads.drop_transients`; ``n_good``), calibration, the radius
         range used (``radius_range_um``,
         ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
         where a measured range was widened to the first frame's refined radii), the ``polarity``,
@@ -137,6 +139,14 @@ def _n_clear(det):
     from labkit.measure.beads import _near_another
 
     return int((~_near_another(det["x_px"], det["y_px"], det["radius_px"], 0.8)).sum()) if len(det) else 0
+
+
+_SCALE_FEW = 3  # a measured bead scale resting on fewer beads of its best trial gets a warning. On 24 public frames
+#                 no one here tuned to (2026-12-24; trackpy-examples, particletracker, biopixR, microgels,
+#                 Dominik2812), the 5 scales that rested on 1 bead were 3 times wrong (a colloid video's frames 0 and
+#                 10, radius 2-3 px read as 8.6 and 15.7 px; microgels of radius about 140 px read as 30 px, no bead
+#                 found) and 2 times right (trackpy's brightfield colloids, a sparse microgel frame); the 5 on 2-5
+#                 beads were right
 
 
 def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=None, polarity="auto", edge="auto",
@@ -236,6 +246,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     from labkit.measure.beads import (
         detect_beads,
         drop_short_tracks,
+        drop_transients,
         exact_profile_radii,
         radius_range_warnings,
         recover_missed,
@@ -299,6 +310,11 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                             f"{e1.polarity} {e1.radius_px:.1f} px); the range is the majority's of five frames, "
                             f"{scales[0].polarity}: check the overlays, or give --radius-range and --polarity.")
         rng_px = (min(e.radius_range_px[0] for e in scales), max(e.radius_range_px[1] for e in scales))
+        few = min(scales, key=lambda e: e.n_beads)
+        if few.n_beads < _SCALE_FEW:
+            warnings.append(f"the bead scale ({few.radius_px:.1f} px, {few.polarity}) rests on {few.n_beads} "
+                            f"bead{'s' * (few.n_beads != 1)} of its best trial: check the overlays show beads, or "
+                            "give --radius-range and --polarity.")
         if polarity == "auto":
             polarity = scales[0].polarity
         range_source, widened = "measured", False
@@ -372,11 +388,22 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                              "radius_range_um (--radius-range) and pixel_size_um (--pixel-size).")
     if range_source == "measured" or not range_warned:               # (a given range's error said once)
         warnings += radius_range_warnings(det, rng_px, pixel_size_um=px)
-    # the search range: half the beads' median radius (half the range's bottom, if that is larger; touching beads'
-    # centres lie two radii apart, so half a radius links no neighbour): a bead whose radius jumps by 20 % between
-    # two frames at the start of its uptake stays one track (half the range's bottom alone, 3.5 px for beads of
-    # 14-19 px, split 170 of 204 swelling beads in two)
-    search_px = 0.5 * max(rng_px[0], float(np.nanmedian(det["radius_px"])))
+    # the search range: 0.75 of the beads' median radius (of the range's bottom, if that is larger; touching beads'
+    # centres lie two radii apart, so it links no neighbour): a bead whose radius jumps by 20 % between two frames
+    # at the start of its uptake stays one track (half the range's bottom alone, 3.5 px for beads of 14-19 px,
+    # split 170 of 204 swelling beads in two), and so does a bead whose circle fails on one frame. On the hydrogel
+    # video of particletracker (testdata/hydrogel.mp4, 635 dark beads of radius 13 px a frame) such a circle lies
+    # 5-6 px toward a gap with a radius 3-4 px large, linked at 6.1 px in (x, y, r), and the next frame's circle
+    # lay 7-7.5 px from it: at half a radius (6.5 px) 613 tracks spanned its first 20 frames, 45 with gaps, and 81
+    # short ones were dropped; at 0.75, 639 of the 640 beads a frame, 29 with gaps, 7 short (docs/beads.md)
+    search_px = 0.75 * max(rng_px[0], float(np.nanmedian(det["radius_px"])))
+    # and with that range a failed fit on one frame is linked into its track (the disc video: the median
+    # within-track radius spread rose from 1.07 to 1.20 px, circles jumping to the other edge of a rim): a still
+    # bead's circle that the same bead's circles on the frames around it contradict is dropped first, and looked
+    # for at its track's prediction below (`drop_transients`; the disc video: 1.10 px, 70 of the 72 discs over all
+    # 60 frames; the hydrogel video: 616 tracks over its 50 frames, 150 of them missing a frame, against 623 and 48
+    # without it and 558 and 73 at half a radius)
+    det, n_transient = drop_transients(det)
     det = track_beads(det, search_range_px=search_px)
     det, counts = drop_short_tracks(det, min_track=min_track)
     # the beads a kept track misses on some frames (a glare band across a disc, a failed check), looked for at the
@@ -387,7 +414,7 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
     n_kept0, n_short_later = counts["n_tracks"] - counts["n_short"], 0
     if n_frames > 1 and not len(det):
         warnings.append(f"no track spans {min_track} frames (of {counts['n_tracks']} tracks): between frames the beads "
-                        f"moved more than the linking's search range ({search_px * px:.3g} um, half their radius), "
+                        f"moved more than the linking's search range ({search_px * px:.3g} um, 0.75 of their radius), "
                         "or the frames are not one time-lapse; check the frames' order, or lower min_track "
                         "(--min-track).")
     for _ in range(2 if n_frames > 1 and len(det) else 0):         # (no kept track: nothing to recover)
@@ -445,7 +472,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                "n_frames": n_frames, "n_beads": len(bt), "n_tracks": counts["n_tracks"],
                "n_short": counts["n_short"] + n_short_later,
                "min_track": counts["min_track"], "n_recovered": n_recovered,
-               "n_patch": int(det["patch"].sum()), "n_joined": n_joined, "n_good": len(good),
+               "n_patch": int(det["patch"].sum()), "n_joined": n_joined, "n_transient": n_transient,
+               "n_good": len(good),
                "pixel_size_um": px, "interval_s": dt,
                "radius_range_um": [lo, hi], "radius_range_source": range_source,
                "radius_range_widened": widened, "polarity": polarity, "gap_model": bool(gap_model),

@@ -98,3 +98,14 @@ def test_plot_never_overwrites_the_protocol(tmp_path):
     r = run("predict", "--protocol", str(proto), "--plot", str(proto))
     assert r.exit_code == 2 and "refusing to overwrite the input file" in r.output
     assert proto.read_bytes() == before
+
+
+def test_python_m_labkit_runs_the_command():
+    # `python -m labkit` is the `labkit` command (a new user's trial: "No module named labkit.__main__")
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "labkit", "predict", "--S", "1.4", "--Bi", "10", "--delta-wet", "0.22",
+                        "--f", "0.3", "--json"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["regime"] == criteria.predict_regime(1.4, 10, 0.22, 0.3)

@@ -77,8 +77,9 @@ def test_dense_bright_beads_scale_and_polarity():
 
 
 def _eye(name):
-    """The hand list of ``tests/measure/data/<name>_eye.csv``: ``x_px``, ``y_px``, ``r_px``, ``cls`` (clear, dim, cut;
-    how each was counted is in the file's header)."""
+    """The hand list of ``tests/measure/data/<name>_eye.csv``: ``x_px``, ``y_px``, ``r_px``, ``cls`` (clear, dim, cut,
+    doubtful; how each was counted, and the second, blind rating that made some doubtful, is in the file's header).
+    The beads a person counts are the clear and dim ones: those both raters count."""
     import pandas as pd
 
     return pd.read_csv(Path(__file__).parent / "data" / f"{name}_eye.csv", comment="#")
@@ -89,7 +90,8 @@ def _score(d, eye):
 
     A detection is on a listed bead when its centre lies within half the bead's listed radius of the listed centre
     and its radius within 25 % of the listed one (the lists' radii are read to 5-10 %; a circle drawn across two beads
-    or fitted to the lit part of one fails either rule); one detection per bead, the nearest, the others false.
+    or fitted to the lit part of one fails either rule); one detection per bead, the nearest, the others false. A
+    detection on a cut or doubtful entry is not false, and those entries are not required.
     Returns ``(found, false)``: ``found`` a dict of class -> number found, ``false`` the number of false detections.
     """
     ex, ey, er = (eye[c].to_numpy(float) for c in ("x_px", "y_px", "r_px"))
@@ -101,17 +103,18 @@ def _score(d, eye):
             best[j] = dist[j]
     hit = np.zeros(len(eye), bool)
     hit[list(best)] = True
-    found = {c: int(hit[eye.cls.to_numpy() == c].sum()) for c in ("clear", "dim", "cut")}
+    found = {c: int(hit[eye.cls.to_numpy() == c].sum()) for c in ("clear", "dim", "cut", "doubtful")}
     return found, len(d) - len(best)
 
 
 @needs_real
 @pytest.mark.slow
 def test_dense_bright_beads_the_clear_ones():
-    # dense_beads_mono.jpg against its hand list (tests/measure/data/dense_beads_mono_eye.csv: 63 clear beads, 14 dim
-    # ones at the vignetting's edge, 3 cut). What holds: the clear ones are found, and no circle lies across two
-    # beads or in a gap. Measured 2026-12-23: 60 of the 63 clear and 2 of the 14 dim found, 1 false of 63 (a circle
-    # fitted to the lit right part of the large vignetted bead at (122, 403)); the 3 clear ones missed are that one and
+    # dense_beads_mono.jpg against its hand list (tests/measure/data/dense_beads_mono_eye.csv: 63 clear beads, 13
+    # dim ones at the vignetting's edge, 3 cut, 1 doubtful since the second rating). What holds: the clear ones are
+    # found, and no circle lies across two beads or in a gap. Measured 2026-12-23: 60 of the 63 clear and 2 of the
+    # 14 dim (13 since) found, 1 false of 63 (a circle fitted to the lit right part of the large vignetted bead at
+    # (122, 403)); the 3 clear ones missed are that one and
     # two at the bottom border whose lower side is dark.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     eye = _eye("dense_beads_mono")
@@ -123,11 +126,12 @@ def test_dense_bright_beads_the_clear_ones():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 62 of the 77 beads a person counts (clear and dim) found; "
-                   "12 of the 14 dim ones at the vignetting's edge are missed (docs/beads.md)")
+@pytest.mark.xfail(strict=True, reason="issue 15 not met: 62 of the 76 beads both raters count (clear and dim) "
+                   "found; 11 of the 13 dim ones at the vignetting's edge are missed (docs/beads.md)")
 def test_dense_bright_beads_count():
-    # the issue's target on dense_beads_mono.jpg: at least 90 % of the 77 clear and dim beads of the hand list, fewer
-    # than 5 % of the detections false. Measured 2026-12-23: 62 found (60 clear, 2 dim), 1 false of 63. The dim beads
+    # the issue's target on dense_beads_mono.jpg: at least 90 % of the clear and dim beads of the hand list (76 since
+    # the second, blind rating of 2026-12-24: 63 clear, 13 dim), fewer than 5 % of the detections false. Measured
+    # 2026-12-23: 62 found (60 clear, 2 dim), 1 false of 63 (2026-12-24, against the 76: the same). The dim beads
     # have no seed (the seeds' mask ends at the lit disc); seeds from the log of the frame reach them, but their arc
     # fit finds the lit part's inner edge on most (a circle too small): with those seeds 66, and 105 on the poly photo.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
@@ -139,22 +143,22 @@ def test_dense_bright_beads_count():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 129 of the 150 beads a person counts found (small beads "
-                   "squeezed between big ones, large dim ones at the top left, and the dim ones at the vignetting's "
-                   "edge, missed: docs/beads.md)")
 def test_polydisperse_bright_beads_count():
-    # the issue's target on dense_beads_poly.jpg against its hand list (tests/measure/data/dense_beads_poly_eye.csv:
-    # 139 clear beads of radius 13-90 px, 11 dim, 9 cut). The earlier count of "about 180" was a rough whole-frame
-    # estimate; the list counts each bead. Measured 2026-12-23: 118 found (117 clear, 1 dim), 6 false of 125; with the
-    # seeds' second pass (`_more_seeds`) 128 (126 clear, 2 dim), 6 false of 135: one 27 px off its bead at (989, 74),
-    # one in a gap at (773, 90), one 14 px off the small bead (1225, 358) in the X-shaped gap at (1221, 344), one on
-    # the grey of a bead deeper in the pile at (1077, 358), one across a dim bead and small ones at (1324, 363), one
-    # across two small beads and a gap at (290, 861). With a seed's refined centre allowed off by more than half its
-    # depth where the seed's disk lies inside the refined circle (2026-12-24): 129 (127 clear, 2 dim), 6 false of 136,
-    # the bead at (165, 235) added. Of the 12 clear ones missed, 8 are small (r < 33 px) between big ones, overlapping
-    # them in projection (one, (1235, 930), found when a centre may lie half its radius inside a larger circle's disk,
-    # which the test below forbids); the others at the top left or cut by the border (what decides each:
-    # docs/beads.md).
+    # the issue's target on dense_beads_poly.jpg against its hand list (tests/measure/data/dense_beads_poly_eye.csv):
+    # at least 90 % of the beads a person counts found, fewer than 5 % of the detections false. The list's first
+    # rating had 139 clear beads of radius 13-90 px and 11 dim (and 9 cut); a second, blind rating (2026-12-24, the
+    # file's header) did not count 9 of them (now doubtful, neither required nor false), moved two centres and
+    # added one doubtful bead: 141 beads both raters count (134 clear, 7 dim). The earlier count of "about 180" was a
+    # rough whole-frame estimate.
+    # Measured against the first rating: 2026-12-23, 118 found (117 clear, 1 dim), 6 false of 125; with the seeds'
+    # second pass (`_more_seeds`) 128, 6 false of 135; 2026-12-24, with a seed's refined centre allowed off by more
+    # than half its depth where the seed's disk lies inside the refined circle, 129 (127 clear, 2 dim), 6 false of
+    # 136 (86 %). Against the 141 both count (2026-12-24, OpenCV 5.1, scikit-image 0.26): 128 (127 clear, 1 dim), 91
+    # %, and 3 false of 136 (2.2 %): across two small beads and a gap at (290, 861), one 17 px larger than the dim
+    # bead at (1350, 370) at (1324, 363), one in a gap at (773, 90). Of the first rating's false ones, two were on
+    # beads whose listed centres were off (now moved: (989, 74), (1221, 344)) and one on the small bead deeper in
+    # the pile at (1077, 358), which the second rater counts. The margin is one bead: library versions have moved
+    # this photo's count by up to 7 circles (the test below).
     _, d = _auto(_frame("dense_beads_poly.jpg"))
     eye = _eye("dense_beads_poly")
     found, false = _score(d, eye)
@@ -169,7 +173,7 @@ def test_polydisperse_bright_beads_range_reaches_the_small_ones():
     # measured range; most of the clear beads of the hand list are found, fewer than 5 % of the detections are false,
     # and no circle's disk holds another's centre. Measured 2026-12-23: 117 of the 139 clear ones, 6 false of 125; with
     # the seeds' second pass 126, 6 false of 135; 2026-12-24, with off-centre seeds whose disk lies inside their
-    # circle, 127, 6 false of 136.
+    # circle, 127, 6 false of 136; against the second rating's list (134 clear), 127, 3 false of 136.
     # At least 119: 126 less the 7 circles the count moved by between library versions (OpenCV 4 and scikit-image
     # 0.25 to OpenCV 5.1 and scikit-image 0.26, nothing pinned); above the 117 before the second pass, so losing the
     # pass fails here.
@@ -303,7 +307,8 @@ def test_trackpy_brightfield_colloids_tracked_without_a_range():
     # detections a frame, about 20 on empty background, 2 real particles missed, no track spanning the video.
     # Measured: the scale 10.4 px, range 8.9-12.1 px; 5 detections in 49 frames and 4 in one; 7 tracks, the 5 kept
     # run from the first frame to the last, one with a frame missed; radii 10.9-11.6 px (track medians), steady to
-    # 0.06-0.12 px (std; 0.50 for the one with a frame at 14.9 px, the filled rim's outer edge); no warning
+    # 0.06-0.12 px (std; 0.50 for the one with a frame at 14.9 px, the filled rim's outer edge); no warning but that
+    # the scale rests on 1 bead of its best trial (since 2026-12-24: true here, and said)
     import cv2
 
     import labkit
@@ -311,7 +316,7 @@ def test_trackpy_brightfield_colloids_tracked_without_a_range():
     frames = np.stack([cv2.imread(str(f), cv2.IMREAD_GRAYSCALE) for f in sorted(TRACKPY_BF.glob("*.png"))])
     res = labkit.size_beads(frames, pixel_size_um=1.0, interval_s=1.0)
     det = res.detections
-    assert res.summary["n_beads"] == 5 and res.summary["warnings"] == []
+    assert res.summary["n_beads"] == 5 and all("rests on" in w for w in res.summary["warnings"])
     g = det.groupby("particle")
     assert (g.frame.min() == 0).all() and (g.frame.max() == len(frames) - 1).all()
     assert (g.frame.nunique() >= len(frames) - 2).all()

@@ -119,3 +119,72 @@ def test_size_beads_recovers_a_bead_crossed_by_a_band():
     assert abs(bead.D_wet_cm2_s / truth.D_wet_cm2_s[0] - 1) < 0.15
     s = b.summary                                                    # the counts add up
     assert s["n_tracks"] == s["n_beads"] + s["n_short"] + s["n_joined"]
+
+
+def _still_beads(n_frames=8, jitter=0.1, seed=0):
+    """Detections of 40 still beads of radius 13 px packed 29 px apart (the hydrogel video's spacing), their
+    circles jittered by ``jitter`` px a frame (that video's circle-to-circle spread: a median of 0.057 r)."""
+    rng = np.random.default_rng(seed)
+    xy = np.array([(30 + 29 * i + 14.5 * (j % 2), 30 + 25 * j) for i in range(8) for j in range(5)], float)
+    rows = [(f, k, *(xy[k] + rng.normal(0, jitter, 2)), 13.0 + rng.normal(0, jitter))
+            for f in range(n_frames) for k in range(len(xy))]
+    return pd.DataFrame(rows, columns=["frame", "bead", "x_px", "y_px", "radius_px"])
+
+
+@pytest.mark.parametrize("frame", [0, 3, 7])
+def test_a_still_bead_s_failed_circle_on_one_frame_is_dropped(frame):
+    # one bead's circle on one frame (inside the stack, and at either end) pulled 5 px toward a gap with a radius
+    # 3.5 px large, as on the hydrogel video (0.47 r off): dropped; nothing else
+    from labkit.measure.beads import drop_transients
+
+    det = _still_beads()
+    bad = (det.frame == frame) & (det.bead == 17)
+    det.loc[bad, ["x_px", "y_px", "radius_px"]] += np.array([3.0, 4.0, 3.5])
+    kept, n = drop_transients(det)
+    assert n == 1 and not kept.index.isin(det.index[bad]).any() and len(kept) == len(det) - 1
+
+
+def test_beads_that_swell_fast_or_move_are_not_dropped():
+    from labkit.measure.beads import drop_transients
+
+    # a bead whose radius jumps by 20 % from frame 4 on (the start of a fast uptake): the frames around frame 4
+    # disagree, so it stays (as do its later frames, which agree with it)
+    det = _still_beads()
+    det.loc[(det.bead == 17) & (det.frame >= 4), "radius_px"] *= 1.2
+    assert drop_transients(det)[1] == 0
+    # every bead moving by 0.3 of its radius a frame (the frames around any frame disagree by 0.6 r)
+    det = _still_beads()
+    det["x_px"] += 0.3 * 13.0 * det.frame
+    assert drop_transients(det)[1] == 0
+    # a bead missed on the frames before and after: its own circle between is not taken for a neighbour's failure
+    det = _still_beads()
+    det = det[~((det.bead == 17) & det.frame.isin([2, 4]))]
+    assert drop_transients(det)[1] == 0
+
+
+def test_size_beads_keeps_one_track_through_a_one_frame_failure():
+    # the six swelling dye-rimmed beads; on frame 12 bead 0 is drawn 25 % larger and 0.3 r off (what a failed fit
+    # on one frame looks like to the tracking: 0.39 r from its circles of frames 11 and 13 in (x, y, r)). Its circle
+    # there contradicts theirs and is dropped, and the bead keeps one track over every frame, without that circle
+    # (looked for at the track's prediction, the drawn bead fails the recovery's 5 %). Without the drop it is
+    # linked into the track (and its fit)
+    from labkit.synth import render_beads
+
+    frames, c = _stack(n=24)
+    t = c[(c.particle == 0) & (c.frame == 12)].iloc[0]
+    yy, xx = np.mgrid[:frames.shape[1], :frames.shape[2]]
+    out = frames.copy()
+    out[12][np.hypot(xx - t.x_px, yy - t.y_px) < 1.4 * t.radius_px] = np.median(frames[12])
+    big, _ = render_beads(np.array([[t.x_px + 0.3 * t.radius_px, t.y_px]]), np.array([1.25 * t.radius_px]),
+                          np.ones(1), frames.shape[1:], rim_px=3.0, interior=0.5, photons=700, seed=9, background=0.0)
+    out[12] = np.where(np.hypot(xx - t.x_px - 0.3 * t.radius_px, yy - t.y_px) < 1.45 * t.radius_px,
+                       np.median(frames[12]) + big * (np.percentile(frames[12], 99.5) - np.median(frames[12])),
+                       out[12])
+    b = labkit.size_beads(out, pixel_size_um=PX, interval_s=1.0)
+    det = b.detections
+    near = det[np.hypot(det.x_px - t.x_px, det.y_px - t.y_px) < 0.5 * t.radius_px]
+    assert near.particle.nunique() == 1 and near.frame.min() == 0 and near.frame.max() == 23
+    assert b.summary["n_transient"] >= 1
+    assert not ((near.frame == 12) & ~near.recovered).any()
+    s = b.summary
+    assert s["n_tracks"] == s["n_beads"] + s["n_short"] + s["n_joined"]

@@ -378,10 +378,22 @@ def test_a_single_image_keeps_its_beads(tmp_path):
                                                       "overlay_first.png", "radii.png", "summary.json"]
 
 
+def test_a_scale_resting_on_one_bead_is_said():
+    # a scale measured from one bead (a frame with one bead in its middle) gets a warning naming the fix; the
+    # example image's 12 beads none (on 24 public frames 3 of the 5 scales that rested on one bead were wrong:
+    # `labkit.workflows.beadsizing._SCALE_FEW`)
+    one, _ = render_beads(np.array([[130.0, 100.0]]), np.array([15.0]), np.ones(1), (200, 260), seed=3)
+    res = labkit.size_beads(one[None], pixel_size_um=1.0, interval_s=1.0)
+    assert res.summary["n_beads"] == 1
+    assert any("rests on 1 bead of its best trial" in w and "--radius-range" in w for w in res.summary["warnings"])
+    res = labkit.size_beads(_example_image()[None], pixel_size_um=1.0, interval_s=1.0)
+    assert not any("rests on" in w for w in res.summary["warnings"])
+
+
 def test_no_track_long_enough_is_a_clear_outcome(tmp_path):
     # found by a new user's trial (2026-12-24): a stack whose beads jump between frames, or a min_track longer than
     # the stack, crashed in trackpy's link on an empty table (IndexError). A min_track over the stack's frames is
-    # refused, naming the allowed 1-N; beads that jump further than the search range (half their radius) on every
+    # refused, naming the allowed 1-N; beads that jump further than the search range (0.75 of their radius) on every
     # frame leave no track, which is said, and the outputs are written with no bead
     grid = np.array([[40.0 + 60 * i, 40.0 + 60 * j] for i in range(4) for j in range(3)])
     offsets = [(0, 0), (0, 30), (30, 0), (30, 30), (15, 15)]           # each frame's 21-42 px from the others'
