@@ -87,9 +87,9 @@ import numpy as np
 from labkit._validate import span_text
 from labkit.errors import ParameterError
 
-__all__ = ["detect_beads", "drop_short_tracks", "drop_transients", "exact_profile_radii", "hough_candidates",
-           "hough_settings", "noise_sigma", "radius_range_warnings", "recover_missed", "refine_circles",
-           "separation_seeds", "track_beads"]
+__all__ = ["bead_aspect", "detect_beads", "drop_short_tracks", "drop_transients", "exact_profile_radii",
+           "hough_candidates", "hough_settings", "noise_sigma", "radius_range_warnings", "recover_missed",
+           "refine_circles", "separation_seeds", "track_beads"]
 
 
 _HOUGH_PX = 27.0  # Hough runs on the frame shrunk until the smallest radius is this many px
@@ -2580,6 +2580,72 @@ def track_beads(detections, *, search_range_px, memory=3, radius_weight=1.0):
         cols = ["y", "x", "_r_scaled"]
     linked = tp.link(df, search_range=search_range_px, memory=memory, pos_columns=cols)
     return linked.drop(columns=["_r_scaled"], errors="ignore").rename(columns={"x": "x_px", "y": "y_px"})
+
+
+_ASPECT_WARN = 0.1  # bead_aspect: a median width over height farther than this from 1 is said (size_beads). Round
+#                    beads measured 1.000-1.001 (fluorescent_beads_dense.png 599 beads, _sparse.bmp 66, trackpy's
+#                    bulk_water 392, a biopixR ring-bead frame 29, benchmarks/bench_beads.py's 50 beads 47); that
+#                    frame stretched 1.33 times along x, 1.329; the hydrogel video of particletracker, 1.375
+_ASPECT_MIN_BEADS = 20  # ... over at least this many beads whose half-level region is their own
+
+
+def bead_aspect(img, det, *, polarity):
+    """The beads' median width over height: a check that the pixels are square.
+
+    Each bead's region above the half level between its centre (the median over a fifth of its radius) and the
+    5th percentile of the window 1.5 radii around it, the connected part holding its centre; a region that reaches
+    the window's border (merged with its neighbours through the contacts, as in dense packings of soft-edged beads)
+    is left out. Its width over height is the ratio of the standard deviations of its pixels' columns and rows
+    (for an ellipse with axes along them, the ratio of its axes). Round beads give 1; beads that look stretched
+    along x or y all alike (a video resized to another aspect ratio, a camera's non-square pixels) give the
+    stretch, which a circle fit averages into its radius.
+
+    Parameters
+    ----------
+    img : (M, N) array_like
+        The frame.
+    det : pandas.DataFrame
+        Its circles: ``x_px``, ``y_px``, ``radius_px``.
+    polarity : {"bright", "dark"}
+        The beads' polarity.
+
+    Returns
+    -------
+    aspect : float
+        The median width over height (NaN where no bead could be measured).
+    n : int
+        The beads measured.
+
+    Examples
+    --------
+    >>> from labkit.measure.beadscale import _example_image
+    >>> img = _example_image()            # 12 bright beads of radius 20 px
+    >>> det = detect_beads(img, radius_range_px=(15, 30))
+    >>> a, n = bead_aspect(img, det, polarity="bright")
+    >>> bool(abs(a - 1) < 0.01), n
+    (True, 12)
+    """
+    import cv2
+    from skimage.measure import label
+
+    g = cv2.GaussianBlur(np.asarray(img, np.float32), (0, 0), 1.0)
+    if polarity == "dark":
+        g = -g
+    h, w = g.shape
+    out = []
+    for x, y, r in det[["x_px", "y_px", "radius_px"]].to_numpy(float):
+        n, xi, yi, c = int(np.ceil(1.5 * r)), round(x), round(y), max(1, int(0.2 * r))
+        if xi - n < 0 or yi - n < 0 or xi + n > w - 1 or yi + n > h - 1:
+            continue
+        win = g[yi - n:yi + n + 1, xi - n:xi + n + 1]
+        half = 0.5 * (float(np.median(win[n - c:n + c + 1, n - c:n + c + 1])) + float(np.percentile(win, 5)))
+        lab = label(win > half)
+        m = lab == lab[n, n]
+        if lab[n, n] == 0 or m[0].any() or m[-1].any() or m[:, 0].any() or m[:, -1].any():
+            continue
+        yy, xx = np.nonzero(m)
+        out.append(float(np.std(xx) / np.std(yy)))
+    return (float(np.median(out)) if out else float("nan")), len(out)
 
 
 _TRANSIENT_AGREE = 0.1  # drop_transients: the bead's circles on the frames before and after agree within this fraction

@@ -48,6 +48,8 @@ class BeadAnalysis(Result):
         range used (``radius_range_um``,
         ``radius_range_source``: "measured" or "given"; ``radius_range_widened``: True
         where a measured range was widened to the first frame's refined radii), the ``polarity``,
+        ``bead_aspect`` (the first frame's beads' median width over height, `labkit.measure.beads.bead_aspect`;
+        None where none could be measured or the polarity was not known; a warning where it is off 1 by over 0.1),
         ``gap_model`` (whether touching beads were sized by the gap model),
         ``n_exact_profile`` (tracks sized by the exact blurred disk), the
         radii of the kept beads on the first and the last frame
@@ -244,6 +246,9 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
 
     from labkit.errors import ParameterError
     from labkit.measure.beads import (
+        _ASPECT_MIN_BEADS,
+        _ASPECT_WARN,
+        bead_aspect,
         detect_beads,
         drop_short_tracks,
         drop_transients,
@@ -388,6 +393,16 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                              "radius_range_um (--radius-range) and pixel_size_um (--pixel-size).")
     if range_source == "measured" or not range_warned:               # (a given range's error said once)
         warnings += radius_range_warnings(det, rng_px, pixel_size_um=px)
+    # square pixels: beads all stretched alike (a video resized to another aspect ratio) are fitted by circles whose
+    # radius averages the two axes, in pixels the calibration takes as square
+    d0 = det[det["frame"] == det["frame"].min()]
+    aspect, n_aspect = bead_aspect(st[int(d0["frame"].iloc[0])], d0, polarity=polarity) if polarity != "auto" \
+        else (float("nan"), 0)
+    if n_aspect >= _ASPECT_MIN_BEADS and abs(aspect - 1) > _ASPECT_WARN:
+        warnings.append(f"the beads are {aspect:.2f} times as wide as tall (the median of {n_aspect} beads' "
+                        "second moments, first frame with beads): the pixels may not be square (a video resized "
+                        "to another aspect ratio?), and each radius averages the two axes; resample the frames to "
+                        "square pixels, or check the camera.")
     # the search range: 0.75 of the beads' median radius (of the range's bottom, if that is larger; touching beads'
     # centres lie two radii apart, so it links no neighbour): a bead whose radius jumps by 20 % between two frames
     # at the start of its uptake stays one track (half the range's bottom alone, 3.5 px for beads of 14-19 px,
@@ -476,7 +491,8 @@ def size_beads(stack, *, radius_range_um=None, pixel_size_um=None, interval_s=No
                "n_good": len(good),
                "pixel_size_um": px, "interval_s": dt,
                "radius_range_um": [lo, hi], "radius_range_source": range_source,
-               "radius_range_widened": widened, "polarity": polarity, "gap_model": bool(gap_model),
+               "radius_range_widened": widened, "polarity": polarity,
+               "bead_aspect": None if not n_aspect else round(aspect, 4), "gap_model": bool(gap_model),
                "n_exact_profile": int(det.groupby("particle").exact_profile.first().sum()),
                "R_wet_um": ms("R_wet_um"), "S": ms("S"), "D_wet_cm2_s": ms("D_wet_cm2_s"), "edge": edge,
                "flatten_um": flatten_um, "warnings": warnings,

@@ -294,6 +294,44 @@ def test_disc_video_count_without_a_range():
     assert not _a_disk_holds_another_centre(d)
 
 
+HYDROGEL = Path(os.environ.get("LABKIT_HYDROGEL", "/nonexistent"))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not HYDROGEL.is_file(), reason="set LABKIT_HYDROGEL to particletracker's testdata/hydrogel.mp4")
+def test_hydrogel_video_found_and_tracked_without_a_range():
+    # the issue's dense monolayer of swelling hydrogel beads: particletracker's testdata/hydrogel.mp4
+    # (github.com/MikeSmithLabTeam/particletracker, MIT; 1280 x 720, 50 frames; not shipped here), about 640 dark
+    # beads with soft edges, which barely move. The issue: 62-210 circles a frame, most across two or three beads,
+    # no bead fitted. Frame 0 against the rater's two crops (tests/measure/data/hydrogel_frame0_eye.csv, 75 and 68
+    # beads): measured 74 of 75 and 68 of 68 found, 2 of 76 and 1 of 69 detections in the crops on no listed bead
+    # (their beads' centres just outside the crops), 635 in the frame, none holding another's centre; the beads
+    # 1.375 times as wide as tall (said in a warning). The 50 frames: 631-643 circles a frame, 655 tracks kept, 616
+    # from the first frame to the last (150 of them missing a frame), median radius 12.9 px on frame 0 and 13.7 px
+    # on frame 49 (the beads swell; the video ends before they stop: no good fit)
+    import pandas as pd
+
+    import labkit
+
+    eye = pd.read_csv(Path(__file__).parent / "data" / "hydrogel_frame0_eye.csv", comment="#")
+    res = labkit.size_beads(HYDROGEL, pixel_size_um=1.0, interval_s=1.0)
+    det = res.detections
+    f0 = det[det.frame == 0]
+    for crop, (x0, y0) in (("A", (500, 200)), ("B", (900, 400))):
+        e = eye[eye.crop == crop]
+        inside = f0[(f0.x_px >= x0) & (f0.x_px < x0 + 256) & (f0.y_px >= y0) & (f0.y_px < y0 + 256)]
+        found, off, _ = _hits(inside, e[["x_px", "y_px"]].to_numpy(), 6.5, 0, (720, 1280))   # half a radius
+        assert found >= 0.9 * len(e) and off < 0.05 * len(inside)
+    assert not _a_disk_holds_another_centre(f0)
+    assert 1.3 < res.summary["bead_aspect"] < 1.45
+    assert any("times as wide as tall" in w for w in res.summary["warnings"])
+    n = det.frame.nunique()
+    g = det.groupby("particle")
+    per_frame = det.groupby("frame").size()
+    assert per_frame.min() >= 0.9 * 643                                          # 643: the most measured a frame
+    assert ((g.frame.min() == 0) & (g.frame.max() == n - 1)).sum() >= 0.9 * per_frame.median()   # measured 0.97
+
+
 TRACKPY_BF = Path(os.environ.get("LABKIT_TRACKPY_BF", "/nonexistent"))
 
 

@@ -461,3 +461,20 @@ def test_beads_that_develop_bright_cores_keep_choosing_their_path():
     dist, k = cKDTree(pos).query(d[["x_px", "y_px"]].to_numpy())
     hit = dist < 0.5 * rad[k]
     assert len(set(k[hit].tolist())) >= 0.9 * len(pos) and (~hit).sum() < 0.05 * len(d)
+
+
+def test_beads_stretched_along_x_are_said():
+    # a frame whose beads all look 1.33 times as wide as tall (the example's beads resized to 4:3 along x, as a video
+    # of 960 px resized to 1280 would show them; the hydrogel video of particletracker measures 1.375): a warning
+    # naming the stretch and the fix, the aspect in the summary; the frame itself measures 1 and has no warning
+    import cv2
+
+    pos = np.array([[40.0 + 45 * i, 40.0 + 45 * j] for i in range(7) for j in range(5)])
+    img, _ = render_beads(pos, np.full(len(pos), 15.0), np.ones(len(pos)), (240, 360), seed=2)
+    res = labkit.size_beads(img[None], pixel_size_um=1.0, interval_s=1.0)
+    assert abs(res.summary["bead_aspect"] - 1) < 0.01
+    assert not any("times as wide as tall" in w for w in res.summary["warnings"])
+    wide = cv2.resize(img, None, fx=1.33, fy=1.0, interpolation=cv2.INTER_LINEAR)
+    res = labkit.size_beads(wide[None], pixel_size_um=1.0, interval_s=1.0)
+    assert abs(res.summary["bead_aspect"] - 1.33) < 0.03                     # within the stretch's interpolation
+    assert any("times as wide as tall" in w and "square pixels" in w for w in res.summary["warnings"])
