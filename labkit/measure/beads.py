@@ -2179,7 +2179,7 @@ def _forward_model_sizes(img, xi, yi, ri, partial, forward_model, others=None):
 
 
 def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
-                 forward_model="auto", candidates="auto", gap_model=False, small_model=True):
+                 forward_model="auto", candidates="auto", gap_model=False, small_model=True, dim_edge=True):
     """Beads in one frame: centres and sub-pixel radii, px, one row per bead.
 
     Candidates (distance-transform seeds, filled rims or Hough's circles), the ray refinement
@@ -2258,6 +2258,12 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         for packings, whose beads touch). False: the refined radii (also
         `labkit.measure.beadscale.estimate_bead_scale`'s trials on shrunk
         frames).
+    dim_edge : bool, optional
+        Default True: in a vignetted field of bright beads (their levels falling toward the
+        packing's edge), the dim beads at the field's edge, which show only a lit cap, are
+        added as partly seen beads (``partial``, ``n_edge`` 0): scale-space blobs of the log
+        frame outside the kept beads' hull, each circle placed by the cap's sharp side
+        (`labkit.measure._dimedge`). False: not looked for.
 
     Returns
     -------
@@ -2282,7 +2288,10 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
         - ``partial`` (bool): a partly seen bead, its circle fitted to the arc of its edge
           that is seen (at least 120 degrees on at least 20 rays; ``n_edge`` counts those
           rays, ``edge_rms_px`` their rms): its radius is less certain (2-6 % small on the
-          synthetic half-lit beads of ``tests/measure/test_beads_partial.py``).
+          synthetic half-lit beads of ``tests/measure/test_beads_partial.py``). With ``n_edge``
+          0 (and ``edge_rms_px`` NaN): a dim bead at a vignetted field's edge (``dim_edge``),
+          its circle the scale-space blob's radius placed by the lit cap's sharp side (on the
+          synthetic field stops there, 0.15-0.51 r off and 0.75-1.08 of the radius).
 
         ``attrs["filled"]`` is True where the beads are filled rims (radii half-way across the
         rim's band; `exact_profile_radii` fits none of them).
@@ -2385,11 +2394,11 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
     with _smoothing_cache():
         return _detect_beads(frame, radius_range_px=radius_range_px, polarity=polarity, edge=edge,
                              flatten_px=flatten_px, refine=refine, forward_model=forward_model, candidates=candidates,
-                             gap_model=gap_model, small_model=small_model)
+                             gap_model=gap_model, small_model=small_model, dim_edge=dim_edge)
 
 
 def _detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatten_px=None, refine=True,
-                  forward_model="auto", candidates="auto", gap_model=False, small_model=True):
+                  forward_model="auto", candidates="auto", gap_model=False, small_model=True, dim_edge=True):
     """`detect_beads` itself (within `_smoothing_cache`)."""
     import pandas as pd
 
@@ -2513,10 +2522,22 @@ def _detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatt
         # plain beads a few blur widths across: the exact blurred disk's radius (`_small_passes`)
         r[idx] = _small_passes(img, x[idx], y[idx], r[idx], partial[idx] | rim[idx].astype(bool) | model[idx],
                                polarity)[0]
-    out = _with_path(pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx],
-                                   "hough_radius_px": cand[idx, 2], "n_edge": n_edge[idx].astype(int),
-                                   "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool), "model": model[idx],
-                                   "partial": partial[idx]}), path)
+    out = pd.DataFrame({"x_px": x[idx], "y_px": y[idx], "radius_px": r[idx],
+                        "hough_radius_px": cand[idx, 2], "n_edge": n_edge[idx].astype(int),
+                        "edge_rms_px": rms[idx], "rim": rim[idx].astype(bool), "model": model[idx],
+                        "partial": partial[idx]})
+    if path == "seeds" and polarity == "bright" and dim_edge and len(idx):
+        # the dim beads at a vignetted field's edge, which no edge fit sizes (`labkit.measure._dimedge`): partly
+        # seen beads, their circle placed by the lit cap's sharp side
+        from labkit.measure._dimedge import dim_edge_beads
+
+        add = dim_edge_beads(img, x[idx], y[idx], r[idx], partial[idx], noise)
+        if len(add):
+            out = pd.concat([out, pd.DataFrame({"x_px": add[:, 0], "y_px": add[:, 1], "radius_px": add[:, 2],
+                                                "hough_radius_px": add[:, 3], "n_edge": 0, "edge_rms_px": np.nan,
+                                                "rim": False, "model": False, "partial": True})], ignore_index=True)
+            out = out.sort_values(["y_px", "x_px"], ignore_index=True)
+    out = _with_path(out, path)
     out.attrs["filled"] = filled                # (filled rims' radii are the rim's band's middle: no small-bead fit)
     return out
 

@@ -32,6 +32,14 @@ def _aperture_frame(seed, R=20.0, n=420, ap=140.0, w=25.0):
 def test_half_lit_beads_at_the_aperture_edge_are_found_by_their_arc(seed):
     img, pos, rad, rho = _aperture_frame(seed)
     d = detect_beads(img, radius_range_px=(14, 28), polarity="bright")
+    # the dim-edge pass's circles (n_edge 0: beads further out, mostly in the dark, placed by their lit cap's sharp
+    # side) within 0.3 of the radius and 15 % of it (measured on seeds 0-2: 12 a frame, at most 0.27 r off, radii
+    # 0.88-0.97); the rest as before
+    dim = d[d.n_edge == 0]
+    dd = np.hypot(dim.x_px.to_numpy()[:, None] - pos[None, :, 0], dim.y_px.to_numpy()[:, None] - pos[None, :, 1])
+    kd = dd.argmin(axis=1)
+    assert np.all(dd.min(axis=1) < 0.3 * rad[kd]) and np.all(np.abs(dim.radius_px.to_numpy() / rad[kd] - 1) < 0.15)
+    d = d[d.n_edge > 0]
     dist = np.hypot(d.x_px.to_numpy()[:, None] - pos[None, :, 0], d.y_px.to_numpy()[:, None] - pos[None, :, 1])
     k, dmin = dist.argmin(axis=1), dist.min(axis=1)
     on_bead = dmin < 0.25 * rad[k]
@@ -93,3 +101,46 @@ def test_a_dim_bead_beside_bright_ones_is_found_from_its_off_centre_seed(level, 
     k = dist.argmin(axis=1)
     assert len(d) == 4 and (dist.min(axis=1) < 2.0).all() and set(k) == {0, 1, 2, 3}
     assert np.abs(d.radius_px.to_numpy() - rad[k]).max() < 0.5
+
+
+def _lit_field(lit=True, seed=0):
+    """Bright beads of radius 30 px (5 % polydisperse, gaps 2 px) on 600 x 800 px, seen through a field stop: the
+    light ``0.5 erfc((rho - 250) / 40)`` of the distance from the middle (``lit=False``: uniform), blur 2 px,
+    300 photons, scaled to 8 bits; and the true centres and radii."""
+    from scipy.special import erfc
+
+    from labkit.synth import render_beads
+    from labkit.synth._placement import dense_disks
+
+    rng = np.random.default_rng(seed)
+    shape = (600, 800)
+    pos, rad = dense_disks(shape, 30.0, 0.05, rng, gap=2.0)
+    clean, _ = render_beads(pos, rad, np.ones(len(pos)), shape, photons=0, read_noise=0, background=0.2, blur_px=2.0)
+    yy, xx = np.mgrid[:shape[0], :shape[1]]
+    light = 0.5 * erfc((np.hypot(xx - 400, yy - 300) - 250) / 40) if lit else np.ones(shape)
+    img = rng.poisson(clean * light * 300) / 300 + rng.normal(0, 0.01, shape)
+    return (img / img.max() * 255).astype(np.float32), pos, rad
+
+
+def test_dim_beads_at_a_vignetted_field_s_edge_are_added_on_beads():
+    # the dim-edge pass (labkit.measure._dimedge) on a synthetic field stop: every circle it adds lies on a true
+    # bead in the fade (light under a half), its centre within 0.6 of the radius and its radius 0.7-1.15 of the
+    # true one (measured on seed 0: 9 circles, 0.23-0.51 r off, the circle placed by the lit cap's sharp side, and
+    # 0.75-1.08 of the radius); the same beads lit evenly get none (the pass's vignetting gate)
+    from scipy.special import erfc
+
+    from labkit.measure.beadscale import estimate_bead_scale
+
+    img, pos, rad = _lit_field()
+    s = estimate_bead_scale(img)
+    det = detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
+    add = det[det.n_edge == 0]
+    assert len(add) >= 5 and add.partial.all()
+    d = np.hypot(add.x_px.to_numpy()[:, None] - pos[:, 0], add.y_px.to_numpy()[:, None] - pos[:, 1])
+    j = d.argmin(axis=1)
+    assert np.all(d[np.arange(len(add)), j] < 0.6 * rad[j])
+    assert np.all((add.radius_px.to_numpy() / rad[j] > 0.7) & (add.radius_px.to_numpy() / rad[j] < 1.15))
+    assert np.all(0.5 * erfc((np.hypot(pos[j, 0] - 400, pos[j, 1] - 300) - 250) / 40) < 0.5)
+    flat, _, _ = _lit_field(lit=False)
+    s = estimate_bead_scale(flat)
+    assert (detect_beads(flat, radius_range_px=s.radius_range_px, polarity=s.polarity).n_edge > 0).all()

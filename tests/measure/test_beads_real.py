@@ -126,14 +126,15 @@ def test_dense_bright_beads_the_clear_ones():
 
 @needs_real
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15 not met: 62 of the 76 beads both raters count (clear and dim) "
-                   "found; 11 of the 13 dim ones at the vignetting's edge are missed (docs/beads.md)")
 def test_dense_bright_beads_count():
     # the issue's target on dense_beads_mono.jpg: at least 90 % of the clear and dim beads of the hand list (76 since
     # the second, blind rating of 2026-12-24: 63 clear, 13 dim), fewer than 5 % of the detections false. Measured
-    # 2026-12-23: 62 found (60 clear, 2 dim), 1 false of 63 (2026-12-24, against the 76: the same). The dim beads
-    # have no seed (the seeds' mask ends at the lit disc); seeds from the log of the frame reach them, but their arc
-    # fit finds the lit part's inner edge on most (a circle too small): with those seeds 66, and 105 on the poly photo.
+    # 2026-12-23: 62 found (60 clear, 2 dim), 1 false of 63: the dim beads at the vignetting's edge had no seed
+    # (the seeds' mask ends at the lit field) and every edge fit found the lit cap's inner edge. With the dim-edge
+    # pass (labkit.measure._dimedge, 2026-12-24): 71 of the 76 (62 clear, 9 dim; 93 %), 2 false of 73 (2.7 %):
+    # the circle on the lit part of the large bead at (122, 403), 26 % small, and one 0.61 of its radius off the dim
+    # bead (60, 745) (the second rater put that bead's centre 22 px from the listed one, toward this circle).
+    # Without the pass (dim_edge=False) this fails.
     _, d = _auto(_frame("dense_beads_mono.jpg"))
     eye = _eye("dense_beads_mono")
     found, false = _score(d, eye)
@@ -157,8 +158,10 @@ def test_polydisperse_bright_beads_count():
     # %, and 3 false of 136 (2.2 %): across two small beads and a gap at (290, 861), one 17 px larger than the dim
     # bead at (1350, 370) at (1324, 363), one in a gap at (773, 90). Of the first rating's false ones, two were on
     # beads whose listed centres were off (now moved: (989, 74), (1221, 344)) and one on the small bead deeper in
-    # the pile at (1077, 358), which the second rater counts. The margin is one bead: library versions have moved
-    # this photo's count by up to 7 circles (the test below).
+    # the pile at (1077, 358), which the second rater counts. With the dim-edge pass (2026-12-24): 130 (128 clear,
+    # 2 dim; 92 %), 5 false of 143 (3.5 %); of its 7 circles 2 are on listed beads, 3 on beads the third batch's
+    # rater counts (doubtful, header), 2 false: (1354, 1058), "no", and (1213, 97), "doubtful". Library versions
+    # have moved this photo's count by up to 7 circles (the test below).
     _, d = _auto(_frame("dense_beads_poly.jpg"))
     eye = _eye("dense_beads_poly")
     found, false = _score(d, eye)
