@@ -308,10 +308,10 @@ def test_hydrogel_video_found_and_tracked_without_a_range():
     # beads with soft edges, which barely move. The issue: 62-210 circles a frame, most across two or three beads,
     # no bead fitted. Frame 0 against the rater's two crops (tests/measure/data/hydrogel_frame0_eye.csv, 75 and 68
     # beads): measured 74 of 75 and 68 of 68 found, 2 of 76 and 1 of 69 detections in the crops on no listed bead
-    # (their beads' centres just outside the crops), 635 in the frame, none holding another's centre; the beads
-    # 1.375 times as wide as tall (said in a warning). The 50 frames: 631-643 circles a frame, 655 tracks kept, 616
-    # from the first frame to the last (150 of them missing a frame), median radius 12.9 px on frame 0 and 13.7 px
-    # on frame 49 (the beads swell; the video ends before they stop: no good fit)
+    # (their centres on the crops' borders, x = 500.0, 754.8, 900.4), 635 in the frame, none holding another's
+    # centre; the beads 1.375 times as wide as tall (said in a warning). The 50 frames: 631-643 circles a frame,
+    # 655 tracks kept, 616 from the first frame to the last (150 of them missing a frame), median radius 12.9 px on
+    # frame 0 and 13.7 px on frame 49 (the beads swell; the video ends before they stop: no good fit)
     import pandas as pd
 
     import labkit
