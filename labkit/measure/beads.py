@@ -2291,7 +2291,7 @@ def detect_beads(frame, *, radius_range_px, polarity="auto", edge="auto", flatte
           synthetic half-lit beads of ``tests/measure/test_beads_partial.py``). With ``n_edge``
           0 (and ``edge_rms_px`` NaN): a dim bead at a vignetted field's edge (``dim_edge``),
           its circle the scale-space blob's radius placed by the lit cap's sharp side (on the
-          synthetic field stops there, 0.15-0.51 r off and 0.75-1.08 of the radius).
+          synthetic field stops there, 0.15-0.51 r off and 0.72-1.04 of the radius).
 
         ``attrs["filled"]`` is True where the beads are filled rims (radii half-way across the
         rim's band; `exact_profile_radii` fits none of them).

@@ -126,7 +126,7 @@ def test_dim_beads_at_a_vignetted_field_s_edge_are_added_on_beads():
     # the dim-edge pass (labkit.measure._dimedge) on a synthetic field stop: every circle it adds lies on a true
     # bead in the fade (light under a half), its centre within 0.6 of the radius and its radius 0.7-1.15 of the
     # true one (measured on seed 0: 9 circles, 0.23-0.51 r off, the circle placed by the lit cap's sharp side, and
-    # 0.75-1.08 of the radius); the same beads lit evenly get none (the pass's vignetting gate)
+    # 0.72-1.04 of the radius); the same beads lit evenly get none (the pass's vignetting gate)
     from scipy.special import erfc
 
     from labkit.measure.beadscale import estimate_bead_scale
