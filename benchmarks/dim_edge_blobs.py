@@ -1,9 +1,12 @@
 """Scale-space blobs of the log frame as the circles of the dim beads at the vignetting's edge (docs/beads.md, dense
-packings). Tried on 2026-12-24 and not taken into `detect_beads`; this script gives the numbers quoted there.
+packings): the variants tried on 2026-12-24, and the numbers quoted there. The ``valley`` variant, with three more
+gates (a vignetted field, candidates outside the kept centres' hull, a radius of at least 0.6 of the median, the
+contrast in noise standard deviations), became `detect_beads`' dim-edge pass (`labkit.measure._dimedge`, whose log
+frame, candidate test and valley circle this script uses).
 
     python benchmarks/dim_edge_blobs.py [--others]
 
-After `detect_beads` (the range and polarity of `estimate_bead_scale`, as the tests' ``_auto``):
+After `detect_beads(dim_edge=False)` (the range and polarity of `estimate_bead_scale`, as the tests' ``_auto``):
 
 1. the log frame ``log(max(f - p1, 0) + 0.02 (p99 - p1))`` of the frame quartered by area averaging (the log turns
    the vignetting's factor into an offset; the averaging first, so that the small offset does not lift the noise of
@@ -45,48 +48,34 @@ from skimage.feature import blob_log, peak_local_max
 from skimage.measure import CircleModel, ransac
 
 from labkit.io import open_stack
+from labkit.measure._dimedge import _QUARTER, _log_frame, _ring_level, _valley_circle
 from labkit.measure.beads import detect_beads
 from labkit.measure.beadscale import estimate_bead_scale
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "measure"))
 from test_beads_real import REAL, _eye, _score
 
-F = 4              # the quartering
+F = _QUARTER        # the quartering (the pass's)
 
 
 def log_frame(img, d):
-    """The quartered log frame with the kept circles filled, their mask (full and quartered), ``r``."""
-    kx, ky, kr = (d[c].to_numpy(float) for c in ("x_px", "y_px", "radius_px"))
-    m = np.zeros(img.shape, np.uint8)
-    for x, y, r in zip(kx, ky, kr, strict=True):
-        cv2.circle(m, (round(x), round(y)), round(r), 255, -1)
-    p1, p99 = np.percentile(img, [1, 99])
-    s = cv2.resize(img, None, fx=1 / F, fy=1 / F, interpolation=cv2.INTER_AREA)
-    ms = cv2.resize(m, None, fx=1 / F, fy=1 / F, interpolation=cv2.INTER_AREA) > 0
-    lg = np.log(np.maximum(s - p1, 0) + 0.02 * (p99 - p1)).astype(np.float32)
-    lg[ms] = np.percentile(lg[~ms], 10)
+    """The quartered frame, its log frame with the kept circles filled (0-1), their mask (full and quartered), ``r``:
+    `labkit.measure._dimedge._log_frame`, the pass's own."""
     part = d.partial.to_numpy(bool) if "partial" in d else np.zeros(len(d), bool)
-    return s, lg, m, ms, float(np.median(kr[~part] if (~part).any() else kr))
+    return _log_frame(np.asarray(img, np.float32), *(d[c].to_numpy(float) for c in ("x_px", "y_px", "radius_px")),
+                      part)
 
 
 def gated(s, ms, cy, cx, rad, med):
-    """The candidate's features on the quartered frame (centre, radius in its pixels), or None."""
-    yy, xx = np.ogrid[:s.shape[0], :s.shape[1]]
-    q = (yy - cy) ** 2 + (xx - cx) ** 2
-    dsk, inner = q <= rad**2, (q <= (0.5 * rad) ** 2) & ~ms
-    ring = (q <= (1.5 * rad) ** 2) & ~dsk & ~ms
-    if not inner.any() or not ring.any():
-        return None
-    bg = np.percentile(s[ring], 20)
-    con = np.median(s[inner]) - bg
-    if ms[dsk].mean() < 0.2 and con > 10 and rad * F >= 0.5 * med:
-        return dict(x=cx * F + (F - 1) / 2, y=cy * F + (F - 1) / 2, r=rad * F, bg=bg)
-    return None
+    """The candidate's circle on the full frame and its ring's level, or None: the pass's own test
+    (`labkit.measure._dimedge._ring_level`) with this script's gates, a radius of half the median and a contrast of
+    10 grey levels (the pass's: 0.6 and 13 noise standard deviations)."""
+    bg = _ring_level(s, ms, cy, cx, rad, med, 0.5, 10.0)
+    return None if bg is None else dict(x=cx * F + (F - 1) / 2, y=cy * F + (F - 1) / 2, r=rad * F, bg=bg)
 
 
 def blob_candidates(img, d):
     s, lg, m, ms, med = log_frame(img, d)
-    lg = (lg - lg.min()) / (lg.max() - lg.min())
     b = blob_log(lg, min_sigma=0.4 * med / np.sqrt(2) / F, max_sigma=1.2 * med / np.sqrt(2) / F, num_sigma=12,
                  threshold=0.05, overlap=0.3)
     c = [gated(s, ms, cy, cx, sg * np.sqrt(2), med) for cy, cx, sg in b]
@@ -114,22 +103,6 @@ def _outward(c0, bx, by):
     e = np.array([bx - c0[0], by - c0[1]], float)
     e /= np.hypot(*e)
     return e, np.array([-e[1], e[0]])
-
-
-def valley_circle(g, m, c0, bx, by, br):
-    e, _ = _outward(c0, bx, by)
-    s = np.arange(0, 1.5 * br, 1.0)
-    X, Y = (bx - s * e[0]).astype(np.float32)[None], (by - s * e[1]).astype(np.float32)[None]
-    p = cv2.remap(g, X, Y, cv2.INTER_LINEAR, borderValue=np.nan)[0]
-    into = cv2.remap(m, X, Y, cv2.INTER_NEAREST, borderValue=255)[0] > 0
-    if into.any():
-        p = p[:np.argmax(into) + 3]
-    if len(p) < 3 or not np.isfinite(p).any():
-        return None
-    j = int(np.nanargmin(p))
-    if j == 0:
-        return None
-    return bx + (br - s[j]) * e[0], by + (br - s[j]) * e[1], br
 
 
 def chord_circle(g, m, c0, bx, by, br, bg):
@@ -183,7 +156,7 @@ def added(img, d, how):
             continue
         if min(b.x, b.y, img.shape[1] - 1 - b.x, img.shape[0] - 1 - b.y) < 0.5 * b.r and how != "chords":
             continue
-        v = valley_circle(g, m, c0, b.x, b.y, b.r) if how != "chords" else None
+        v = _valley_circle(g, m, np.asarray(c0, float), b.x, b.y, b.r) if how != "chords" else None
         c = chord_circle(g, m, c0, b.x, b.y, b.r, b.bg) if how != "valley" else None
         if how == "valley" and v is not None:
             out.append(v)
@@ -197,7 +170,7 @@ def added(img, d, how):
 
 def _auto(img):
     s = estimate_bead_scale(img)
-    return detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity)
+    return detect_beads(img, radius_range_px=s.radius_range_px, polarity=s.polarity, dim_edge=False)
 
 
 def main():

@@ -71,24 +71,14 @@ def _vignetting(img, x, y, r):
     return float(np.exp(np.linalg.lstsq(a, np.log(lv), rcond=None)[0][1]))
 
 
-def dim_edge_beads(img, x, y, r, partial, noise):
-    """The circles of the dim beads at a vignetted field's edge, ``(K, 4)`` rows ``(x, y, r, blob_r)``, px.
-
-    ``x, y, r, partial``: the bright beads `detect_beads` kept; ``noise``: the frame's noise standard deviation
-    (`labkit.measure.beads.noise_sigma`). Empty where the field is not vignetted (the module docstring).
-    """
+def _log_frame(img, x, y, r, partial):
+    """The quartered frame ``s``, its log with the kept circles filled and scaled to 0-1 (step 2), the kept
+    circles' mask at full size and quartered, and the median radius of the wholly seen kept beads; None where the
+    kept circles cover the whole quartered frame."""
     import cv2
-    from scipy.spatial import Delaunay
-    from skimage.feature import blob_log
 
-    none = np.empty((0, 4))
-    img = np.asarray(img, np.float32)
-    x, y, r = (np.asarray(v, float) for v in (x, y, r))
-    if len(x) < _MIN_KEPT or _vignetting(img, x, y, r) >= _VIGNETTED:
-        return none
     whole = ~np.asarray(partial, bool)
     med = float(np.median(r[whole] if whole.any() else r))
-    h, w = img.shape
     m = np.zeros(img.shape, np.uint8)
     for xk, yk, rk in zip(x, y, r, strict=True):
         cv2.circle(m, (round(xk), round(yk)), round(rk), 255, -1)
@@ -96,47 +86,91 @@ def dim_edge_beads(img, x, y, r, partial, noise):
     f = _QUARTER
     s = cv2.resize(img, None, fx=1 / f, fy=1 / f, interpolation=cv2.INTER_AREA)
     ms = cv2.resize(m, None, fx=1 / f, fy=1 / f, interpolation=cv2.INTER_AREA) > 0
-    lg = np.log(np.maximum(s - p1, 0) + 0.02 * (p99 - p1)).astype(np.float32)
     if ms.all():
-        return none
+        return None
+    lg = np.log(np.maximum(s - p1, 0) + 0.02 * (p99 - p1)).astype(np.float32)
     lg[ms] = np.percentile(lg[~ms], 10)
     lg = (lg - lg.min()) / max(float(lg.max() - lg.min()), 1e-9)
+    return s, lg, m, ms, med
+
+
+def _ring_level(s, ms, cy, cx, rad, med, min_radius, min_contrast):
+    """The 20th percentile of a blob's ring (1-1.5 radii, kept circles masked) where the blob at ``(cx, cy)``,
+    radius ``rad`` (quartered px) is a candidate (step 2: covered under a fifth by kept circles, radius at least
+    ``min_radius`` of ``med``, inside half its radius over the ring by more than ``min_contrast`` grey levels);
+    else None."""
+    yy, xx = np.ogrid[:s.shape[0], :s.shape[1]]
+    q = (yy - cy) ** 2 + (xx - cx) ** 2
+    dsk, inner = q <= rad**2, (q <= (0.5 * rad) ** 2) & ~ms
+    ring = (q <= (1.5 * rad) ** 2) & ~dsk & ~ms
+    if not inner.any() or not ring.any() or ms[dsk].mean() >= 0.2 or rad * _QUARTER < min_radius * med:
+        return None
+    bg = float(np.percentile(s[ring], 20))
+    return bg if np.median(s[inner]) - bg > min_contrast else None
+
+
+def _valley_circle(g, m, c0, bx, by, br):
+    """The blob's circle ``(x, y, r)`` moved outward from ``c0`` (the kept beads' centroid) until its inner edge
+    lies on the deepest point of ``g`` (the frame smoothed 2 px) between its centre and 1.5 radii inward, stopping
+    3 px into the kept circles' mask ``m`` (step 3); None without such a valley."""
+    import cv2
+
+    e = np.array([bx, by], float) - c0
+    e /= max(np.hypot(*e), 1e-9)
+    step = np.arange(0, 1.5 * br, 1.0)
+    px = (bx - step * e[0]).astype(np.float32)[None]
+    py = (by - step * e[1]).astype(np.float32)[None]
+    prof = cv2.remap(g, px, py, cv2.INTER_LINEAR, borderValue=np.nan)[0]
+    into = cv2.remap(m, px, py, cv2.INTER_NEAREST, borderValue=255)[0] > 0
+    if into.any():
+        prof = prof[:np.argmax(into) + 3]
+    if len(prof) < 3 or not np.isfinite(prof).any():
+        return None
+    j = int(np.nanargmin(prof))
+    if j == 0:                                                       # no valley inward
+        return None
+    return bx + (br - step[j]) * e[0], by + (br - step[j]) * e[1], br
+
+
+def dim_edge_beads(img, x, y, r, partial, noise):
+    """The circles of the dim beads at a vignetted field's edge, ``(K, 4)`` rows ``(x, y, r, blob_r)``, px.
+
+    ``x, y, r, partial``: the bright beads `detect_beads` kept; ``noise``: the frame's noise standard deviation
+    (`labkit.measure.beads.noise_sigma`). Empty where the field is not vignetted (the module docstring).
+    """
+    from scipy.spatial import Delaunay
+    from skimage.feature import blob_log
+
+    from labkit.measure.beads import _smoothed
+
+    none = np.empty((0, 4))
+    img = np.asarray(img, np.float32)
+    x, y, r = (np.asarray(v, float) for v in (x, y, r))
+    if len(x) < _MIN_KEPT or _vignetting(img, x, y, r) >= _VIGNETTED:
+        return none
+    prep = _log_frame(img, x, y, r, partial)
+    if prep is None:
+        return none
+    s, lg, m, ms, med = prep
+    f, (h, w) = _QUARTER, img.shape
     blobs = blob_log(lg, min_sigma=0.4 * med / np.sqrt(2) / f, max_sigma=1.2 * med / np.sqrt(2) / f, num_sigma=12,
                      threshold=0.05, overlap=0.3)
     hull = Delaunay(np.c_[x, y]) if len(x) >= 3 else None
-    yy, xx = np.ogrid[:s.shape[0], :s.shape[1]]
-    g = cv2.GaussianBlur(img, (0, 0), 2.0)
+    g = _smoothed(img, 2.0)
     c0 = np.array([x.mean(), y.mean()])
     out = []
     for cy, cx, sg in blobs:
         rad = sg * np.sqrt(2)
-        q = (yy - cy) ** 2 + (xx - cx) ** 2
-        dsk, inner = q <= rad**2, (q <= (0.5 * rad) ** 2) & ~ms
-        ring = (q <= (1.5 * rad) ** 2) & ~dsk & ~ms
-        if not inner.any() or not ring.any() or ms[dsk].mean() >= 0.2 or rad * f < _MIN_RADIUS * med:
-            continue
-        if np.median(s[inner]) - np.percentile(s[ring], 20) <= _CONTRAST * noise:
+        if _ring_level(s, ms, cy, cx, rad, med, _MIN_RADIUS, _CONTRAST * noise) is None:
             continue
         bx, by, br = cx * f + (f - 1) / 2, cy * f + (f - 1) / 2, rad * f
         if hull is not None and hull.find_simplex([bx, by]) >= 0:   # inside the packing: a gap, not the field's edge
             continue
         if min(bx, by, w - 1 - bx, h - 1 - by) < 0.5 * br:
             continue
-        e = np.array([bx, by]) - c0
-        e /= max(np.hypot(*e), 1e-9)
-        step = np.arange(0, 1.5 * br, 1.0)
-        px = (bx - step * e[0]).astype(np.float32)[None]
-        py = (by - step * e[1]).astype(np.float32)[None]
-        prof = cv2.remap(g, px, py, cv2.INTER_LINEAR, borderValue=np.nan)[0]
-        into = cv2.remap(m, px, py, cv2.INTER_NEAREST, borderValue=255)[0] > 0
-        if into.any():
-            prof = prof[:np.argmax(into) + 3]
-        if len(prof) < 3 or not np.isfinite(prof).any():
-            continue
-        j = int(np.nanargmin(prof))
-        if j == 0:                                                   # no valley inward
-            continue
-        out.append((bx + (br - step[j]) * e[0], by + (br - step[j]) * e[1], br, br))
+        c = _valley_circle(g, m, c0, bx, by, br)
+        if c is not None:
+            out.append((*c, br))
     kept = []
     for c in out:                                                    # one circle a bead among the added ones
         if all(np.hypot(c[0] - k[0], c[1] - k[1]) >= 0.8 * (c[2] + k[2]) for k in kept):

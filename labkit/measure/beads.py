@@ -2646,12 +2646,11 @@ def bead_aspect(img, det, *, polarity):
     >>> bool(abs(a - 1) < 0.01), n
     (True, 12)
     """
-    import cv2
     from skimage.measure import label
 
-    g = cv2.GaussianBlur(np.asarray(img, np.float32), (0, 0), 1.0)
+    g = _smoothed(np.asarray(img, np.float32), 1.0)
     if polarity == "dark":
-        g = -g
+        g = -g                                                       # (a new array: the cached one stays as it is)
     h, w = g.shape
     out = []
     for x, y, r in det[["x_px", "y_px", "radius_px"]].to_numpy(float):
@@ -2722,9 +2721,7 @@ def drop_transients(detections):
     order = sorted(frames)
     xyr = {f: g[["x_px", "y_px", "radius_px"]].to_numpy(float) for f, g in frames.items()}
     drop = []
-    for k, f in enumerate(order):
-        if len(order) < 3:
-            break
+    for k, f in enumerate(order if len(order) >= 3 else []):
         # the frames around it: the one before and the one after, or at either end the next (previous) two; only
         # frames one step apart, so that a gap in the frames (none detected) is not taken for a still bead
         pair = (order[k - 1], order[k + 1]) if 0 < k < len(order) - 1 else \
