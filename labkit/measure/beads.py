@@ -2637,6 +2637,11 @@ def bead_aspect(img, det, *, polarity):
     n : int
         The beads measured.
 
+    Raises
+    ------
+    ParameterError
+        ``polarity`` not ``"bright"`` or ``"dark"``.
+
     Examples
     --------
     >>> from labkit.measure.beadscale import _example_image
@@ -2648,6 +2653,9 @@ def bead_aspect(img, det, *, polarity):
     """
     from skimage.measure import label
 
+    if polarity not in ("bright", "dark"):
+        raise ParameterError(f"polarity must be 'bright' or 'dark', got {polarity!r}: the beads' own (e.g. "
+                             "estimate_bead_scale's).")
     g = _smoothed(np.asarray(img, np.float32), 1.0)
     if polarity == "dark":
         g = -g                                                       # (a new array: the cached one stays as it is)
@@ -2704,6 +2712,11 @@ def drop_transients(detections):
     n_dropped : int
         The rows dropped.
 
+    Raises
+    ------
+    ParameterError
+        A column above missing.
+
     Examples
     --------
     A still bead whose circle on frame 2 of 5 lies 5 px off with a radius 4 px large:
@@ -2717,6 +2730,9 @@ def drop_transients(detections):
     """
     from scipy.spatial import cKDTree
 
+    missing = [c for c in ("frame", "x_px", "y_px", "radius_px") if c not in detections]
+    if missing:
+        raise ParameterError(f"detections lack the columns {missing}; give detect_beads' rows with a 'frame' column.")
     frames = {int(f): g for f, g in detections.groupby("frame")}
     order = sorted(frames)
     xyr = {f: g[["x_px", "y_px", "radius_px"]].to_numpy(float) for f, g in frames.items()}

@@ -188,3 +188,13 @@ def test_size_beads_keeps_one_track_through_a_one_frame_failure():
     assert not ((near.frame == 12) & ~near.recovered).any()
     s = b.summary
     assert s["n_tracks"] == s["n_beads"] + s["n_short"] + s["n_joined"]
+
+
+def test_drop_transients_and_bead_aspect_refuse_bad_input():
+    from labkit.errors import ParameterError
+    from labkit.measure.beads import bead_aspect, drop_transients
+
+    with pytest.raises(ParameterError, match=r"detections lack the columns \['frame'\]"):
+        drop_transients(_still_beads().drop(columns="frame"))
+    with pytest.raises(ParameterError, match="polarity must be 'bright' or 'dark', got 'auto'"):
+        bead_aspect(np.zeros((50, 50)), _still_beads()[:0], polarity="auto")
